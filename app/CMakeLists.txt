@@ -1,0 +1,8 @@
+# textr3mesh-cli: the headless tool. One source file per subcommand.
+add_executable(textr3mesh-cli
+  cli/main.cpp
+  cli/cli_common.cpp
+  cli/cmd_info.cpp
+  cli/cmd_generate.cpp)
+r3m_target_defaults(textr3mesh-cli)
+target_link_libraries(textr3mesh-cli PRIVATE r3m::engine CLI11::CLI11 fmt::fmt)

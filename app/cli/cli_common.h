@@ -1,0 +1,30 @@
+#pragma once
+// Shared plumbing of the textr3mesh-cli subcommands.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace r3m::cli {
+
+/// A subcommand: its CLI11 parser and the body that runs when it is chosen.
+/// The body throws r3m::Error for bad input (exit 2) and otherwise returns
+/// the exit code. Options are bound to state the body's closure owns.
+struct Command {
+  CLI::App* parser = nullptr;
+  std::function<int()> run;
+};
+
+/// Runs the chosen command and maps errors to one line on stderr.
+int run_chosen(const std::vector<Command>& commands);
+
+/// Writes `text` to stdout in one piece.
+void print(const std::string& text);
+
+// One registration function per subcommand (cmd_<name>.cpp).
+Command add_info_command(CLI::App& app);
+Command add_generate_command(CLI::App& app);
+
+}  // namespace r3m::cli

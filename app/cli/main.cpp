@@ -1,0 +1,54 @@
+// textr3mesh-cli: headless entry point. Parses the command line, sets up
+// libtorch threads, warns about a slow BLAS, and runs one subcommand.
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include <cstdio>
+
+#include "cli_common.h"
+#include "r3m/core/errors.h"
+#include "r3m/core/runtime.h"
+
+namespace {
+
+// OpenMesh's readers print to its own streams; the CLI reports errors itself.
+void silence_openmesh() {
+  omerr().disable();
+  omlog().disable();
+  omout().disable();
+}
+
+void set_up_compute(int threads) {
+  r3m::set_compute_threads(threads);
+  if (const auto warning = r3m::slow_blas_warning()) std::fprintf(stderr, "warning: %s\n", warning->c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  silence_openmesh();
+  CLI::App app{"TextR3Mesh: stylize 3D meshes from text, headless.", "textr3mesh-cli"};
+  app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads, "libtorch threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  const std::vector<r3m::cli::Command> commands = {
+      r3m::cli::add_info_command(app),
+      r3m::cli::add_generate_command(app),
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "textr3mesh-cli: %s; run textr3mesh-cli --help for usage\n", e.what());
+    return 2;
+  }
+  try {
+    set_up_compute(threads);
+  } catch (const r3m::Error& e) {
+    std::fprintf(stderr, "textr3mesh-cli: %s\n", e.what());
+    return 2;
+  }
+  return r3m::cli::run_chosen(commands);
+}

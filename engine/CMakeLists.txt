@@ -1,0 +1,20 @@
+# r3m::engine: everything the CLI and the viewer share. No OpenGL, no UI.
+# Each module lists its own sources in <module>/sources.cmake (R3M_ENGINE_SOURCES).
+set(R3M_ENGINE_MODULES core mesh render clip nsf remesh guidance stylize)
+set(R3M_ENGINE_SOURCES "")
+set(R3M_ENGINE_INCLUDE_DIRS "")
+foreach(module IN LISTS R3M_ENGINE_MODULES)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake")
+    include("${module}/sources.cmake")
+    list(APPEND R3M_ENGINE_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/include")
+  endif()
+endforeach()
+
+add_library(r3m_engine STATIC ${R3M_ENGINE_SOURCES})
+add_library(r3m::engine ALIAS r3m_engine)
+r3m_target_defaults(r3m_engine)
+target_include_directories(r3m_engine PUBLIC ${R3M_ENGINE_INCLUDE_DIRS})
+target_link_libraries(r3m_engine
+  PUBLIC OpenMeshCore ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
+  PRIVATE tinyobjloader::tinyobjloader ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 fmt::fmt)
+set_target_properties(r3m_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

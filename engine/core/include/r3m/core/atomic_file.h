@@ -1,0 +1,22 @@
+#pragma once
+/// Atomic file output: content goes to a temporary file beside the target,
+/// which is renamed over the target only once it is complete, so a reader (or
+/// a crash) never sees a half-written file.
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string_view>
+
+namespace r3m {
+
+/// Calls `write` with a binary stream on a temporary file in the target's
+/// folder, then fsyncs and renames it to `path`. On any exception (from
+/// `write` or from the file system) the temporary file is removed, the target
+/// is untouched, and the exception propagates (I/O failures as FileAccessError).
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(std::ostream&)>& write);
+
+/// Convenience overload for content already in memory.
+void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace r3m

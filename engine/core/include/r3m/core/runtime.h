@@ -1,0 +1,23 @@
+#pragma once
+/// Process-level compute settings: libtorch's thread count and a check that
+/// libtorch runs on a fast BLAS.
+#include <optional>
+#include <string>
+
+namespace r3m {
+
+/// Number of hardware threads (at least 1).
+int hardware_threads();
+
+/// Sets libtorch's intra-op thread count; 0 means all hardware threads.
+/// libtorch defaults to 1 thread on Debian's build, so callers set this once.
+void set_compute_threads(int threads);
+
+/// Measured throughput of a 512 x 512 fp32 matmul (best of a few runs), GFLOP/s.
+double measure_matmul_gflops();
+
+/// A warning with the fix when libtorch appears to use the reference BLAS
+/// (matmul slower than `min_gflops`); nullopt when the BLAS is fast enough.
+std::optional<std::string> slow_blas_warning(double min_gflops = 10.0);
+
+}  // namespace r3m

@@ -1,0 +1,44 @@
+#include "r3m/core/runtime.h"
+
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "r3m/core/errors.h"
+
+namespace r3m {
+
+int hardware_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+void set_compute_threads(int threads) {
+  if (threads < 0) throw ConfigError("threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
+  at::set_num_threads(threads == 0 ? hardware_threads() : threads);
+}
+
+double measure_matmul_gflops() {
+  constexpr int64_t n = 512;
+  const at::Tensor a = at::rand({n, n});
+  const at::Tensor b = at::rand({n, n});
+  at::Tensor c = at::mm(a, b);  // warm-up: thread pool and BLAS initialisation
+  double best_seconds = 1e9;
+  for (int run = 0; run < 3; ++run) {
+    const auto start = std::chrono::steady_clock::now();
+    at::mm_out(c, a, b);
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+    best_seconds = std::min(best_seconds, took.count());
+  }
+  return 2.0 * n * n * n / best_seconds / 1e9;
+}
+
+std::optional<std::string> slow_blas_warning(double min_gflops) {
+  const double gflops = measure_matmul_gflops();
+  if (gflops >= min_gflops) return std::nullopt;
+  return "libtorch matmul runs at " + std::to_string(static_cast<int>(gflops)) +
+         " GFLOP/s: it is using the slow reference BLAS. Install OpenBLAS "
+         "(apt-get install libopenblas0-openmp) for a 30x speed-up.";
+}
+
+}  // namespace r3m

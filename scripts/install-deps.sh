@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every build, test and runtime dependency from Debian 12 packages.
+# Idempotent: apt-get skips what is already installed. Single source of truth
+# for README command (1), command (2) and .ci/run.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config git ca-certificates
+  libtorch-dev
+  # libtorch is satisfied by the reference libblas3 (about 30x slower); name
+  # OpenBLAS explicitly. The OpenMP flavour matches libtorch's own threading.
+  libopenblas0-openmp
+  libopenmesh-dev libtinyobjloader-dev
+  libglfw3-dev libimgui-dev libglm-dev libosmesa6-dev libstb-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  zlib1g-dev libpcre2-dev
+  googletest libgtest-dev libbenchmark-dev
+  xvfb xauth
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
