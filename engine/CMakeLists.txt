@@ -1,6 +1,7 @@
 # r3m::engine: everything the CLI and the viewer share. No OpenGL, no UI.
 # Each module lists its own sources in <module>/sources.cmake (R3M_ENGINE_SOURCES).
-set(R3M_ENGINE_MODULES core mesh render clip nsf remesh guidance stylize)
+set(R3M_ENGINE_MODULES "core;mesh;render;clip;nsf;remesh;guidance;stylize" CACHE STRING
+    "Engine modules to build (a module without sources.cmake is skipped)")
 set(R3M_ENGINE_SOURCES "")
 set(R3M_ENGINE_INCLUDE_DIRS "")
 foreach(module IN LISTS R3M_ENGINE_MODULES)
@@ -16,5 +17,5 @@ r3m_target_defaults(r3m_engine)
 target_include_directories(r3m_engine PUBLIC ${R3M_ENGINE_INCLUDE_DIRS})
 target_link_libraries(r3m_engine
   PUBLIC OpenMeshCore ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
-  PRIVATE tinyobjloader::tinyobjloader ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 fmt::fmt)
+  PRIVATE tinyobjloader::tinyobjloader ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 CURL::libcurl fmt::fmt)
 set_target_properties(r3m_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -19,7 +19,7 @@ function(r3m_add_benchmark name)
   target_compile_definitions(${name} PRIVATE R3M_SHARED_DATA="${R3M_SHARED_DATA}")
 endfunction()
 
-foreach(suite mesh core render clip nsf remesh guidance stylize cli)
+foreach(suite ${R3M_ENGINE_MODULES} cli)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")
     add_subdirectory(${suite})
   endif()

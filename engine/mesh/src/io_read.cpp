@@ -3,10 +3,13 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
+#include "io_sizes.h"
 
 namespace r3m {
 namespace fs = std::filesystem;
@@ -95,6 +98,7 @@ class SoupImporter : public OpenMesh::IO::BaseImporter {
 };
 
 MeshSoup read_with_openmesh(const fs::path& path) {
+  check_declared_sizes(path, mesh_extension(path));
   MeshSoup soup;
   SoupImporter importer(soup);
   OpenMesh::IO::Options options = OpenMesh::IO::Options::VertexColor;
@@ -111,7 +115,38 @@ MeshSoup read_with_openmesh(const fs::path& path) {
 // vt/vn/material lines tolerated, `v x y z r g b` colors when every vertex has them.
 // ---------------------------------------------------------------------------
 
+// tinyobjloader reads "nan", "inf" and malformed numbers as 0 without a
+// word; this pass over the `v` lines turns them into errors with a line number.
+void check_obj_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    if (line.find('\0') != std::string::npos) {
+      throw ParseError("'" + path.string() + "' line " + std::to_string(number) +
+                       " holds binary data: not a text OBJ file");
+    }
+    const char* p = line.c_str();
+    while (*p == ' ' || *p == '\t') ++p;
+    if (p[0] != 'v' || (p[1] != ' ' && p[1] != '\t')) continue;
+    p += 2;
+    for (int axis = 0; axis < 3; ++axis) {
+      char* end = nullptr;
+      const double value = std::strtod(p, &end);
+      if (end == p) {
+        throw ParseError("'" + path.string() + "' line " + std::to_string(number) +
+                         ": a vertex needs 3 numeric coordinates, got '" + line + "'");
+      }
+      if (!std::isfinite(value)) {
+        throw NonFiniteError("'" + path.string() + "' line " + std::to_string(number) +
+                             ": vertex has a non-finite coordinate ('" + line + "'); fix or remove it");
+      }
+      p = end;
+    }
+  }
+}
+
 MeshSoup read_obj(const fs::path& path) {
+  check_obj_text(path);
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
@@ -139,6 +174,9 @@ MeshSoup read_obj(const fs::path& path) {
     for (const auto& corner : shape.mesh.indices) soup.indices.push_back(corner.vertex_index);
     soup.polygon_sizes.insert(soup.polygon_sizes.end(), shape.mesh.num_face_vertices.begin(),
                               shape.mesh.num_face_vertices.end());
+  }
+  if (soup.positions.empty() && soup.polygon_sizes.empty()) {
+    throw ParseError("'" + path.string() + "' has no OBJ vertex or face lines: not an OBJ mesh");
   }
   return soup;
 }

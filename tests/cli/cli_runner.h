@@ -1,0 +1,48 @@
+#pragma once
+// Runs textr3mesh-cli as a user would and captures exit code, stdout, stderr.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+namespace r3m::testing {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out, err;
+
+  /// Number of lines on stderr.
+  int err_lines() const {
+    int n = 0;
+    for (char c : err) n += c == '\n';
+    return n;
+  }
+};
+
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// `args` is appended to the binary's path as shell words (quote them).
+inline CliResult run_cli(const std::string& args) {
+  std::random_device entropy;
+  const auto err_path = std::filesystem::temp_directory_path() / ("r3m-cli-err-" + std::to_string(entropy()));
+  const std::string command = std::string("'") + R3M_CLI + "' " + args + " 2>'" + err_path.string() + "'";
+  CliResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer{};
+  for (std::size_t n; (n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) result.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.err = slurp(err_path);
+  std::filesystem::remove(err_path);
+  return result;
+}
+
+}  // namespace r3m::testing
