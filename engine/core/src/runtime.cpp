@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include "r3m/core/errors.h"
@@ -33,12 +34,28 @@ double measure_matmul_gflops() {
   return 2.0 * n * n * n / best_seconds / 1e9;
 }
 
+std::string loaded_blas_library() {
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    const auto slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    if (path.find("libblas.so") != std::string::npos) return path;
+  }
+  return {};
+}
+
 std::optional<std::string> slow_blas_warning(double min_gflops) {
+  // libtorch calls whatever libblas.so.3 the alternatives system resolved; an
+  // OpenBLAS path settles it without timing, which a busy machine distorts.
+  const std::string library = loaded_blas_library();
+  if (library.find("openblas") != std::string::npos) return std::nullopt;
   const double gflops = measure_matmul_gflops();
-  if (gflops >= min_gflops) return std::nullopt;
-  return "libtorch matmul runs at " + std::to_string(static_cast<int>(gflops)) +
-         " GFLOP/s: it is using the slow reference BLAS. Install OpenBLAS "
-         "(apt-get install libopenblas0-openmp) for a 30x speed-up.";
+  if (gflops >= min_gflops && library.find("/blas/") == std::string::npos) return std::nullopt;
+  return "libtorch matmul runs at " + std::to_string(static_cast<int>(gflops)) + " GFLOP/s on " +
+         (library.empty() ? std::string("an unknown BLAS") : library) +
+         ", the slow reference BLAS; install OpenBLAS (apt-get install libopenblas0-openmp) for a 30x speed-up";
 }
 
 }  // namespace r3m

@@ -16,8 +16,12 @@ void set_compute_threads(int threads);
 /// Measured throughput of a 512 x 512 fp32 matmul (best of a few runs), GFLOP/s.
 double measure_matmul_gflops();
 
-/// A warning with the fix when libtorch appears to use the reference BLAS
-/// (matmul slower than `min_gflops`); nullopt when the BLAS is fast enough.
+/// Path of the libblas.so mapped into this process ("" when none is).
+std::string loaded_blas_library();
+
+/// A warning with the fix when libtorch uses the reference BLAS: the mapped
+/// libblas is Debian's reference one, or it is not OpenBLAS and a matmul runs
+/// slower than `min_gflops`. nullopt when the BLAS is OpenBLAS or fast enough.
 std::optional<std::string> slow_blas_warning(double min_gflops = 10.0);
 
 }  // namespace r3m

@@ -1,0 +1,1 @@
+r3m_add_test_suite(r3m_tests_core test_runtime.cpp)
