@@ -20,7 +20,7 @@ add_subdirectory(engine)
 if(R3M_BUILD_APP)
   add_subdirectory(app)
 endif()
-if(R3M_BUILD_TESTS OR R3M_BUILD_BENCHMARKS)
+if(R3M_BUILD_TESTS)  # benchmarks live beside the tests and need them on
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -3,6 +3,11 @@ add_executable(textr3mesh-cli
   cli/main.cpp
   cli/cli_common.cpp
   cli/cmd_info.cpp
-  cli/cmd_generate.cpp)
+  cli/cmd_generate.cpp
+  cli/cmd_remesh.cpp
+  cli/cmd_clip.cpp
+  cli/cmd_fetch_model.cpp
+  cli/cmd_render.cpp
+  cli/cmd_stylize.cpp)
 r3m_target_defaults(textr3mesh-cli)
 target_link_libraries(textr3mesh-cli PRIVATE r3m::engine CLI11::CLI11 fmt::fmt)

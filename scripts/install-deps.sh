@@ -14,6 +14,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libosmesa6-dev libstb-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   zlib1g-dev libpcre2-dev
+  libcurl4-openssl-dev
   googletest libgtest-dev libbenchmark-dev
   xvfb xauth
 )

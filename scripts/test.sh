@@ -14,7 +14,7 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 
 # The sanitizer build covers the modules whose tests do no libtorch-heavy work.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DR3M_SANITIZE=address,undefined \
-      -DR3M_ENGINE_MODULES="core;mesh" -DR3M_BUILD_BENCHMARKS=OFF -DR3M_WERROR=ON
+      -DR3M_ENGINE_MODULES="core;mesh" -DR3M_BUILD_APP=OFF -DR3M_BUILD_BENCHMARKS=OFF -DR3M_WERROR=ON
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs"

@@ -26,5 +26,10 @@ void print(const std::string& text);
 // One registration function per subcommand (cmd_<name>.cpp).
 Command add_info_command(CLI::App& app);
 Command add_generate_command(CLI::App& app);
+Command add_remesh_command(CLI::App& app);
+Command add_clip_command(CLI::App& app);
+Command add_fetch_model_command(CLI::App& app);
+Command add_render_command(CLI::App& app);
+Command add_stylize_command(CLI::App& app);
 
 }  // namespace r3m::cli

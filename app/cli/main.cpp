@@ -2,6 +2,8 @@
 // libtorch threads, warns about a slow BLAS, and runs one subcommand.
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <malloc.h>
+
 #include <cstdio>
 
 #include "cli_common.h"
@@ -17,6 +19,15 @@ void silence_openmesh() {
   omout().disable();
 }
 
+// The renderer allocates many image-sized tensors per iteration; glibc's
+// defaults return them to the OS each time and page-fault them back in
+// (50k-face render fwd+bwd: 126 ms default vs 79 ms with these, docs/render.md).
+void tune_allocator() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
+}
+
 void set_up_compute(int threads) {
   r3m::set_compute_threads(threads);
   if (const auto warning = r3m::slow_blas_warning()) std::fprintf(stderr, "warning: %s\n", warning->c_str());
@@ -26,6 +37,7 @@ void set_up_compute(int threads) {
 
 int main(int argc, char** argv) {
   silence_openmesh();
+  tune_allocator();
   CLI::App app{"TextR3Mesh: stylize 3D meshes from text, headless.", "textr3mesh-cli"};
   app.require_subcommand(1);
   int threads = 0;
@@ -33,6 +45,11 @@ int main(int argc, char** argv) {
   const std::vector<r3m::cli::Command> commands = {
       r3m::cli::add_info_command(app),
       r3m::cli::add_generate_command(app),
+      r3m::cli::add_remesh_command(app),
+      r3m::cli::add_clip_command(app),
+      r3m::cli::add_fetch_model_command(app),
+      r3m::cli::add_render_command(app),
+      r3m::cli::add_stylize_command(app),
   };
   try {
     app.parse(argc, argv);

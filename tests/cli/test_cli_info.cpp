@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../mesh/temp_dir.h"
+#include "../common/temp_dir.h"
 #include "cli_runner.h"
 
 namespace r3m {

@@ -9,7 +9,7 @@
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/primitives.h"
-#include "temp_dir.h"
+#include "../common/temp_dir.h"
 
 namespace r3m {
 namespace {

@@ -57,6 +57,9 @@ class Mesh {
   void set_id(TriMesh::VertexHandle v, VertexId id);
   /// The id the next added vertex will get; ids are never reused.
   VertexId next_id() const { return next_id_; }
+  /// Makes sure ids below `next` are never handed out again (a mesh rebuilt
+  /// from saved arrays keeps the counter of the mesh it came from).
+  void reserve_ids(VertexId next) { next_id_ = next > next_id_ ? next : next_id_; }
   /// Ids of all vertices in handle order.
   std::vector<VertexId> ids() const;
 

@@ -1,0 +1,104 @@
+// textr3mesh-cli remesh MESH --out OUT [--passes N] [--alpha A] [--beta B] [--json]:
+// adaptive remesh passes on a static mesh (the stylized mesh is the mesh itself).
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "r3m/core/errors.h"
+#include "r3m/mesh/io.h"
+#include "r3m/mesh/mesh_tensors.h"
+#include "r3m/mesh/stats.h"
+#include "r3m/remesh/quality.h"
+#include "r3m/remesh/remesh.h"
+
+namespace r3m::cli {
+
+namespace {
+
+struct RemeshArgs {
+  std::string mesh;
+  std::string out;
+  int passes = 1;
+  RemeshOptions options;
+  bool json = false;
+};
+
+nlohmann::json report_json(const RemeshReport& r) {
+  return {{"splits", r.splits.size()},
+          {"collapses", r.collapses.size()},
+          {"flips", r.flips.size()},
+          {"split_candidates", r.split_candidates},
+          {"collapse_candidates", r.collapse_candidates},
+          {"flip_candidates", r.flip_candidates},
+          {"vertices_before", r.vertices_before},
+          {"vertices_after", r.vertices_after},
+          {"faces_before", r.faces_before},
+          {"faces_after", r.faces_after},
+          {"seconds", r.seconds}};
+}
+
+nlohmann::json final_json(const Mesh& mesh) {
+  const MeshStats s = compute_stats(mesh);
+  return {{"vertices", s.vertices},
+          {"faces", s.faces},
+          {"manifold", s.manifold},
+          {"closed", s.boundary_loops == 0},
+          {"boundary_loops", s.boundary_loops},
+          {"euler", s.euler},
+          {"min_angle_degrees", min_angle_degrees(mesh.tri())},
+          {"valence_energy", valence_energy(mesh.tri())}};
+}
+
+std::string pass_line(std::size_t pass, const nlohmann::json& r) {
+  return fmt::format("pass {}: {} splits, {} collapses, {} flips; V {} -> {}, F {} -> {} ({:.1f} ms)\n", pass,
+                     r["splits"].get<long>(), r["collapses"].get<long>(), r["flips"].get<long>(),
+                     r["vertices_before"].get<long>(), r["vertices_after"].get<long>(), r["faces_before"].get<long>(),
+                     r["faces_after"].get<long>(), 1e3 * r["seconds"].get<double>());
+}
+
+std::string final_line(const std::string& out, const nlohmann::json& f) {
+  return fmt::format("wrote {}: V {}, F {}, manifold {}, {}, min angle {:.2f} deg\n", out, f["vertices"].get<long>(),
+                     f["faces"].get<long>(), f["manifold"].get<bool>() ? "yes" : "no",
+                     f["closed"].get<bool>() ? "closed" : "open", f["min_angle_degrees"].get<double>());
+}
+
+int run_remesh(const RemeshArgs& args) {
+  validate(args.options);
+  const std::string ext = mesh_extension(args.out);
+  if (ext != "obj" && ext != "ply") {
+    throw UnsupportedFormatError("--out " + args.out + ": remesh writes .obj or .ply, not '." + ext + "'");
+  }
+  Mesh mesh = load_mesh(args.mesh).mesh;
+  nlohmann::json passes = nlohmann::json::array();
+  for (int pass = 0; pass < args.passes; ++pass) {
+    passes.push_back(report_json(remesh(mesh, to_tensors(mesh).vertices, args.options)));
+  }
+  save_mesh(mesh, args.out);
+  const nlohmann::json final_stats = final_json(mesh);
+  if (args.json) {
+    print(nlohmann::json{{"file", args.mesh}, {"out", args.out}, {"passes", passes}, {"final", final_stats}}.dump() +
+          "\n");
+  } else {
+    std::string text;
+    for (std::size_t i = 0; i < passes.size(); ++i) text += pass_line(i + 1, passes[i]);
+    print(text + final_line(args.out, final_stats));
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_remesh_command(CLI::App& app) {
+  auto args = std::make_shared<RemeshArgs>();
+  CLI::App* sub = app.add_subcommand("remesh", "Adaptive remesh passes (split / collapse / flip) on a static mesh");
+  sub->add_option("mesh", args->mesh, "Input mesh (.obj, .ply, .off, .stl)")->required();
+  sub->add_option("--out", args->out, "Output mesh (.obj or .ply), written atomically")->required();
+  sub->add_option("--passes", args->passes, "Number of passes (default 1)")->check(CLI::Range(0, 1000));
+  sub->add_option("--alpha", args->options.alpha, "Split where Kbar/K <= alpha, in (0,1) (default 0.5)");
+  sub->add_option("--beta", args->options.beta, "Collapse where Kbar/K >= beta, > 1 (default 2)");
+  sub->add_flag("--json", args->json, "Print the pass reports and final statistics as one JSON object");
+  return {sub, [args] { return run_remesh(*args); }};
+}
+
+}  // namespace r3m::cli

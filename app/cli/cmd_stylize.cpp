@@ -1,0 +1,207 @@
+// textr3mesh-cli stylize --mesh M (--prompt T | --image I | --target M2) --out DIR:
+// the main job, headless. Every StylizeConfig field is an option (--nsf-sigma,
+// --learning-rate, ...); --config FILE loads a JSON config first.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "cli_common.h"
+#include "r3m/clip/clip.h"
+#include "r3m/clip/fetch.h"
+#include "r3m/core/errors.h"
+#include "r3m/guidance/clip_guidance.h"
+#include "r3m/guidance/target_guidance.h"
+#include "r3m/mesh/io.h"
+#include "r3m/stylize/outputs.h"
+
+namespace r3m::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// SIGINT only raises this flag; the loop then stops cleanly and writes outputs.
+std::atomic<bool> g_interrupted{false};
+
+struct StylizeArgs {
+  std::string mesh, out, config_file, image, target, model, vocab, resume;
+  std::vector<std::string> prompts;
+  std::vector<std::pair<std::string, std::string>> fields;  // dotted name, raw value
+  bool overwrite = false;
+};
+
+std::string option_name(const std::string& field) {
+  std::string name = "--" + field;
+  for (char& c : name) c = (c == '.' || c == '_') ? '-' : c;
+  return name;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw FileNotFoundError("cannot read config '" + path.string() + "'");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+StylizeConfig make_config(const StylizeArgs& a) {
+  StylizeConfig config = a.config_file.empty() ? StylizeConfig{} : config_from_json(read_text(a.config_file));
+  for (const auto& [field, value] : a.fields) set_config_field(config, field, value);
+  for (const auto& p : a.prompts) config.prompts.push_back({p, 1.0});
+  if (!a.image.empty()) config.image_prompt = a.image;
+  if (!a.target.empty()) config.target_mesh = a.target;
+  if (!a.model.empty()) config.model = a.model;
+  if (!a.vocab.empty()) config.vocab = a.vocab;
+  validate(config);
+  return config;
+}
+
+clip::Clip load_clip(StylizeConfig& config) {
+  const fs::path cache = clip::default_cache_dir();
+  if (config.model.empty()) config.model = (cache / clip::known_models().front().weights.file_name).string();
+  if (config.vocab.empty()) config.vocab = (cache / clip::vocab_file().file_name).string();
+  if (!fs::exists(config.model)) {
+    throw FileNotFoundError("CLIP weights '" + config.model +
+                            "' not found; run 'textr3mesh-cli fetch-model ViT-B/32' or pass --model");
+  }
+  clip::ClipOptions options;
+  options.precision = config.bf16 ? clip::Precision::BFloat16 : clip::Precision::Float32;
+  return clip::Clip::load(config.model, config.vocab, options);
+}
+
+std::unique_ptr<Guidance> make_guidance(StylizeConfig& config) {
+  auto combined = std::make_unique<CombinedGuidance>();
+  if (!config.prompts.empty() || !config.image_prompt.empty()) {
+    const clip::Clip model = load_clip(config);
+    for (const auto& p : config.prompts) combined->add(p.weight, ClipGuidance::from_text(model, p.text));
+    if (!config.image_prompt.empty()) {
+      combined->add(config.image_weight, ClipGuidance::from_image(model, config.image_prompt));
+    }
+  }
+  if (!config.target_mesh.empty()) {
+    combined->add(config.target_weight, std::make_unique<TargetMeshGuidance>(load_mesh(config.target_mesh).mesh));
+  }
+  if (combined->empty()) throw ConfigError("give a guidance: --prompt TEXT, --image PNG or --target MESH");
+  return combined;
+}
+
+// The checkpoint's own config names its guidance; rebuild it from there.
+std::unique_ptr<Guidance> guidance_of_checkpoint(const fs::path& checkpoint) {
+  StylizeConfig saved = Session::checkpoint_config(checkpoint);
+  return make_guidance(saved);
+}
+
+void prepare_out_dir(const fs::path& out, bool overwrite) {
+  if (fs::exists(out) && !fs::is_directory(out)) throw NotAFileError("--out '" + out.string() + "' is a file");
+  if (fs::exists(out) && !fs::is_empty(out) && !overwrite) {
+    throw InputError("--out '" + out.string() + "' is not empty; pass --overwrite to replace its files");
+  }
+  fs::create_directories(out / "renders");
+}
+
+void report_progress(const IterationLog& log, int64_t total, double elapsed, bool terminal) {
+  const double rate = static_cast<double>(log.iteration) / std::max(elapsed, 1e-9);
+  const double eta = static_cast<double>(total - log.iteration) / std::max(rate, 1e-9);
+  if (terminal) {
+    const int width = 30, done = static_cast<int>(width * log.iteration / std::max<int64_t>(total, 1));
+    std::fprintf(stderr, "\r[%s%s] %lld/%lld  %.2f it/s  ETA %.0fs  loss %.4f  %zu vertices ",
+                 std::string(done, '#').c_str(), std::string(width - done, '.').c_str(),
+                 static_cast<long long>(log.iteration), static_cast<long long>(total), rate, eta, log.loss,
+                 log.vertices);
+  } else if (log.iteration % 10 == 0 || log.iteration == total) {
+    std::fprintf(stderr, "iteration %lld/%lld  %.2f it/s  loss %.4f  vertices %zu\n",
+                 static_cast<long long>(log.iteration), static_cast<long long>(total), rate, log.loss, log.vertices);
+  }
+}
+
+bool gives_iterations(const StylizeArgs& args) {
+  return std::any_of(args.fields.begin(), args.fields.end(), [](const auto& f) { return f.first == "iterations"; });
+}
+
+// A new session, or (--resume DIR) the one checkpointed in DIR, which keeps
+// its own config apart from the iteration budget.
+std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& config) {
+  if (args.resume.empty()) {
+    BuiltMesh input = load_mesh(args.mesh);
+    std::unique_ptr<Guidance> guidance = make_guidance(config);
+    prepare_out_dir(args.out, args.overwrite);
+    return std::make_unique<Session>(std::move(input.mesh), config, std::move(guidance));
+  }
+  const fs::path checkpoint = fs::path(args.resume) / "checkpoint.pt";
+  if (!fs::exists(checkpoint)) throw FileNotFoundError("no checkpoint.pt in --resume '" + args.resume + "'");
+  const int64_t iterations = config.iterations;
+  auto session = Session::resume(checkpoint, guidance_of_checkpoint(checkpoint));
+  config = session->config();
+  if (gives_iterations(args)) {
+    session->set_field("iterations", std::to_string(iterations));
+    config.iterations = iterations;
+  }
+  fs::create_directories(fs::path(args.out) / "renders");
+  return session;
+}
+
+int run_stylize(const StylizeArgs& args) {
+  if (args.resume.empty() && args.mesh.empty()) throw ConfigError("--mesh is required (or --resume DIR)");
+  StylizeConfig config = make_config(args);
+  const fs::path out = args.out;
+  std::unique_ptr<Session> owned = open_session(args, config);
+  Session& session = *owned;
+  const fs::path checkpoint = out / "checkpoint.pt";
+
+  std::signal(SIGINT, [](int) { g_interrupted = true; });
+  const bool terminal = isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  while (session.iteration() < config.iterations && !g_interrupted) {
+    const IterationLog log = session.step();
+    report_progress(log, config.iterations,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), terminal);
+    if (config.render_every > 0 && log.iteration % config.render_every == 0) {
+      char name[32];
+      std::snprintf(name, sizeof name, "iter_%05lld.png", static_cast<long long>(log.iteration));
+      write_view_grid(*session.snapshot(), config, out / "renders" / name);
+    }
+    if (config.checkpoint_every > 0 && log.iteration % config.checkpoint_every == 0) session.save_checkpoint(checkpoint);
+  }
+  session.save_checkpoint(checkpoint);
+  if (terminal) std::fprintf(stderr, "\n");
+  write_outputs(session, out);
+  if (g_interrupted) std::fprintf(stderr, "interrupted: outputs of iteration %lld written\n",
+                                  static_cast<long long>(session.iteration()));
+  return g_interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+Command add_stylize_command(CLI::App& app) {
+  auto args = std::make_shared<StylizeArgs>();
+  CLI::App* sub = app.add_subcommand("stylize", "Stylize a mesh from a text prompt, an image or a target mesh");
+  sub->add_option("--mesh", args->mesh, "Input mesh (.obj, .ply, .off, .stl); not with --resume");
+  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--prompt", args->prompts, "Text prompt (repeatable)");
+  sub->add_option("--image", args->image, "Image prompt (PNG/JPEG)");
+  sub->add_option("--target", args->target, "Target mesh for inverse-rendering guidance (no CLIP)");
+  sub->add_option("--config", args->config_file, "JSON config; options below override it");
+  sub->add_option("--model", args->model, "CLIP weights (default: the fetch-model cache)");
+  sub->add_option("--vocab", args->vocab, "CLIP vocabulary (default: the fetch-model cache)");
+  sub->add_flag("--overwrite", args->overwrite, "Replace files in a non-empty --out");
+  sub->add_option("--resume", args->resume, "Continue the run checkpointed in this folder (its checkpoint.pt)");
+  for (const std::string& field : config_field_names()) {
+    if (field == "prompts" || field == "image_prompt" || field == "target_mesh" || field == "model" ||
+        field == "vocab") {
+      continue;  // dedicated options above
+    }
+    sub->add_option_function<std::string>(
+           option_name(field), [args, field](const std::string& v) { args->fields.emplace_back(field, v); },
+           "config field " + field)
+        ->group("Config fields");
+  }
+  sub->add_option_function<std::string>(
+      "--iters", [args](const std::string& v) { args->fields.emplace_back("iterations", v); }, "Alias of --iterations");
+  return {sub, [args] { return run_stylize(*args); }};
+}
+
+}  // namespace r3m::cli

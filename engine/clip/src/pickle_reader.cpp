@@ -1,0 +1,331 @@
+// Pickle virtual machine for torch.save'd state dicts. Only the opcodes and
+// globals torch.save emits for containers of tensors are understood; anything
+// else is reported by name instead of guessed at.
+#include "pickle_reader.h"
+
+#include <ATen/ATen.h>
+
+#include <cstring>
+#include <map>
+#include <memory>
+#include <unordered_map>
+#include <variant>
+#include <vector>
+
+#include "r3m/core/errors.h"
+
+namespace r3m::clip::detail {
+
+namespace {
+
+struct Value;
+using ValuePtr = std::shared_ptr<Value>;
+
+struct Global {
+  std::string module, name;
+  std::string full() const { return module + "." + name; }
+};
+struct Tuple {
+  std::vector<ValuePtr> items;
+};
+struct List {
+  std::vector<ValuePtr> items;
+};
+struct Dict {
+  std::vector<std::pair<ValuePtr, ValuePtr>> items;
+};
+struct Storage {
+  at::Tensor flat;  // 1-D, the whole storage
+};
+struct Mark {};
+struct None {};
+
+// One pickle value. Containers are shared so that memo references alias.
+struct Value {
+  std::variant<None, bool, int64_t, double, std::string, Global, Tuple, List, Dict, Storage, at::Tensor, Mark> v;
+};
+
+ValuePtr make(decltype(Value::v) v) { return std::make_shared<Value>(Value{std::move(v)}); }
+
+at::ScalarType storage_dtype(const std::string& name, const std::string& where) {
+  static const std::map<std::string, at::ScalarType> types = {
+      {"FloatStorage", at::kFloat}, {"HalfStorage", at::kHalf},   {"BFloat16Storage", at::kBFloat16},
+      {"DoubleStorage", at::kDouble}, {"LongStorage", at::kLong}, {"IntStorage", at::kInt},
+      {"ShortStorage", at::kShort}, {"CharStorage", at::kChar},   {"ByteStorage", at::kByte},
+      {"BoolStorage", at::kBool}};
+  const auto it = types.find(name);
+  if (it == types.end()) throw ModelError(where + ": unsupported tensor storage type torch." + name);
+  return it->second;
+}
+
+class Machine {
+ public:
+  Machine(const std::string& data, const RecordLoader& records, const std::string& where)
+      : data_(data), records_(records), where_(where) {}
+
+  ValuePtr run();
+
+ private:
+  const std::string& data_;
+  const RecordLoader& records_;
+  const std::string& where_;
+  size_t pos_ = 0;
+  std::vector<ValuePtr> stack_;
+  std::unordered_map<int64_t, ValuePtr> memo_;
+  std::map<std::string, at::Tensor> storages_;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ModelError(where_ + ": " + what + " at byte " + std::to_string(pos_) + " of data.pkl");
+  }
+  void need(size_t n) const {
+    if (pos_ + n > data_.size()) fail("pickle stream ends early (truncated file?)");
+  }
+  uint64_t read_uint(size_t n) {
+    need(n);
+    uint64_t v = 0;
+    for (size_t i = 0; i < n; ++i) v |= static_cast<uint64_t>(static_cast<unsigned char>(data_[pos_ + i])) << (8 * i);
+    pos_ += n;
+    return v;
+  }
+  std::string read_bytes(size_t n) {
+    need(n);
+    std::string s = data_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  std::string read_line() {
+    const size_t end = data_.find('\n', pos_);
+    if (end == std::string::npos) fail("pickle stream ends early (truncated file?)");
+    std::string s = data_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    return s;
+  }
+  ValuePtr pop() {
+    if (stack_.empty()) fail("malformed pickle (stack underflow)");
+    ValuePtr v = stack_.back();
+    stack_.pop_back();
+    return v;
+  }
+  ValuePtr& top() {
+    if (stack_.empty()) fail("malformed pickle (empty stack)");
+    return stack_.back();
+  }
+  std::vector<ValuePtr> pop_to_mark() {
+    std::vector<ValuePtr> items;
+    while (true) {
+      ValuePtr v = pop();
+      if (std::holds_alternative<Mark>(v->v)) break;
+      items.push_back(std::move(v));
+    }
+    return {items.rbegin(), items.rend()};
+  }
+  bool step(unsigned char op);
+  void set_items(const std::vector<ValuePtr>& kv);
+  void append_items(const std::vector<ValuePtr>& items);
+  ValuePtr reduce(const ValuePtr& callable, const ValuePtr& args);
+  ValuePtr rebuild_tensor(const Tuple& args);
+  ValuePtr persistent_load(const ValuePtr& pid);
+  int64_t as_int(const ValuePtr& v) const {
+    if (const auto* i = std::get_if<int64_t>(&v->v)) return *i;
+    if (const auto* b = std::get_if<bool>(&v->v)) return *b ? 1 : 0;
+    fail("expected an integer in a tensor description");
+  }
+  std::vector<int64_t> as_ints(const ValuePtr& v) const {
+    const auto* t = std::get_if<Tuple>(&v->v);
+    if (!t) fail("expected a tuple of integers in a tensor description");
+    std::vector<int64_t> out;
+    for (const auto& item : t->items) out.push_back(as_int(item));
+    return out;
+  }
+};
+
+void Machine::set_items(const std::vector<ValuePtr>& kv) {
+  auto* dict = std::get_if<Dict>(&top()->v);
+  if (!dict) fail("SETITEMS on something that is not a dict");
+  if (kv.size() % 2 != 0) fail("odd number of items in SETITEMS");
+  for (size_t i = 0; i < kv.size(); i += 2) dict->items.emplace_back(kv[i], kv[i + 1]);
+}
+
+void Machine::append_items(const std::vector<ValuePtr>& items) {
+  auto* list = std::get_if<List>(&top()->v);
+  if (!list) fail("APPENDS on something that is not a list");
+  list->items.insert(list->items.end(), items.begin(), items.end());
+}
+
+ValuePtr Machine::persistent_load(const ValuePtr& pid) {
+  const auto* t = std::get_if<Tuple>(&pid->v);
+  if (!t || t->items.size() < 5) fail("unexpected persistent id (not a torch storage)");
+  const auto* type = std::get_if<Global>(&t->items[1]->v);
+  const auto* key = std::get_if<std::string>(&t->items[2]->v);
+  if (!type || !key) fail("unexpected persistent id (not a torch storage)");
+  const at::ScalarType dtype = storage_dtype(type->name, where_);
+  const int64_t numel = as_int(t->items[4]);
+  auto found = storages_.find(*key);
+  if (found == storages_.end()) {
+    const std::string bytes = records_(*key);
+    const size_t expected = static_cast<size_t>(numel) * at::elementSize(dtype);
+    if (bytes.size() < expected)
+      throw ModelError(where_ + ": storage data/" + *key + " holds " + std::to_string(bytes.size()) +
+                       " bytes, expected " + std::to_string(expected) + " (truncated file?)");
+    at::Tensor flat = at::empty({numel}, at::TensorOptions().dtype(dtype));
+    std::memcpy(flat.data_ptr(), bytes.data(), expected);
+    found = storages_.emplace(*key, flat).first;
+  }
+  return make(Storage{found->second});
+}
+
+ValuePtr Machine::rebuild_tensor(const Tuple& args) {
+  if (args.items.size() < 4) fail("_rebuild_tensor_v2 with too few arguments");
+  const auto* storage = std::get_if<Storage>(&args.items[0]->v);
+  if (!storage) fail("_rebuild_tensor_v2 without a storage");
+  const int64_t offset = as_int(args.items[1]);
+  const std::vector<int64_t> size = as_ints(args.items[2]);
+  const std::vector<int64_t> stride = as_ints(args.items[3]);
+  if (size.size() != stride.size()) fail("tensor size and stride disagree in rank");
+  int64_t last = offset;
+  bool empty = false;
+  for (size_t d = 0; d < size.size(); ++d) {
+    if (size[d] < 0 || stride[d] < 0) fail("negative tensor size or stride");
+    empty = empty || size[d] == 0;
+    if (size[d] > 0) last += (size[d] - 1) * stride[d];
+  }
+  if (offset < 0 || (!empty && last >= storage->flat.numel())) fail("tensor view reaches past its storage");
+  return make(storage->flat.as_strided(size, stride, offset).contiguous());
+}
+
+ValuePtr Machine::reduce(const ValuePtr& callable, const ValuePtr& args) {
+  const auto* g = std::get_if<Global>(&callable->v);
+  const auto* a = std::get_if<Tuple>(&args->v);
+  if (!g || !a) fail("REDUCE of something that is not a known global");
+  const std::string name = g->full();
+  if (name == "collections.OrderedDict" || name == "builtins.dict") return make(Dict{});
+  if (name == "torch._utils._rebuild_tensor_v2" || name == "torch._utils._rebuild_tensor") return rebuild_tensor(*a);
+  if (name == "torch._utils._rebuild_parameter" || name == "torch._utils._rebuild_parameter_with_state") {
+    if (a->items.empty() || !std::holds_alternative<at::Tensor>(a->items[0]->v)) fail("malformed parameter");
+    return a->items[0];
+  }
+  throw ModelError(where_ + ": data.pkl calls " + name +
+                   ", which a weights file of tensors does not contain; is this a CLIP state dict?");
+}
+
+// One opcode; false on STOP.
+bool Machine::step(unsigned char op) {
+  switch (op) {
+    case 0x80: read_uint(1); break;                     // PROTO
+    case 0x95: read_uint(8); break;                     // FRAME
+    case '.': return false;                             // STOP
+    case '}': stack_.push_back(make(Dict{})); break;    // EMPTY_DICT
+    case ']': stack_.push_back(make(List{})); break;    // EMPTY_LIST
+    case ')': stack_.push_back(make(Tuple{})); break;   // EMPTY_TUPLE
+    case '(': stack_.push_back(make(Mark{})); break;    // MARK
+    case 'N': stack_.push_back(make(None{})); break;
+    case 0x88: stack_.push_back(make(true)); break;     // NEWTRUE
+    case 0x89: stack_.push_back(make(false)); break;    // NEWFALSE
+    case 'K': stack_.push_back(make(static_cast<int64_t>(read_uint(1)))); break;
+    case 'M': stack_.push_back(make(static_cast<int64_t>(read_uint(2)))); break;
+    case 'J': stack_.push_back(make(static_cast<int64_t>(static_cast<int32_t>(read_uint(4))))); break;
+    case 0x8a: {                                        // LONG1
+      const size_t n = read_uint(1);
+      if (n > 8) fail("integer too large");
+      uint64_t v = n ? read_uint(n) : 0;
+      if (n > 0 && n < 8 && (v >> (8 * n - 1)) & 1) v |= ~uint64_t{0} << (8 * n);
+      stack_.push_back(make(static_cast<int64_t>(v)));
+      break;
+    }
+    case 'G': {                                         // BINFLOAT (big-endian)
+      need(8);
+      uint64_t bits = 0;
+      for (int i = 0; i < 8; ++i) bits = (bits << 8) | static_cast<unsigned char>(data_[pos_ + i]);
+      pos_ += 8;
+      double d;
+      std::memcpy(&d, &bits, 8);
+      stack_.push_back(make(d));
+      break;
+    }
+    case 'X': stack_.push_back(make(read_bytes(read_uint(4)))); break;      // BINUNICODE
+    case 0x8c: stack_.push_back(make(read_bytes(read_uint(1)))); break;     // SHORT_BINUNICODE
+    case 'T': stack_.push_back(make(read_bytes(read_uint(4)))); break;      // BINSTRING
+    case 'U': stack_.push_back(make(read_bytes(read_uint(1)))); break;      // SHORT_BINSTRING
+    case 'C': stack_.push_back(make(read_bytes(read_uint(1)))); break;      // SHORT_BINBYTES
+    case 'B': stack_.push_back(make(read_bytes(read_uint(4)))); break;      // BINBYTES
+    case 'c': {                                                             // GLOBAL
+      std::string module = read_line();
+      std::string name = read_line();
+      stack_.push_back(make(Global{module, name}));
+      break;
+    }
+    case 0x93: {                                                            // STACK_GLOBAL
+      const ValuePtr name = pop(), module = pop();
+      const auto* n = std::get_if<std::string>(&name->v);
+      const auto* m = std::get_if<std::string>(&module->v);
+      if (!n || !m) fail("STACK_GLOBAL without names");
+      stack_.push_back(make(Global{*m, *n}));
+      break;
+    }
+    case 'q': memo_[read_uint(1)] = top(); break;                           // BINPUT
+    case 'r': memo_[read_uint(4)] = top(); break;                           // LONG_BINPUT
+    case 0x94: memo_[static_cast<int64_t>(memo_.size())] = top(); break;    // MEMOIZE
+    case 'h':
+    case 'j': {                                                             // BINGET / LONG_BINGET
+      const auto it = memo_.find(static_cast<int64_t>(read_uint(op == 'h' ? 1 : 4)));
+      if (it == memo_.end()) fail("reference to an unknown memo entry");
+      stack_.push_back(it->second);
+      break;
+    }
+    case 't': stack_.push_back(make(Tuple{pop_to_mark()})); break;          // TUPLE
+    case 0x85: { auto a = pop(); stack_.push_back(make(Tuple{{a}})); break; }
+    case 0x86: { auto b = pop(), a = pop(); stack_.push_back(make(Tuple{{a, b}})); break; }
+    case 0x87: { auto c = pop(), b = pop(), a = pop(); stack_.push_back(make(Tuple{{a, b, c}})); break; }
+    case 'l': stack_.push_back(make(List{pop_to_mark()})); break;           // LIST
+    case 'a': { auto v = pop(); append_items({v}); break; }                 // APPEND
+    case 'e': append_items(pop_to_mark()); break;                           // APPENDS
+    case 's': { auto v = pop(), k = pop(); set_items({k, v}); break; }      // SETITEM
+    case 'u': set_items(pop_to_mark()); break;                              // SETITEMS
+    case 'Q': { auto pid = pop(); stack_.push_back(persistent_load(pid)); break; }  // BINPERSID
+    case 'R': { auto args = pop(), callable = pop(); stack_.push_back(reduce(callable, args)); break; }
+    case 'b': pop(); break;  // BUILD: an OrderedDict's _metadata; tensors need no state
+    default: {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", op);
+      fail(std::string("unsupported pickle opcode ") + hex + " (not a torch.save file of tensors?)");
+    }
+  }
+  return true;
+}
+
+ValuePtr Machine::run() {
+  while (true) {
+    need(1);
+    const auto op = static_cast<unsigned char>(data_[pos_++]);
+    if (!step(op)) break;
+  }
+  return pop();
+}
+
+void collect(const ValuePtr& value, const std::string& prefix, StateDict& out) {
+  if (const auto* t = std::get_if<at::Tensor>(&value->v)) {
+    out[prefix] = *t;
+    return;
+  }
+  const auto* dict = std::get_if<Dict>(&value->v);
+  if (!dict) return;  // ints, strings, hyperparameters stored beside the weights
+  for (const auto& [key, item] : dict->items) {
+    const auto* name = std::get_if<std::string>(&key->v);
+    if (!name) continue;
+    collect(item, prefix.empty() ? *name : prefix + "." + *name, out);
+  }
+}
+
+}  // namespace
+
+StateDict unpickle_state_dict(const std::string& pickle, const RecordLoader& records, const std::string& where) {
+  Machine machine(pickle, records, where);
+  const ValuePtr root = machine.run();
+  if (!std::holds_alternative<Dict>(root->v))
+    throw ModelError(where + ": data.pkl holds no dict of tensors; save the weights with torch.save(model.state_dict())");
+  StateDict out;
+  collect(root, "", out);
+  return out;
+}
+
+}  // namespace r3m::clip::detail

@@ -1,0 +1,22 @@
+#pragma once
+// Internal: a pickle (protocol 2-5) reader for the subset torch.save writes
+// for state dicts, including collections.OrderedDict, which libtorch 1.13's
+// own unpickler rejects.
+#include <ATen/core/Tensor.h>
+
+#include <functional>
+#include <string>
+
+#include "r3m/clip/weights.h"
+
+namespace r3m::clip::detail {
+
+/// Bytes of the archive record "data/<key>"; throws when it is missing.
+using RecordLoader = std::function<std::string(const std::string& key)>;
+
+/// Unpickles `pickle` (data.pkl) and returns every tensor it reaches through
+/// dicts (keys joined with '.' below the top level, e.g. {"state_dict": {...}}
+/// yields the inner names). `where` names the file in error messages.
+StateDict unpickle_state_dict(const std::string& pickle, const RecordLoader& records, const std::string& where);
+
+}  // namespace r3m::clip::detail

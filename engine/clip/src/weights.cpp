@@ -1,0 +1,192 @@
+// Format detection, torch.save archives and the Hugging Face name mapping.
+#include "r3m/clip/weights.h"
+
+#include <ATen/ATen.h>
+#include <caffe2/serialize/inline_container.h>
+
+#include <array>
+#include <cstring>
+#include <fstream>
+#include <regex>
+
+#include "pickle_reader.h"
+#include "r3m/core/errors.h"
+
+namespace r3m::clip {
+
+namespace {
+
+void check_is_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw FileNotFoundError("weights file " + path.string() +
+                            " does not exist; run `textr3mesh-cli fetch-model ViT-B/32` or pass a .pt/.safetensors file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw NotAFileError(path.string() + " is not a regular file");
+}
+
+std::string read_head(const std::filesystem::path& path, size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileAccessError("cannot open weights file " + path.string());
+  std::string head(n, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(n));
+  head.resize(static_cast<size_t>(in.gcount()));
+  return head;
+}
+
+bool looks_like_safetensors(const std::string& head) {
+  if (head.size() < 9) return false;
+  uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(static_cast<unsigned char>(head[i])) << (8 * i);
+  return n > 1 && n < (uint64_t{1} << 31) && head[8] == '{';
+}
+
+// Opens the zip with libtorch's reader and turns its errors into ours.
+std::unique_ptr<caffe2::serialize::PyTorchStreamReader> open_zip(const std::filesystem::path& path) {
+  try {
+    return std::make_unique<caffe2::serialize::PyTorchStreamReader>(path.string());
+  } catch (const c10::Error& e) {
+    throw ModelError("weights file " + path.string() +
+                     " is a damaged or truncated zip archive (" + std::string(e.what_without_backtrace()) + ")");
+  }
+}
+
+std::string record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
+                   const std::filesystem::path& path) {
+  try {
+    if (!zip.hasRecord(name)) throw ModelError("weights file " + path.string() + " has no record " + name);
+    auto [data, size] = zip.getRecord(name);
+    return std::string(static_cast<const char*>(data.get()), size);
+  } catch (const c10::Error& e) {
+    throw ModelError("weights file " + path.string() + ": cannot read record " + name + " (" +
+                     std::string(e.what_without_backtrace()) + "); the file may be truncated");
+  }
+}
+
+// Checkpoints of wrapped models prefix every name; the model does not care.
+std::string strip_prefixes(std::string name) {
+  for (const char* prefix : {"state_dict.", "module."})
+    if (name.rfind(prefix, 0) == 0) name = name.substr(std::strlen(prefix));
+  return name;
+}
+
+// One HF tensor name -> OpenAI name; empty when it is a q/k/v part or unknown.
+std::string hf_block_name(const std::string& rest) {
+  static const std::array<std::pair<const char*, const char*>, 8> parts = {{
+      {"self_attn.out_proj.weight", "attn.out_proj.weight"},
+      {"self_attn.out_proj.bias", "attn.out_proj.bias"},
+      {"layer_norm1.weight", "ln_1.weight"},
+      {"layer_norm1.bias", "ln_1.bias"},
+      {"layer_norm2.weight", "ln_2.weight"},
+      {"layer_norm2.bias", "ln_2.bias"},
+      {"mlp.fc1.weight", "mlp.c_fc.weight"},
+      {"mlp.fc1.bias", "mlp.c_fc.bias"},
+  }};
+  for (const auto& [hf, openai] : parts)
+    if (rest == hf) return openai;
+  if (rest == "mlp.fc2.weight") return "mlp.c_proj.weight";
+  if (rest == "mlp.fc2.bias") return "mlp.c_proj.bias";
+  return {};
+}
+
+const std::map<std::string, std::string>& hf_plain_names() {
+  static const std::map<std::string, std::string> names = {
+      {"text_model.embeddings.token_embedding.weight", "token_embedding.weight"},
+      {"text_model.embeddings.position_embedding.weight", "positional_embedding"},
+      {"text_model.final_layer_norm.weight", "ln_final.weight"},
+      {"text_model.final_layer_norm.bias", "ln_final.bias"},
+      {"vision_model.embeddings.class_embedding", "visual.class_embedding"},
+      {"vision_model.embeddings.patch_embedding.weight", "visual.conv1.weight"},
+      {"vision_model.embeddings.position_embedding.weight", "visual.positional_embedding"},
+      {"vision_model.pre_layrnorm.weight", "visual.ln_pre.weight"},
+      {"vision_model.pre_layrnorm.bias", "visual.ln_pre.bias"},
+      {"vision_model.post_layernorm.weight", "visual.ln_post.weight"},
+      {"vision_model.post_layernorm.bias", "visual.ln_post.bias"},
+      {"logit_scale", "logit_scale"}};
+  return names;
+}
+
+// q/k/v projections of one block, fused in the order nn.MultiheadAttention uses.
+void fuse_qkv(const StateDict& hf, const std::string& hf_block, const std::string& openai_block, StateDict& out) {
+  for (const char* kind : {"weight", "bias"}) {
+    std::vector<at::Tensor> parts;
+    for (const char* proj : {"q_proj", "k_proj", "v_proj"}) {
+      const auto it = hf.find(hf_block + "self_attn." + proj + "." + kind);
+      if (it == hf.end())
+        throw ModelError("safetensors weights lack " + hf_block + "self_attn." + proj + "." + kind +
+                         "; is this a complete CLIPModel checkpoint?");
+      parts.push_back(it->second);
+    }
+    out[openai_block + "attn.in_proj_" + kind] = at::cat(parts, 0).contiguous();
+  }
+}
+
+}  // namespace
+
+std::string format_name(WeightFormat format) {
+  switch (format) {
+    case WeightFormat::TorchScript: return "torchscript";
+    case WeightFormat::TorchSave: return "state_dict";
+    case WeightFormat::Safetensors: return "safetensors";
+  }
+  return "unknown";
+}
+
+StateDict read_torch_save(const std::filesystem::path& path) {
+  check_is_file(path);
+  auto zip = open_zip(path);
+  const std::string pickle = record(*zip, "data.pkl", path);
+  const auto loader = [&](const std::string& key) { return record(*zip, "data/" + key, path); };
+  StateDict stored = detail::unpickle_state_dict(pickle, loader, "weights file " + path.string());
+  StateDict out;
+  for (auto& [name, tensor] : stored) out[strip_prefixes(name)] = tensor;
+  return out;
+}
+
+StateDict from_hf_clip(const StateDict& hf) {
+  static const std::regex block(R"(^(text_model|vision_model)\.encoder\.layers\.(\d+)\.(.*)$)");
+  StateDict out;
+  for (const auto& [name, tensor] : hf) {
+    std::smatch m;
+    if (const auto plain = hf_plain_names().find(name); plain != hf_plain_names().end()) {
+      out[plain->second] = tensor;
+    } else if (name == "text_projection.weight") {
+      out["text_projection"] = tensor.t().contiguous();  // HF stores Linear [embed, width]
+    } else if (name == "visual_projection.weight") {
+      out["visual.proj"] = tensor.t().contiguous();
+    } else if (std::regex_match(name, m, block)) {
+      const std::string hf_block = m[1].str() + ".encoder.layers." + m[2].str() + ".";
+      const std::string openai_block =
+          std::string(m[1] == "text_model" ? "" : "visual.") + "transformer.resblocks." + m[2].str() + ".";
+      if (const std::string mapped = hf_block_name(m[3].str()); !mapped.empty()) {
+        out[openai_block + mapped] = tensor;
+      } else if (m[3].str().rfind("self_attn.q_proj.", 0) == 0 && !out.count(openai_block + "attn.in_proj_weight")) {
+        fuse_qkv(hf, hf_block, openai_block, out);
+      }
+    } else if (name.rfind("text_model.", 0) != 0 && name.rfind("vision_model.", 0) != 0) {
+      out[name] = tensor;  // already OpenAI naming (or unrelated: ignored later)
+    }
+  }
+  return out;
+}
+
+LoadedWeights load_weights(const std::filesystem::path& path) {
+  check_is_file(path);
+  const std::string head = read_head(path, 16);
+  if (head.rfind("PK\x03\x04", 0) == 0) {
+    auto zip = open_zip(path);
+    if (zip->hasRecord("constants.pkl") || zip->hasRecord("code/__torch__.py"))
+      return {read_torchscript(path), WeightFormat::TorchScript};
+    if (!zip->hasRecord("data.pkl"))
+      throw ModelError("weights file " + path.string() + " is a zip archive but neither a torch.save file nor a TorchScript model");
+    zip.reset();
+    return {read_torch_save(path), WeightFormat::TorchSave};
+  }
+  if (looks_like_safetensors(head)) return {from_hf_clip(read_safetensors(path)), WeightFormat::Safetensors};
+  if (head.size() >= 2 && static_cast<unsigned char>(head[0]) == 0x80)
+    throw ModelError("weights file " + path.string() +
+                     " uses the legacy (pre-1.6) torch.save format; re-save it with a current PyTorch");
+  throw ModelError("weights file " + path.string() +
+                   " is not a model file (expected a TorchScript/torch.save .pt archive or .safetensors)");
+}
+
+}  // namespace r3m::clip

@@ -1,0 +1,56 @@
+#pragma once
+/// What steers the stylization: a loss over one render set of the stylized
+/// mesh. Three kinds: a CLIP text prompt, a CLIP image prompt, and a target
+/// mesh (inverse rendering without CLIP). Several combine with weights.
+#include <ATen/core/Tensor.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "r3m/render/camera.h"
+#include "r3m/render/renderer.h"
+
+namespace r3m {
+
+/// The paper's three render sets (section 3.2).
+enum class RenderSetKind { Full, Local, Displ };
+
+/// One render set of the stylized mesh M^S, as a guidance sees it.
+struct RenderSet {
+  RenderSetKind kind = RenderSetKind::Full;
+  at::Tensor images;        ///< [B,3,H,W] float32 in [0,1], differentiable
+  at::Tensor vertices;      ///< [V,3] float32 stylized positions, differentiable
+  at::Tensor faces;         ///< [F,3] int64
+  Cameras cameras;          ///< the B cameras the images were rendered from
+  RenderOptions render;     ///< options the images were rendered with
+  std::optional<EdgeTopology> topology;  ///< edge topology of `faces` (built once per remesh)
+  std::uint64_t seed = 0;   ///< for the guidance's own randomness (augmentations)
+};
+
+/// A differentiable loss of one render set; lower is better.
+class Guidance {
+ public:
+  virtual ~Guidance() = default;
+  /// 0-dim float32 tensor, differentiable w.r.t. set.images / set.vertices.
+  virtual at::Tensor loss(const RenderSet& set) = 0;
+  /// How it reads in logs: "clip text 'a candle'".
+  virtual std::string describe() const = 0;
+};
+
+/// Weighted sum of several guidances (several prompts, or prompt + target).
+class CombinedGuidance : public Guidance {
+ public:
+  void add(double weight, std::unique_ptr<Guidance> guidance);
+  bool empty() const { return parts_.empty(); }
+  at::Tensor loss(const RenderSet& set) override;
+  std::string describe() const override;
+
+ private:
+  std::vector<std::pair<double, std::unique_ptr<Guidance>>> parts_;
+};
+
+}  // namespace r3m

@@ -1,0 +1,123 @@
+#pragma once
+/// One adaptive remesh pass (paper 3.4 as decided in METHOD-NOTES
+/// "Remeshing"): decisions from the stylized mesh M^S's density field,
+/// operations (split, collapse, flip, in that order) applied to the base mesh M.
+#include <ATen/core/Tensor.h>
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "r3m/mesh/mesh.h"
+#include "r3m/remesh/density.h"
+
+namespace r3m {
+
+/// Which vertices the collapse operation selects.
+enum class CollapseRule {
+  /// Kbar/K >= beta with beta > 1: flat, low-complexity regions (METHOD-NOTES default).
+  kFlat,
+  /// Kbar/K <= beta with beta < alpha: the literal section 3.4 formula.
+  kLiteral,
+};
+
+struct RemeshOptions {
+  /// Split every edge adjacent to a vertex with Kbar/K <= alpha, in (0,1)
+  /// (default 0.5: curvature at least twice the mean is "abnormally high").
+  float alpha = 0.5f;
+  /// Collapse threshold on Kbar/K (default 2: with kFlat, curvature at most half
+  /// the mean; with kLiteral it must be below alpha, e.g. 0.25).
+  float beta = 2.f;
+  /// Which vertices collapse (default kFlat, see CollapseRule).
+  CollapseRule collapse_rule = CollapseRule::kFlat;
+  /// Smoothing sweeps and kappa_min of the density field (see DensityOptions).
+  DensityOptions density;
+  /// Ceiling of the Kbar/K clamp in the collapse length limit (default 2): the
+  /// Eq. 13 targets never exceed the current lengths, so a flat region may
+  /// only coarsen if its limit may grow above them; 2 allows one halving of
+  /// the density per pass.
+  float kappa_max = 2.f;
+  /// A collapse is rejected when it makes an edge longer than this factor times
+  /// the local limit (default 4/3, METHOD-NOTES).
+  float collapse_length_factor = 4.f / 3.f;
+  /// Splits stop once the base mesh has this many vertices (default 200000:
+  /// a CPU iteration stays interactive below it).
+  std::size_t max_vertices = 200000;
+  /// Edges shorter than twice this are not split, as a fraction of the largest
+  /// bounding-box side (default 0.002: the NSF's Fourier features cannot
+  /// resolve detail much finer than 1/500 of the unit box).
+  float min_edge_length = 0.002f;
+  /// A collapse or flip is rejected when a new face's normal turns more than
+  /// this from the normal it replaces, in degrees (default 60; 90 would only
+  /// forbid outright flipped normals, 60 also keeps slivers and folds out).
+  float max_normal_change_degrees = 60.f;
+  /// A collapse or flip may not create a face angle below this, in degrees,
+  /// unless the faces it replaces already had one as small (default 15):
+  /// without it, valence-driven flips on an irregular input make slivers
+  /// (the candle's smallest angle fell from 16.6 to 0.004 degrees in one pass).
+  float min_angle_degrees = 15.f;
+  /// An edge is not flipped when its two faces meet at more than this angle,
+  /// in degrees (default 30): flipping across a crease cuts the feature off
+  /// (a cube's edge) and changes the surface area.
+  float max_flip_dihedral_degrees = 30.f;
+  bool split = true;     ///< run the split operation
+  bool collapse = true;  ///< run the collapse operation
+  bool flip = true;      ///< run the flip operation
+};
+
+/// A vertex added by a split, at the midpoint of its parents' base positions.
+struct SplitRecord {
+  VertexId id = 0;                     ///< fresh id of the new vertex
+  std::array<VertexId, 2> parents{};   ///< ids of the split edge's endpoints
+  Vec3 position{0.f, 0.f, 0.f};        ///< base-mesh position
+};
+
+/// An edge collapse: `removed` merged into `survivor`, which keeps its id and position.
+struct CollapseRecord {
+  VertexId removed = 0;
+  VertexId survivor = 0;
+  Vec3 position{0.f, 0.f, 0.f};  ///< survivor's base-mesh position (the marker)
+};
+
+/// An edge flip: the edge between `old_edge` became the edge between `new_edge`.
+struct FlipRecord {
+  std::array<VertexId, 2> old_edge{};
+  std::array<VertexId, 2> new_edge{};
+  std::array<Vec3, 2> new_positions{};  ///< base positions of new_edge's endpoints
+};
+
+/// What one pass did (markers for the viewer, counts for logs).
+struct RemeshReport {
+  std::vector<SplitRecord> splits;
+  std::vector<CollapseRecord> collapses;
+  std::vector<FlipRecord> flips;
+  std::size_t split_candidates = 0;     ///< edges selected for splitting
+  std::size_t collapse_candidates = 0;  ///< vertices selected for collapsing
+  std::size_t flip_candidates = 0;      ///< edges whose flip would lower Phi
+  std::size_t vertices_before = 0, faces_before = 0;
+  std::size_t vertices_after = 0, faces_after = 0;
+  double seconds = 0.0;  ///< wall time of the pass
+
+  bool changed() const { return !splits.empty() || !collapses.empty() || !flips.empty(); }
+};
+
+/// Throws ConfigError when an option is outside its valid range.
+void validate(const RemeshOptions& options);
+
+/// One remesh pass on `base` (M), with decisions from the stylized positions
+/// `stylized_positions` ([n,3] float32, rows in to_tensors(base) order: M^S
+/// shares M's topology). Operations are applied one at a time, each checked
+/// topologically (OpenMesh) and geometrically on M (no flipped normals, no
+/// zero-area face, no edge above the local limit after a collapse, no
+/// boundary-to-interior collapse). Deleted elements are garbage-collected, so
+/// handles change; ids stay with their vertices. Throws InputError (shape,
+/// dtype, row count), NonFiniteError (NaN in either mesh) or ConfigError; an
+/// empty mesh or an empty selection gives a report with no operation.
+RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {});
+
+/// Carries per-vertex target lengths across a pass: each split vertex gets the
+/// mean of its parents' targets (when both have one). Collapsed ids simply
+/// stop matching; survivors keep theirs.
+void carry_over(TargetLengths& targets, const RemeshReport& report);
+
+}  // namespace r3m

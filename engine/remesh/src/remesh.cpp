@@ -1,0 +1,368 @@
+#include "r3m/remesh/remesh.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+#include "detail.h"
+#include "r3m/core/errors.h"
+#include "r3m/mesh/normalize.h"
+#include "r3m/remesh/quality.h"
+
+namespace r3m {
+
+namespace {
+
+using VH = TriMesh::VertexHandle;
+using EH = TriMesh::EdgeHandle;
+using HH = TriMesh::HalfedgeHandle;
+using FH = TriMesh::FaceHandle;
+using Vec3d = OpenMesh::Vec3d;
+
+constexpr double kDegrees = M_PI / 180.0;
+
+Vec3d to_d(const Vec3& p) { return Vec3d(p[0], p[1], p[2]); }
+
+// Twice the area, along the face normal, of the counter-clockwise triangle (a, b, c).
+Vec3d area_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) { return OpenMesh::cross(b - a, c - a); }
+
+// Whether `after` is a non-degenerate triangle normal within the angle whose
+// cosine is `min_cos` of `before` (both unnormalized area normals).
+bool normal_kept(const Vec3d& before, const Vec3d& after, double min_area2, double min_cos) {
+  const double len_after = after.norm(), len_before = before.norm();
+  if (len_after <= min_area2 || len_before <= 0.0) return false;
+  return OpenMesh::dot(before, after) > min_cos * len_before * len_after;
+}
+
+// Smallest corner angle of triangle (a, b, c), in radians.
+double min_angle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  const Vec3d p[3] = {a, b, c};
+  double smallest = M_PI;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3d u = p[(i + 1) % 3] - p[i], w = p[(i + 2) % 3] - p[i];
+    const double denom = u.norm() * w.norm();
+    if (denom <= 0.0) return 0.0;
+    smallest = std::min(smallest, std::acos(std::clamp(OpenMesh::dot(u, w) / denom, -1.0, 1.0)));
+  }
+  return smallest;
+}
+
+// The pass's state: per-vertex decisions from M^S indexed by base handle, the
+// thresholds in base-mesh units, and the three operations. Vertices added by
+// splits are appended (NaN ratio: never selected again within the pass).
+class Remesher {
+ public:
+  Remesher(Mesh& mesh, const DensityField& field, const RemeshOptions& options, double scale)
+      : mesh_(mesh), tri_(mesh.tri()), options_(options) {
+    const auto handles = remesh_detail::live_vertices(tri_);
+    ratio_.assign(tri_.n_vertices(), std::numeric_limits<float>::quiet_NaN());
+    limit_.assign(tri_.n_vertices(), 0.f);
+    for (std::size_t row = 0; row < handles.size(); ++row) {
+      const int v = handles[row].idx();
+      ratio_[v] = field.ratio[row];
+      const float clamped = std::clamp(field.ratio[row], options.density.kappa_min, options.kappa_max);
+      limit_[v] = options.collapse_length_factor * field.mean_length[row] * clamped;
+    }
+    min_split_length_ = 2.0 * options.min_edge_length * scale;
+    // Faces below a 2e-6 relative side are treated as zero-area (float
+    // positions carry ~1e-7 relative error).
+    min_area2_ = (2e-6 * scale) * (2e-6 * scale);
+    normal_cos_ = std::cos(options.max_normal_change_degrees * kDegrees);
+    dihedral_cos_ = std::cos(options.max_flip_dihedral_degrees * kDegrees);
+    min_angle_ = options.min_angle_degrees * kDegrees;
+  }
+
+  void split_pass(RemeshReport& report);
+  void collapse_pass(RemeshReport& report);
+  void flip_pass(RemeshReport& report);
+
+ private:
+  Vec3d point(VH v) const { return to_d(tri_.point(v)); }
+  double length(EH e) const { return (point(tri_.to_vertex_handle(tri_.halfedge_handle(e, 0))) -
+                                      point(tri_.from_vertex_handle(tri_.halfedge_handle(e, 0)))).norm(); }
+  bool collapse_selected(VH v) const;
+  std::vector<std::pair<double, EH>> split_candidates(RemeshReport& report) const;
+  bool split_ok(EH e, const Vec3d& mid) const;
+  void split_edge(EH e, RemeshReport& report);
+  bool try_collapse_vertex(VH v, RemeshReport& report);
+  bool collapse_ok(HH h) const;
+  bool flip_ok(EH e) const;
+  std::array<VH, 4> flip_quad(EH e) const;
+
+  Mesh& mesh_;
+  TriMesh& tri_;
+  const RemeshOptions& options_;
+  std::vector<float> ratio_;  // Kbar/K of M^S by base handle index
+  std::vector<float> limit_;  // longest edge a collapse may create around a vertex
+  double min_split_length_ = 0.0;
+  double min_area2_ = 0.0;
+  double normal_cos_ = 0.5;
+  double dihedral_cos_ = 0.0;
+  double min_angle_ = 0.0;  // radians
+};
+
+// ---- split ---------------------------------------------------------------
+
+std::vector<std::pair<double, EH>> Remesher::split_candidates(RemeshReport& report) const {
+  std::vector<char> marked(tri_.n_edges(), 0);
+  std::vector<std::pair<double, EH>> out;
+  for (auto v : tri_.vertices()) {
+    if (!(ratio_[v.idx()] <= options_.alpha)) continue;
+    for (auto e : v.edges()) {
+      if (marked[e.idx()]) continue;
+      marked[e.idx()] = 1;
+      ++report.split_candidates;
+      const double len = length(e);
+      if (len >= min_split_length_) out.emplace_back(len, e);
+    }
+  }
+  // Longest first, so that the vertex cap cuts the least useful splits.
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.first > b.first || (a.first == b.first && a.second.idx() < b.second.idx());
+  });
+  return out;
+}
+
+// A midpoint split is planar, but in float a sliver's halves can round to
+// zero area: skip those.
+bool Remesher::split_ok(EH e, const Vec3d& mid) const {
+  for (int side = 0; side < 2; ++side) {
+    const HH h = tri_.halfedge_handle(e, side);
+    if (tri_.is_boundary(h)) continue;
+    const Vec3d a = point(tri_.from_vertex_handle(h)), b = point(tri_.to_vertex_handle(h));
+    const Vec3d c = point(tri_.to_vertex_handle(tri_.next_halfedge_handle(h)));
+    if (area_normal(a, mid, c).norm() <= min_area2_ || area_normal(mid, b, c).norm() <= min_area2_) return false;
+  }
+  return true;
+}
+
+void Remesher::split_edge(EH e, RemeshReport& report) {
+  const HH h = tri_.halfedge_handle(e, 0);
+  const VH a = tri_.from_vertex_handle(h), b = tri_.to_vertex_handle(h);
+  const Vec3 mid = (tri_.point(a) + tri_.point(b)) * 0.5f;
+  if (!split_ok(e, to_d(mid))) return;
+  // Mesh::add_vertex hands out the fresh id, so next_id stays right.
+  const VH v = mesh_.add_vertex(mid);
+  tri_.set_color(v, (tri_.color(a) + tri_.color(b)) * 0.5f);
+  tri_.split(e, v);
+  ratio_.push_back(std::numeric_limits<float>::quiet_NaN());
+  limit_.push_back(0.5f * (limit_[a.idx()] + limit_[b.idx()]));
+  report.splits.push_back({mesh_.id(v), {mesh_.id(a), mesh_.id(b)}, mid});
+}
+
+void Remesher::split_pass(RemeshReport& report) {
+  for (const auto& [len, e] : split_candidates(report)) {
+    if (tri_.n_vertices() >= options_.max_vertices) break;
+    split_edge(e, report);
+  }
+}
+
+// ---- collapse ------------------------------------------------------------
+
+bool Remesher::collapse_selected(VH v) const {
+  const float r = ratio_[v.idx()];
+  if (std::isnan(r)) return false;
+  return options_.collapse_rule == CollapseRule::kFlat ? r >= options_.beta : r <= options_.beta;
+}
+
+// Topology by OpenMesh; geometry here: the survivor's new edges stay under the
+// local limit, and every face that survives keeps its orientation and area.
+bool Remesher::collapse_ok(HH h) const {
+  if (!tri_.is_collapse_ok(h)) return false;
+  const VH u = tri_.from_vertex_handle(h), w = tri_.to_vertex_handle(h);
+  // A boundary vertex merged into the interior would pull the boundary inwards.
+  if (tri_.is_boundary(u) && !tri_.is_boundary(tri_.edge_handle(h))) return false;
+  const double limit = std::min(limit_[u.idx()], limit_[w.idx()]);
+  const Vec3d pw = point(w);
+  for (auto x : tri_.vv_range(u)) {
+    if (x != w && (point(x) - pw).norm() > limit) return false;
+  }
+  const FH f0 = tri_.face_handle(h), f1 = tri_.face_handle(tri_.opposite_halfedge_handle(h));
+  double angle_before = M_PI, angle_after = M_PI;
+  for (auto f : tri_.vf_range(u)) {
+    if (f == f0 || f == f1) continue;
+    Vec3d before[3], after[3];
+    int k = 0;
+    for (auto x : tri_.fv_range(f)) {
+      before[k] = point(x);
+      after[k] = x == u ? pw : before[k];
+      ++k;
+    }
+    const Vec3d n_before = area_normal(before[0], before[1], before[2]);
+    const Vec3d n_after = area_normal(after[0], after[1], after[2]);
+    if (!normal_kept(n_before, n_after, min_area2_, normal_cos_)) return false;
+    angle_before = std::min(angle_before, min_angle(before[0], before[1], before[2]));
+    angle_after = std::min(angle_after, min_angle(after[0], after[1], after[2]));
+  }
+  return angle_after >= std::min(angle_before, min_angle_);
+}
+
+// The shortest edge that passes the checks; the neighbour survives.
+bool Remesher::try_collapse_vertex(VH v, RemeshReport& report) {
+  std::vector<std::pair<double, HH>> outgoing;
+  for (auto h : tri_.voh_range(v)) outgoing.emplace_back(length(tri_.edge_handle(h)), h);
+  std::sort(outgoing.begin(), outgoing.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first || (a.first == b.first && a.second.idx() < b.second.idx()); });
+  for (const auto& [len, h] : outgoing) {
+    if (!collapse_ok(h)) continue;
+    const VH w = tri_.to_vertex_handle(h);
+    report.collapses.push_back({mesh_.id(v), mesh_.id(w), tri_.point(w)});
+    tri_.collapse(h);
+    return true;
+  }
+  return false;
+}
+
+void Remesher::collapse_pass(RemeshReport& report) {
+  std::vector<std::pair<double, VH>> candidates;
+  for (auto v : tri_.vertices()) {
+    if (!collapse_selected(v)) continue;
+    double shortest = std::numeric_limits<double>::infinity();
+    for (auto e : v.edges()) shortest = std::min(shortest, length(e));
+    candidates.emplace_back(shortest, v);
+  }
+  report.collapse_candidates = candidates.size();
+  // Smallest edges first (paper: "collapse the smallest edge").
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first || (a.first == b.first && a.second.idx() < b.second.idx()); });
+  for (const auto& [len, v] : candidates) {
+    if (!tri_.status(v).deleted()) try_collapse_vertex(v, report);
+  }
+}
+
+// ---- flip ----------------------------------------------------------------
+
+// {v0, v1, c, d}: the edge v1->v0 (halfedge 0), and the opposite corners of
+// its faces (v1, v0, c) and (v0, v1, d). After a flip the edge is c-d.
+std::array<VH, 4> Remesher::flip_quad(EH e) const {
+  const HH h0 = tri_.halfedge_handle(e, 0), h1 = tri_.halfedge_handle(e, 1);
+  return {tri_.to_vertex_handle(h0), tri_.to_vertex_handle(h1), tri_.to_vertex_handle(tri_.next_halfedge_handle(h0)),
+          tri_.to_vertex_handle(tri_.next_halfedge_handle(h1))};
+}
+
+// Palfinger's check: the new faces' normals agree with the mean normal of the
+// old two. Added: no flip across a crease (see max_flip_dihedral_degrees).
+bool Remesher::flip_ok(EH e) const {
+  if (!tri_.is_flip_ok(e)) return false;
+  const auto [v0, v1, c, d] = flip_quad(e);
+  const Vec3d p0 = point(v0), p1 = point(v1), pc = point(c), pd = point(d);
+  const Vec3d n0 = area_normal(p1, p0, pc), n1 = area_normal(p0, p1, pd);
+  if (n0.norm() <= 0.0 || n1.norm() <= 0.0) return false;
+  const Vec3d u0 = n0 / n0.norm(), u1 = n1 / n1.norm();
+  if (OpenMesh::dot(u0, u1) < dihedral_cos_) return false;
+  const Vec3d mean = u0 + u1;
+  if (!normal_kept(mean, area_normal(p1, pd, pc), min_area2_, normal_cos_) ||
+      !normal_kept(mean, area_normal(pd, p0, pc), min_area2_, normal_cos_)) {
+    return false;
+  }
+  const double angle_before = std::min(min_angle(p1, p0, pc), min_angle(p0, p1, pd));
+  const double angle_after = std::min(min_angle(p1, pd, pc), min_angle(pd, p0, pc));
+  return angle_after >= std::min(angle_before, min_angle_);
+}
+
+void Remesher::flip_pass(RemeshReport& report) {
+  // Valence errors once (Eq. 17), not four circulations per edge.
+  std::vector<int> error(tri_.n_vertices(), 0);
+  for (auto v : tri_.vertices()) error[v.idx()] = valence_error(tri_, v);
+  std::vector<std::pair<int, EH>> candidates;
+  for (auto e : tri_.edges()) {
+    if (tri_.is_boundary(e)) continue;
+    const auto q = flip_quad(e);
+    // Eq. 18 with dw = -1 on the old edge's ends and +1 on the new edge's.
+    const int delta = 4 - 2 * (error[q[0].idx()] + error[q[1].idx()]) + 2 * (error[q[2].idx()] + error[q[3].idx()]);
+    if (delta < 0) candidates.emplace_back(delta, e);
+  }
+  report.flip_candidates = candidates.size();
+  std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Independent set: a flip touches four vertices; none may be shared with an
+  // applied flip, so every applied flip's Delta Phi is exactly the ranked one.
+  std::vector<char> touched(tri_.n_vertices(), 0);
+  for (const auto& [delta, e] : candidates) {
+    const auto q = flip_quad(e);
+    if (std::any_of(q.begin(), q.end(), [&](VH v) { return touched[v.idx()] != 0; })) continue;
+    if (!flip_ok(e)) continue;
+    for (VH v : q) touched[v.idx()] = 1;
+    tri_.flip(e);
+    report.flips.push_back({{mesh_.id(q[0]), mesh_.id(q[1])}, {mesh_.id(q[2]), mesh_.id(q[3])},
+                            {tri_.point(q[2]), tri_.point(q[3])}});
+  }
+}
+
+double largest_side(const Mesh& mesh) {
+  const BoundingBox box = bounding_box(mesh);
+  const Vec3 size = box.max - box.min;
+  const double side = std::max({size[0], size[1], size[2]});
+  return side > 0.0 ? side : 1.0;
+}
+
+void require_range(bool ok, const std::string& what) {
+  if (!ok) throw ConfigError("remesh option " + what);
+}
+
+}  // namespace
+
+void validate(const RemeshOptions& o) {
+  validate(o.density);
+  require_range(o.alpha > 0.f && o.alpha < 1.f, "alpha must be in (0, 1), got " + std::to_string(o.alpha));
+  if (o.collapse_rule == CollapseRule::kFlat) {
+    require_range(o.beta > 1.f, "beta must be > 1 with the flat collapse rule (Kbar/K >= beta selects flat regions), got " +
+                                    std::to_string(o.beta));
+  } else {
+    require_range(o.beta > 0.f && o.beta <= o.alpha,
+                  "beta must be in (0, alpha] with the literal collapse rule, got " + std::to_string(o.beta));
+  }
+  require_range(o.kappa_max >= 1.f && std::isfinite(o.kappa_max), "kappa_max must be finite and >= 1, got " +
+                                                                      std::to_string(o.kappa_max));
+  require_range(o.collapse_length_factor > 0.f && std::isfinite(o.collapse_length_factor),
+                "collapse_length_factor must be finite and > 0, got " + std::to_string(o.collapse_length_factor));
+  require_range(o.min_edge_length >= 0.f && o.min_edge_length < 1.f,
+                "min_edge_length must be in [0, 1) (a fraction of the bounding box), got " +
+                    std::to_string(o.min_edge_length));
+  require_range(o.max_normal_change_degrees > 0.f && o.max_normal_change_degrees <= 90.f,
+                "max_normal_change_degrees must be in (0, 90], got " + std::to_string(o.max_normal_change_degrees));
+  require_range(o.min_angle_degrees >= 0.f && o.min_angle_degrees < 60.f,
+                "min_angle_degrees must be in [0, 60), got " + std::to_string(o.min_angle_degrees));
+  require_range(o.max_flip_dihedral_degrees >= 0.f && o.max_flip_dihedral_degrees <= 180.f,
+                "max_flip_dihedral_degrees must be in [0, 180], got " + std::to_string(o.max_flip_dihedral_degrees));
+}
+
+RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(options);
+  remesh_detail::require_finite_points(base.tri(), "base mesh");
+  const DensityField field = compute_density(base, stylized_positions, options.density);
+  RemeshReport report;
+  report.vertices_before = base.n_vertices();
+  report.faces_before = base.n_faces();
+  {
+    Remesher remesher(base, field, options, largest_side(base));
+    if (options.split) remesher.split_pass(report);
+    if (options.collapse) remesher.collapse_pass(report);
+    if (options.flip) remesher.flip_pass(report);
+  }
+  if (!report.collapses.empty()) base.garbage_collection();
+  report.vertices_after = base.n_vertices();
+  report.faces_after = base.n_faces();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+void carry_over(TargetLengths& targets, const RemeshReport& report) {
+  std::unordered_map<VertexId, float> length_of;
+  length_of.reserve(targets.ids.size() + report.splits.size());
+  for (std::size_t i = 0; i < targets.ids.size(); ++i) length_of.emplace(targets.ids[i], targets.lengths[i]);
+  for (const SplitRecord& s : report.splits) {
+    const auto a = length_of.find(s.parents[0]), b = length_of.find(s.parents[1]);
+    if (a == length_of.end() || b == length_of.end()) continue;
+    const float mean = 0.5f * (a->second + b->second);
+    length_of.emplace(s.id, mean);
+    targets.ids.push_back(s.id);
+    targets.lengths.push_back(mean);
+  }
+}
+
+}  // namespace r3m

@@ -1,0 +1,87 @@
+#pragma once
+/// Every hyperparameter of a stylization run, with its paper / Text2Mesh
+/// default, in one struct that round-trips through JSON.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "r3m/nsf/style_field.h"
+#include "r3m/remesh/remesh.h"
+
+namespace r3m {
+
+/// A text prompt and its weight in the combined guidance.
+struct WeightedPrompt {
+  std::string text;
+  double weight = 1.0;
+};
+
+struct StylizeConfig {
+  // Guidance: text prompts, an image prompt, and/or a target mesh.
+  std::vector<WeightedPrompt> prompts;  ///< CLIP text prompts
+  std::string image_prompt;             ///< PNG/JPEG for CLIP image guidance ("" = none)
+  double image_weight = 1.0;            ///< weight of the image prompt
+  std::string target_mesh;              ///< mesh for inverse-rendering guidance ("" = none)
+  double target_weight = 1.0;           ///< weight of the target-mesh guidance
+  std::string model;                    ///< CLIP weights file (any supported format)
+  std::string vocab;                    ///< CLIP BPE vocabulary (.txt.gz)
+  bool bf16 = false;                    ///< CLIP matmuls in bf16 (~2-3x faster, cosine ~0.99)
+
+  // Optimization (Text2Mesh demos).
+  int64_t iterations = 1500;     ///< total iterations
+  std::uint64_t seed = 0;        ///< seeds the NSF, the views and the augmentations
+  double learning_rate = 5e-4;   ///< Adam learning rate
+  double lr_decay = 0.9;         ///< learning rate factor every lr_decay_every iterations
+  int64_t lr_decay_every = 100;  ///< iterations between decays
+  double normal_r = 0.4;         ///< r of the displacement schedule lambda = (1 - r)^((i-1)/100)
+
+  // Views (section 3.2).
+  int64_t n_views = 5;            ///< n_theta views per set
+  double view_std = 4.0;          ///< spread of the front-view sampler
+  double center_azim_deg = 0.0;   ///< front-view center azimuth, degrees
+  double center_elev_deg = 0.0;   ///< front-view center elevation, degrees
+  double radius = 1.5;            ///< camera distance of the full set
+  double local_min_radius = 1.0;  ///< local/displ radii ~ U(local_min_radius, radius)
+  int64_t render_size = 224;      ///< render resolution (CLIP's input size for ViT-B/32)
+  std::array<double, 3> background{1.0, 1.0, 1.0};  ///< render background (white)
+  bool antialias = true;          ///< silhouette gradients (false = Text2Mesh-exact renders)
+
+  // Loss weights (Eq. 8 and 15).
+  double weight_full = 1.0;     ///< w_s of the full set
+  double weight_local = 1.0;    ///< w_s of the local set
+  double weight_displ = 1.0;    ///< w_s of the grey displ set
+  double density_weight = 150;  ///< w_E of the adaptive density energy (0 disables it)
+
+  // Remeshing (section 3.4).
+  bool remesh = true;          ///< run remesh passes during optimization
+  int64_t remesh_every = 10;   ///< n_r
+  int64_t prior_every = 10;    ///< n_iter: iterations between refreshes of the density prior M'
+  NsfOptions nsf;              ///< the style field (its seed is overridden by `seed`)
+  RemeshOptions remesh_options;  ///< split / collapse / flip thresholds
+
+  // Outputs.
+  int64_t render_every = 100;      ///< iterations between render grids (0 = only at the end)
+  int64_t checkpoint_every = 100;  ///< iterations between checkpoints (0 = only at the end)
+  int threads = 0;                 ///< libtorch threads (0 = all cores)
+};
+
+/// Throws ConfigError naming the first invalid field ("learning_rate must be > 0, got -1").
+void validate(const StylizeConfig& config);
+
+/// Pretty-printed JSON of every field.
+std::string config_to_json(const StylizeConfig& config);
+
+/// Parses JSON (a subset of fields is fine: the rest keep their defaults).
+/// Throws ConfigError naming an unknown or mistyped field, then validates.
+StylizeConfig config_from_json(const std::string& json);
+
+/// Dotted names of every field ("learning_rate", "nsf.sigma", ...).
+std::vector<std::string> config_field_names();
+
+/// Sets one field from a JSON value ("learning_rate", "0.001"), as the
+/// viewer's hyperparameter panel does. Returns true when the change only
+/// takes effect after a restart (the field shapes the NSF or the inputs).
+bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value);
+
+}  // namespace r3m

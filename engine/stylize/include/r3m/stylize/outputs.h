@@ -1,0 +1,26 @@
+#pragma once
+/// A run's files: final and base meshes (OBJ + PLY with vertex colors, input
+/// coordinates), config.json, log.jsonl (one line per iteration) and PNG
+/// grids of the views. Every file is written atomically.
+#include <filesystem>
+#include <string>
+
+#include "r3m/stylize/session.h"
+
+namespace r3m {
+
+/// One JSON object per line, one line per iteration.
+std::string log_jsonl(const std::vector<IterationLog>& history);
+
+/// Parses what log_jsonl wrote.
+std::vector<IterationLog> parse_log_jsonl(const std::string& text);
+
+/// Renders the stylized mesh of `snapshot` from `n_views` front views (seeded)
+/// and tiles them into one [3, size, n_views * size] image, written as PNG.
+void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path);
+
+/// Writes mesh.obj/.ply (stylized), base.obj/.ply, config.json, log.jsonl and
+/// renders/final.png into `dir` (created if missing).
+void write_outputs(const Session& session, const std::filesystem::path& dir);
+
+}  // namespace r3m

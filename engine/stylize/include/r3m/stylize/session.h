@@ -1,0 +1,134 @@
+#pragma once
+/// A stylization run: the only thing the CLI and the viewer drive. One
+/// iteration is step(); start() runs iterations on a worker thread that the
+/// caller pauses, resumes, single-steps and stops. After every iteration an
+/// immutable Snapshot is published; reading it never blocks the optimizer.
+#include <ATen/core/Tensor.h>
+
+#include <condition_variable>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "r3m/guidance/guidance.h"
+#include "r3m/mesh/mesh.h"
+#include "r3m/mesh/normalize.h"
+#include "r3m/remesh/remesh.h"
+#include "r3m/stylize/config.h"
+
+namespace r3m {
+
+/// What one iteration measured.
+struct IterationLog {
+  int64_t iteration = 0;                 ///< 1-based
+  double loss = 0;                       ///< total loss
+  std::map<std::string, double> terms;   ///< "full", "local", "displ", "density"
+  double lambda = 1;                     ///< displacement schedule weight
+  double learning_rate = 0;              ///< after the schedule
+  std::size_t vertices = 0, faces = 0;   ///< base mesh after this iteration
+  std::map<std::string, double> seconds; ///< per stage: nsf, render, guidance, backward, density, remesh
+  bool skipped = false;                  ///< non-finite loss or gradient: no step taken
+};
+
+/// An immutable copy of the run's state, published after each iteration.
+struct Snapshot {
+  int64_t iteration = 0;
+  at::Tensor vertices;      ///< [n,3] float32 stylized positions (unit box)
+  at::Tensor faces;         ///< [m,3] int64
+  at::Tensor colors;        ///< [n,3] float32 in [0,1]
+  at::Tensor base_vertices; ///< [n,3] float32 base mesh M (NSF input)
+  at::Tensor ids;           ///< [n] int64 stable vertex ids
+  at::Tensor mean_length;   ///< [n] float32 l_p of the stylized mesh
+  at::Tensor complexity;    ///< [n] float32 K_p
+  at::Tensor ratio;         ///< [n] float32 Kbar/K_p
+  RemeshReport last_remesh; ///< markers of the latest pass
+  std::vector<IterationLog> history;  ///< every iteration so far
+  at::Tensor views;         ///< [B,3,H,W] float32 last full-set renders
+  bool running = false, paused = false, finished = false;
+};
+
+class Session {
+ public:
+  /// `base` in any coordinates (normalized to the unit box here; exports go
+  /// back through the inverse transform). Throws ConfigError for an invalid
+  /// config and InputError when `guidance` is null.
+  Session(Mesh base, StylizeConfig config, std::unique_ptr<Guidance> guidance);
+  ~Session();  ///< stops the worker
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// One iteration on the calling thread (not while the worker runs).
+  IterationLog step();
+
+  // Worker control; every call returns at once.
+  void start();         ///< run until config.iterations or stop()
+  void pause();
+  void resume();
+  void step_once();     ///< while paused: run exactly one iteration
+  void stop();          ///< finish the current iteration, then end the worker
+  void wait();          ///< block until the worker has ended
+
+  /// Changes a hyperparameter (JSON value), applied before the next
+  /// iteration. Returns true when it only takes effect after a restart.
+  bool set_field(const std::string& field, const std::string& json_value);
+
+  /// Replaces the guidance before the next iteration (a new prompt).
+  void set_guidance(std::unique_ptr<Guidance> guidance);
+
+  /// The latest snapshot (never null after construction).
+  std::shared_ptr<const Snapshot> snapshot() const;
+
+  /// Called on the worker after each iteration (progress bars, logs).
+  void on_iteration(std::function<void(const IterationLog&)> callback);
+
+  const StylizeConfig& config() const { return config_; }
+  const NormalizeTransform& transform() const { return transform_; }
+  int64_t iteration() const;
+
+  /// Writes everything the next iteration depends on (NSF, Adam state, mesh,
+  /// ids, prior, iteration, history, config) to `path`, atomically. Not
+  /// while the worker runs.
+  void save_checkpoint(const std::filesystem::path& path) const;
+
+  /// A session that continues a checkpoint exactly as the uninterrupted run
+  /// would (same thread count). Throws InputError for a file that is no
+  /// checkpoint.
+  static std::unique_ptr<Session> resume(const std::filesystem::path& path, std::unique_ptr<Guidance> guidance);
+
+  /// The config a checkpoint was written with (to rebuild its guidance).
+  static StylizeConfig checkpoint_config(const std::filesystem::path& path);
+
+  /// The stylized mesh (displaced, colored) in input coordinates.
+  Mesh stylized_mesh() const;
+  /// The base mesh M (remeshed, undisplaced) in input coordinates.
+  Mesh base_mesh() const;
+
+ private:
+  struct Optimizer;
+  Session() = default;  // for resume()
+  void worker_loop();
+  void apply_pending();
+  void publish(const IterationLog* log, const at::Tensor& views);
+
+  StylizeConfig config_;
+  NormalizeTransform transform_;
+  std::unique_ptr<Optimizer> opt_;  // mesh, NSF, Adam, prior: touched only by the stepping thread
+
+  mutable std::mutex control_mutex_;
+  std::condition_variable control_cv_;
+  bool running_ = false, paused_ = false, stop_requested_ = false, step_requested_ = false, finished_ = false;
+  std::vector<std::pair<std::string, std::string>> pending_fields_;
+  std::unique_ptr<Guidance> pending_guidance_;
+  std::function<void(const IterationLog&)> callback_;
+  std::thread worker_;
+
+  mutable std::mutex snapshot_mutex_;  // held only to swap or copy the pointer
+  std::shared_ptr<const Snapshot> snapshot_;
+};
+
+}  // namespace r3m

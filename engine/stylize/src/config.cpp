@@ -1,0 +1,215 @@
+#include "r3m/stylize/config.h"
+
+#include <nlohmann/json.hpp>
+
+#include <set>
+
+#include "r3m/core/errors.h"
+
+namespace r3m {
+
+using nlohmann::json;
+
+void to_json(json& j, const WeightedPrompt& p) { j = {{"text", p.text}, {"weight", p.weight}}; }
+void from_json(const json& j, WeightedPrompt& p) {
+  if (j.is_string()) {  // "prompts": ["a candle"] is accepted too
+    p = {j.get<std::string>(), 1.0};
+    return;
+  }
+  p.text = j.at("text").get<std::string>();
+  p.weight = j.value("weight", 1.0);
+}
+
+NLOHMANN_JSON_SERIALIZE_ENUM(CollapseRule, {{CollapseRule::kFlat, "flat"}, {CollapseRule::kLiteral, "literal"}})
+
+namespace {
+
+// Every field once, by its dotted JSON path. Both directions and the
+// unknown-field check are driven from this one list.
+template <typename Visit>
+void visit_fields(StylizeConfig& c, Visit&& visit) {
+  visit("prompts", c.prompts);
+  visit("image_prompt", c.image_prompt);
+  visit("image_weight", c.image_weight);
+  visit("target_mesh", c.target_mesh);
+  visit("target_weight", c.target_weight);
+  visit("model", c.model);
+  visit("vocab", c.vocab);
+  visit("bf16", c.bf16);
+  visit("iterations", c.iterations);
+  visit("seed", c.seed);
+  visit("learning_rate", c.learning_rate);
+  visit("lr_decay", c.lr_decay);
+  visit("lr_decay_every", c.lr_decay_every);
+  visit("normal_r", c.normal_r);
+  visit("n_views", c.n_views);
+  visit("view_std", c.view_std);
+  visit("center_azim_deg", c.center_azim_deg);
+  visit("center_elev_deg", c.center_elev_deg);
+  visit("radius", c.radius);
+  visit("local_min_radius", c.local_min_radius);
+  visit("render_size", c.render_size);
+  visit("background", c.background);
+  visit("antialias", c.antialias);
+  visit("weight_full", c.weight_full);
+  visit("weight_local", c.weight_local);
+  visit("weight_displ", c.weight_displ);
+  visit("density_weight", c.density_weight);
+  visit("remesh", c.remesh);
+  visit("remesh_every", c.remesh_every);
+  visit("prior_every", c.prior_every);
+  visit("nsf.sigma", c.nsf.sigma);
+  visit("nsf.fourier_features", c.nsf.fourier_features);
+  visit("nsf.width", c.nsf.width);
+  visit("nsf.base_layers", c.nsf.base_layers);
+  visit("nsf.head_layers", c.nsf.head_layers);
+  visit("nsf.progressive_encoding", c.nsf.progressive_encoding);
+  visit("nsf.max_displacement", c.nsf.max_displacement);
+  visit("remesh_options.alpha", c.remesh_options.alpha);
+  visit("remesh_options.beta", c.remesh_options.beta);
+  visit("remesh_options.collapse_rule", c.remesh_options.collapse_rule);
+  visit("remesh_options.smoothing_sweeps", c.remesh_options.density.smoothing_sweeps);
+  visit("remesh_options.kappa_min", c.remesh_options.density.kappa_min);
+  visit("remesh_options.kappa_max", c.remesh_options.kappa_max);
+  visit("remesh_options.collapse_length_factor", c.remesh_options.collapse_length_factor);
+  visit("remesh_options.max_vertices", c.remesh_options.max_vertices);
+  visit("remesh_options.min_edge_length", c.remesh_options.min_edge_length);
+  visit("remesh_options.max_normal_change_degrees", c.remesh_options.max_normal_change_degrees);
+  visit("remesh_options.max_flip_dihedral_degrees", c.remesh_options.max_flip_dihedral_degrees);
+  visit("remesh_options.split", c.remesh_options.split);
+  visit("remesh_options.collapse", c.remesh_options.collapse);
+  visit("remesh_options.flip", c.remesh_options.flip);
+  visit("render_every", c.render_every);
+  visit("checkpoint_every", c.checkpoint_every);
+  visit("threads", c.threads);
+}
+
+json::json_pointer pointer_of(const std::string& dotted) {
+  std::string path = "/" + dotted;
+  for (char& ch : path) ch = ch == '.' ? '/' : ch;
+  return json::json_pointer(path);
+}
+
+void collect_leaves(const json& j, const std::string& prefix, std::vector<std::string>& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) {
+      collect_leaves(*it, path, out);
+    } else {
+      out.push_back(path);
+    }
+  }
+}
+
+void require(bool ok, const std::string& field, const std::string& rule, double value) {
+  if (!ok) throw ConfigError(field + " must be " + rule + ", got " + std::to_string(value));
+}
+
+}  // namespace
+
+void validate(const StylizeConfig& c) {
+  require(c.iterations >= 0, "iterations", ">= 0", static_cast<double>(c.iterations));
+  require(c.learning_rate > 0, "learning_rate", "> 0", c.learning_rate);
+  require(c.lr_decay > 0 && c.lr_decay <= 1, "lr_decay", "in (0,1]", c.lr_decay);
+  require(c.lr_decay_every >= 1, "lr_decay_every", ">= 1", static_cast<double>(c.lr_decay_every));
+  require(c.normal_r > 0 && c.normal_r < 1, "normal_r", "in (0,1)", c.normal_r);
+  require(c.n_views >= 1, "n_views", ">= 1", static_cast<double>(c.n_views));
+  require(c.view_std > 0, "view_std", "> 0", c.view_std);
+  require(c.radius > 0, "radius", "> 0", c.radius);
+  require(c.local_min_radius > 0 && c.local_min_radius <= c.radius, "local_min_radius", "in (0, radius]",
+          c.local_min_radius);
+  require(c.render_size >= 8 && c.render_size <= 2048, "render_size", "in [8, 2048]",
+          static_cast<double>(c.render_size));
+  for (double b : c.background) require(b >= 0 && b <= 1, "background", "3 values in [0,1]", b);
+  for (const auto& [name, w] : {std::pair{"weight_full", c.weight_full}, {"weight_local", c.weight_local},
+                                {"weight_displ", c.weight_displ}, {"density_weight", c.density_weight},
+                                {"image_weight", c.image_weight}, {"target_weight", c.target_weight}}) {
+    require(w >= 0, name, ">= 0", w);
+  }
+  for (const auto& p : c.prompts) {
+    if (p.text.empty()) throw ConfigError("prompts must not contain an empty prompt");
+    require(p.weight >= 0, "prompts[].weight", ">= 0", p.weight);
+  }
+  require(c.remesh_every >= 1, "remesh_every", ">= 1", static_cast<double>(c.remesh_every));
+  require(c.prior_every >= 1, "prior_every", ">= 1", static_cast<double>(c.prior_every));
+  require(c.render_every >= 0, "render_every", ">= 0", static_cast<double>(c.render_every));
+  require(c.checkpoint_every >= 0, "checkpoint_every", ">= 0", static_cast<double>(c.checkpoint_every));
+  require(c.threads >= 0, "threads", ">= 0 (0 = all cores)", c.threads);
+  require(c.nsf.sigma > 0, "nsf.sigma", "> 0", c.nsf.sigma);
+  require(c.nsf.fourier_features >= 1, "nsf.fourier_features", ">= 1", static_cast<double>(c.nsf.fourier_features));
+  require(c.nsf.width >= 1, "nsf.width", ">= 1", static_cast<double>(c.nsf.width));
+  require(c.nsf.max_displacement > 0, "nsf.max_displacement", "> 0", c.nsf.max_displacement);
+  try {
+    r3m::validate(c.remesh_options);
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("remesh_options: ") + e.what());
+  }
+}
+
+std::string config_to_json(const StylizeConfig& config) {
+  json j = json::object();
+  StylizeConfig copy = config;
+  visit_fields(copy, [&j](const std::string& field, auto& value) { j[pointer_of(field)] = value; });
+  return j.dump(2);
+}
+
+StylizeConfig config_from_json(const std::string& text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw ConfigError(std::string("config is not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw ConfigError("config must be a JSON object");
+  StylizeConfig config;
+  std::set<std::string> known;
+  visit_fields(config, [&](const std::string& field, auto& value) {
+    known.insert(field);
+    const auto ptr = pointer_of(field);
+    if (!j.contains(ptr)) return;
+    try {
+      j.at(ptr).get_to(value);
+    } catch (const json::exception& e) {
+      throw ConfigError("config field " + field + " has the wrong type: " + j.at(ptr).dump());
+    }
+  });
+  std::vector<std::string> leaves;
+  collect_leaves(j, "", leaves);
+  for (const auto& leaf : leaves) {
+    if (!known.count(leaf)) throw ConfigError("unknown config field '" + leaf + "'");
+  }
+  validate(config);
+  return config;
+}
+
+std::vector<std::string> config_field_names() {
+  std::vector<std::string> names;
+  StylizeConfig defaults;
+  visit_fields(defaults, [&names](const std::string& field, auto&) { names.push_back(field); });
+  return names;
+}
+
+bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {
+  json patch = json::object();
+  json value;
+  try {
+    value = json::parse(json_value);
+  } catch (const json::parse_error&) {
+    // "0,0,0" for an array field, or a bare string such as a prompt.
+    value = json_value.find(',') != std::string::npos ? json::parse("[" + json_value + "]", nullptr, false)
+                                                      : json(json_value);
+    if (value.is_discarded()) value = json_value;
+  }
+  patch[pointer_of(field)] = value;
+  json merged = json::parse(config_to_json(config));
+  merged.merge_patch(patch);
+  config = config_from_json(merged.dump());  // validates; on error `config` is untouched
+  static const char* const restart_fields[] = {"nsf.", "seed", "model", "vocab", "bf16", "threads",
+                                               "image_prompt", "target_mesh"};
+  for (const char* prefix : restart_fields) {
+    if (field.rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace r3m

@@ -1,0 +1,86 @@
+#include "r3m/stylize/outputs.h"
+
+#include <ATen/ATen.h>
+
+#include <nlohmann/json.hpp>
+
+#include <set>
+#include <sstream>
+
+#include "r3m/core/atomic_file.h"
+#include "r3m/mesh/io.h"
+#include "r3m/render/image_io.h"
+#include "r3m/render/renderer.h"
+#include "r3m/render/views.h"
+
+namespace r3m {
+
+std::string log_jsonl(const std::vector<IterationLog>& history) {
+  std::string out;
+  for (const IterationLog& log : history) {
+    nlohmann::json j = {{"iteration", log.iteration}, {"loss", log.loss},       {"lambda", log.lambda},
+                        {"lr", log.learning_rate},    {"vertices", log.vertices}, {"faces", log.faces},
+                        {"skipped", log.skipped},     {"seconds", log.seconds}};
+    for (const auto& [name, value] : log.terms) j[name] = value;
+    out += j.dump() + "\n";
+  }
+  return out;
+}
+
+std::vector<IterationLog> parse_log_jsonl(const std::string& text) {
+  static const std::set<std::string> fixed = {"iteration", "loss", "lambda", "lr", "vertices", "faces", "skipped",
+                                              "seconds"};
+  std::vector<IterationLog> out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line);
+    IterationLog log;
+    log.iteration = j.at("iteration");
+    log.loss = j.at("loss");
+    log.lambda = j.at("lambda");
+    log.learning_rate = j.at("lr");
+    log.vertices = j.at("vertices");
+    log.faces = j.at("faces");
+    log.skipped = j.at("skipped");
+    log.seconds = j.at("seconds").get<std::map<std::string, double>>();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
+    }
+    out.push_back(std::move(log));
+  }
+  return out;
+}
+
+void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path) {
+  at::NoGradGuard no_grad;
+  FrontViewOptions front;
+  front.n_views = static_cast<int>(config.n_views);
+  front.center_azim = config.center_azim_deg * M_PI / 180.0;
+  front.center_elev = config.center_elev_deg * M_PI / 180.0;
+  front.std = config.view_std;
+  front.radius = config.radius;
+  const ViewSet views = sample_front_views(front, config.seed);
+  RenderOptions options;
+  options.size = config.render_size;
+  options.background = config.background;
+  const at::Tensor images = render(snapshot.vertices, snapshot.faces, snapshot.colors,
+                                   orbit_cameras(views.radius, views.elev, views.azim), options)
+                                .image;  // [B,3,H,W]
+  write_png(path, at::cat(images.unbind(0), 2));
+}
+
+void write_outputs(const Session& session, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "renders");
+  const auto snap = session.snapshot();
+  const Mesh stylized = session.stylized_mesh();
+  const Mesh base = session.base_mesh();
+  save_mesh(stylized, dir / "mesh.obj");
+  save_mesh(stylized, dir / "mesh.ply");
+  save_mesh(base, dir / "base.obj");
+  save_mesh(base, dir / "base.ply");
+  write_file_atomically(dir / "config.json", config_to_json(session.config()) + "\n");
+  write_file_atomically(dir / "log.jsonl", log_jsonl(snap->history));
+  write_view_grid(*snap, session.config(), dir / "renders" / "final.png");
+}
+
+}  // namespace r3m

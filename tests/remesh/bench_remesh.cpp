@@ -1,0 +1,66 @@
+// One remesh pass at ~10k / ~41k / ~164k vertices (icosphere levels 5-7),
+// with a styled cap covering 0 %, 5 %, 15 % or 30 % of the surface, and the
+// Mesh <-> tensor conversions that surround a pass in the optimization loop.
+#include <benchmark/benchmark.h>
+
+#include "r3m/mesh/mesh_tensors.h"
+#include "r3m/mesh/primitives.h"
+#include "r3m/remesh/remesh.h"
+#include "remesh_test_util.h"
+
+namespace r3m {
+namespace {
+
+// The cap y > 0.5 - fraction covers `fraction` of a radius-0.5 sphere's area.
+at::Tensor styled(const Mesh& sphere, int percent) {
+  if (percent == 0) return test::positions_of(sphere);
+  return test::bumpy_positions(sphere, 0.01f, 0.5f - percent / 100.f);
+}
+
+void BM_RemeshPass(benchmark::State& state) {
+  const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  const at::Tensor stylized = styled(sphere, static_cast<int>(state.range(1)));
+  RemeshReport report;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Mesh mesh = sphere;
+    state.ResumeTiming();
+    report = remesh(mesh, stylized);
+    benchmark::DoNotOptimize(report.vertices_after);
+  }
+  const double changed = static_cast<double>(report.splits.size() + report.collapses.size() + report.flips.size());
+  state.counters["V"] = static_cast<double>(report.vertices_before);
+  state.counters["splits"] = static_cast<double>(report.splits.size());
+  state.counters["collapses"] = static_cast<double>(report.collapses.size());
+  state.counters["flips"] = static_cast<double>(report.flips.size());
+  state.counters["changed_pct"] = 100.0 * changed / static_cast<double>(report.vertices_before);
+}
+BENCHMARK(BM_RemeshPass)
+    ->ArgsProduct({{5, 6, 7}, {0, 5, 15, 30}})
+    ->ArgNames({"level", "cap_pct"})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ToTensors(benchmark::State& state) {
+  const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(to_tensors(sphere).vertices.data_ptr());
+  state.counters["V"] = static_cast<double>(sphere.n_vertices());
+}
+BENCHMARK(BM_ToTensors)->DenseRange(5, 7)->ArgName("level")->Unit(benchmark::kMillisecond);
+
+void BM_FromTensors(benchmark::State& state) {
+  const MeshTensors t = to_tensors(make_icosphere(static_cast<int>(state.range(0))));
+  for (auto _ : state) benchmark::DoNotOptimize(from_tensors(t.vertices, t.faces, t.ids).n_vertices());
+  state.counters["V"] = static_cast<double>(t.vertices.size(0));
+}
+BENCHMARK(BM_FromTensors)->DenseRange(5, 7)->ArgName("level")->Unit(benchmark::kMillisecond);
+
+void BM_SetPositions(benchmark::State& state) {
+  Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  const at::Tensor p = test::positions_of(sphere);
+  for (auto _ : state) set_positions(sphere, p);
+  state.counters["V"] = static_cast<double>(sphere.n_vertices());
+}
+BENCHMARK(BM_SetPositions)->DenseRange(5, 7)->ArgName("level")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace r3m

@@ -1,0 +1,79 @@
+// StylizeConfig: defaults, JSON round trip, field errors.
+#include <gtest/gtest.h>
+
+#include "r3m/core/errors.h"
+#include "r3m/stylize/config.h"
+
+namespace r3m {
+namespace {
+
+void expect_config_error(const std::string& json, const std::string& needle) {
+  try {
+    config_from_json(json);
+    FAIL() << "accepted " << json;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, PaperAndText2MeshDefaults) {
+  const StylizeConfig c;
+  EXPECT_EQ(c.iterations, 1500);
+  EXPECT_DOUBLE_EQ(c.learning_rate, 5e-4);
+  EXPECT_DOUBLE_EQ(c.normal_r, 0.4);
+  EXPECT_EQ(c.n_views, 5);
+  EXPECT_DOUBLE_EQ(c.density_weight, 150);
+  EXPECT_EQ(c.remesh_every, 10);
+  EXPECT_DOUBLE_EQ(c.nsf.sigma, 5.0);
+  EXPECT_NO_THROW(validate(c));
+}
+
+TEST(Config, JsonRoundTripKeepsEveryField) {
+  StylizeConfig c;
+  c.prompts = {{"a candle made of colorful crochet", 1.0}, {"wax", 0.5}};
+  c.learning_rate = 1e-3;
+  c.nsf.sigma = 3;
+  c.remesh_options.alpha = 0.3f;
+  c.remesh_options.collapse_rule = CollapseRule::kLiteral;
+  c.remesh_options.beta = 0.2f;
+  c.background = {0.0, 0.5, 1.0};
+  const std::string json = config_to_json(c);
+  const StylizeConfig back = config_from_json(json);
+  EXPECT_EQ(config_to_json(back), json);
+  EXPECT_EQ(back.prompts.size(), 2u);
+  EXPECT_EQ(back.remesh_options.collapse_rule, CollapseRule::kLiteral);
+  EXPECT_EQ(config_field_names().size(), 54u) << "a new field needs a line in visit_fields";
+}
+
+TEST(Config, PartialJsonKeepsDefaults) {
+  const StylizeConfig c = config_from_json(R"({"iterations": 40, "nsf": {"width": 64}, "prompts": ["a vase"]})");
+  EXPECT_EQ(c.iterations, 40);
+  EXPECT_EQ(c.nsf.width, 64);
+  EXPECT_EQ(c.nsf.fourier_features, 256);
+  ASSERT_EQ(c.prompts.size(), 1u);
+  EXPECT_EQ(c.prompts[0].text, "a vase");
+}
+
+TEST(Config, BadValuesNameTheField) {
+  expect_config_error(R"({"learning_rate": -1})", "learning_rate must be > 0");
+  expect_config_error(R"({"n_views": 0})", "n_views");
+  expect_config_error(R"({"nsf": {"sigma": 0}})", "nsf.sigma");
+  expect_config_error(R"({"iterations": "many"})", "iterations has the wrong type");
+  expect_config_error(R"({"learnig_rate": 0.1})", "unknown config field 'learnig_rate'");
+  expect_config_error(R"({"remesh_options": {"alpha": 2}})", "remesh_options");
+  expect_config_error("{not json", "not valid JSON");
+}
+
+TEST(Config, SetFieldSaysWhenARestartIsNeeded) {
+  StylizeConfig c;
+  EXPECT_FALSE(set_config_field(c, "learning_rate", "0.002"));
+  EXPECT_DOUBLE_EQ(c.learning_rate, 0.002);
+  EXPECT_TRUE(set_config_field(c, "nsf.sigma", "2"));
+  EXPECT_FALSE(set_config_field(c, "background", "0,0,0"));
+  EXPECT_DOUBLE_EQ(c.background[2], 0.0);
+  EXPECT_THROW(set_config_field(c, "radius", "-3"), ConfigError);
+  EXPECT_DOUBLE_EQ(c.radius, 1.5) << "a rejected change leaves the config as it was";
+}
+
+}  // namespace
+}  // namespace r3m

@@ -1,0 +1,216 @@
+// The stylizer end to end on small budgets.
+#include <gtest/gtest.h>
+
+#include <ATen/ATen.h>
+
+#include <chrono>
+#include <thread>
+
+#include "r3m/clip/clip.h"
+#include "r3m/core/errors.h"
+#include "r3m/guidance/clip_guidance.h"
+#include "r3m/guidance/target_guidance.h"
+#include "r3m/mesh/io.h"
+#include "r3m/mesh/mesh_tensors.h"
+#include "r3m/mesh/normalize.h"
+#include "r3m/mesh/primitives.h"
+#include "r3m/mesh/stats.h"
+#include "r3m/render/views.h"
+#include "r3m/stylize/session.h"
+#include "../common/temp_dir.h"
+
+namespace r3m {
+namespace {
+
+const std::string kData = R3M_SHARED_DATA;
+
+// A small, fast configuration: the method, scaled down for CI.
+StylizeConfig small_config(int64_t iterations) {
+  StylizeConfig c;
+  c.iterations = iterations;
+  c.n_views = 3;
+  c.render_size = 64;
+  c.nsf.width = 64;
+  c.nsf.fourier_features = 64;
+  c.remesh = false;
+  return c;
+}
+
+TEST(Session, ZeroIterationsReproduceTheInput) {
+  const Mesh input = make_icosphere(2, 2.0f);
+  Session session(input, small_config(0), std::make_unique<TargetMeshGuidance>(make_cube()));
+  const Mesh out = session.stylized_mesh();
+  const MeshTensors a = to_tensors(input), b = to_tensors(out);
+  EXPECT_TRUE(at::allclose(a.vertices, b.vertices, 1e-5, 1e-5));
+  EXPECT_TRUE(at::equal(a.faces, b.faces));
+  EXPECT_TRUE(at::equal(b.colors, at::full_like(b.colors, 0.5)));
+}
+
+TEST(Session, FirstStepIsAlongNormalsWithLambdaOne) {
+  Session session(make_icosphere(2), small_config(5), std::make_unique<TargetMeshGuidance>(make_cube()));
+  const IterationLog first = session.step();
+  EXPECT_EQ(first.iteration, 1);
+  EXPECT_DOUBLE_EQ(first.lambda, 1.0);
+  EXPECT_GT(session.step().learning_rate, 0.0);
+  EXPECT_EQ(session.snapshot()->history.size(), 2u);
+}
+
+TEST(Session, TargetMeshGuidanceHalvesChamferDistance) {
+  StylizeConfig c = small_config(60);
+  c.learning_rate = 5e-3;
+  c.nsf.max_displacement = 0.4;  // the sphere must move far to become a head
+  c.density_weight = 0;
+  c.view_std = 2.0;
+  Mesh suzanne = load_mesh(kData + "/meshes/suzanne.obj").mesh;
+  Mesh target = suzanne;
+  normalize(target);
+  Session session(make_icosphere(3), c, std::make_unique<TargetMeshGuidance>(suzanne));
+  const at::Tensor target_points = to_tensors(target).vertices;
+  const double before = chamfer_distance(session.snapshot()->vertices, target_points);
+  for (int i = 0; i < c.iterations; ++i) session.step();
+  const double after = chamfer_distance(session.snapshot()->vertices, target_points);
+  EXPECT_LT(after, 0.5 * before) << "Chamfer " << before << " -> " << after;
+}
+
+TEST(Session, RemeshingDuringARunGrowsACube) {
+  StylizeConfig c = small_config(20);
+  c.remesh = true;
+  c.remesh_every = 5;
+  c.learning_rate = 5e-3;
+  // All 8 corners of a cube have the same curvature (Kbar/K = 1): nothing is
+  // above average, so the default alpha = 0.5 never splits it. A threshold
+  // just below 1 splits as soon as the displacement makes corners differ
+  // (after 20 iterations here Kbar/K spreads over 0.990 .. 1.027).
+  c.remesh_options.alpha = 0.995f;
+  Session session(make_cube(), c, std::make_unique<TargetMeshGuidance>(make_icosphere(2)));
+  for (int i = 0; i < c.iterations; ++i) session.step();
+  const Mesh out = session.base_mesh();
+  EXPECT_GT(out.n_vertices(), 8u);
+  const MeshStats s = compute_stats(out);
+  EXPECT_TRUE(s.manifold);
+  EXPECT_EQ(s.boundary_loops, 0u);
+  EXPECT_EQ(s.euler, 2);
+  EXPECT_EQ(session.snapshot()->ratio.size(0), static_cast<int64_t>(out.n_vertices()));
+}
+
+TEST(Session, TinyClipRaisesTheTextRenderCosine) {
+  const clip::Clip model =
+      clip::Clip::load(kData + "/clip/tiny-clip.pt", kData + "/clip/bpe_simple_vocab_16e6.txt.gz");
+  StylizeConfig c = small_config(40);
+  c.learning_rate = 1e-2;
+  c.density_weight = 0;
+  ClipGuidanceOptions no_augment;
+  no_augment.augment = false;  // train on what the measurement sees
+  auto guidance = ClipGuidance::from_text(model, "a candle made of colorful crochet", no_augment);
+  const ClipGuidance* probe = guidance.get();
+  Session session(load_mesh(kData + "/meshes/candle.obj").mesh, c, std::move(guidance));
+  // Fixed views, no augmentation: the same measurement before and after.
+  const ViewSet views = sample_front_views({}, 123);
+  const Cameras cameras = orbit_cameras(views.radius, views.elev, views.azim);
+  RenderOptions options;
+  options.size = 64;
+  auto cosine = [&] {
+    const auto snap = session.snapshot();
+    return probe->similarity(render(snap->vertices, snap->faces, snap->colors, cameras, options).image);
+  };
+  const double before = cosine();
+  for (int i = 0; i < c.iterations; ++i) session.step();
+  const double after = cosine();
+  // Random tiny weights give a weak signal: measured +0.014 here; 0.01 is the
+  // stated margin (with the seed and thread count fixed the run is deterministic).
+  EXPECT_GT(after, before + 0.01) << "cosine " << before << " -> " << after;
+}
+
+TEST(Session, WorkerPausesResumesAndStopsWithoutBlockingReaders) {
+  Session session(make_icosphere(1), small_config(1000), std::make_unique<TargetMeshGuidance>(make_cube()));
+  session.start();
+  while (session.iteration() < 2) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  session.pause();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const int64_t paused_at = session.iteration();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_LE(session.iteration(), paused_at + 1) << "at most the iteration in flight finishes";
+  const int64_t before_step = session.iteration();
+  session.step_once();
+  while (session.iteration() < before_step + 1) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_TRUE(session.set_field("nsf.sigma", "3")) << "needs a restart";
+  EXPECT_FALSE(session.set_field("learning_rate", "0.001"));
+  EXPECT_THROW(session.set_field("radius", "-1"), ConfigError);
+  session.resume();
+  while (session.iteration() < before_step + 3) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  session.stop();
+  session.wait();
+  const auto snap = session.snapshot();
+  EXPECT_FALSE(snap->running);
+  EXPECT_GE(snap->iteration, before_step + 3);
+  EXPECT_DOUBLE_EQ(session.config().learning_rate, 0.001) << "applied at the next iteration";
+  EXPECT_EQ(snap->vertices.size(0), snap->colors.size(0));
+}
+
+TEST(Session, CheckpointAndResumeEqualAnUninterruptedRun) {
+  StylizeConfig c = small_config(12);
+  c.remesh = true;
+  c.remesh_every = 5;
+  c.prior_every = 3;
+  c.learning_rate = 5e-3;
+  c.remesh_options.alpha = 0.995f;
+  auto guidance = [] { return std::make_unique<TargetMeshGuidance>(make_icosphere(2)); };
+  Session straight(make_cube(), c, guidance());
+  for (int i = 0; i < 12; ++i) straight.step();
+
+  testing::TempDir dir;
+  {
+    Session first(make_cube(), c, guidance());
+    for (int i = 0; i < 7; ++i) first.step();
+    first.save_checkpoint(dir.path() / "checkpoint.pt");
+  }
+  const auto resumed = Session::resume(dir.path() / "checkpoint.pt", guidance());
+  EXPECT_EQ(resumed->iteration(), 7);
+  for (int i = 0; i < 5; ++i) resumed->step();
+  const auto a = straight.snapshot(), b = resumed->snapshot();
+  EXPECT_TRUE(at::equal(a->vertices, b->vertices)) << "bit-for-bit";
+  EXPECT_TRUE(at::equal(a->colors, b->colors));
+  EXPECT_TRUE(at::equal(a->faces, b->faces));
+  EXPECT_TRUE(at::equal(a->ids, b->ids));
+  ASSERT_EQ(b->history.size(), 12u);
+  EXPECT_EQ(a->history.back().loss, b->history.back().loss);
+  EXPECT_GT(a->vertices.size(0), 8) << "the run remeshed, so ids and topology were restored too";
+  EXPECT_THROW(Session::resume(dir.write("junk.pt", "not a checkpoint"), guidance()), InputError);
+}
+
+// A guidance that blows up on chosen iterations.
+class ExplodingGuidance : public Guidance {
+ public:
+  at::Tensor loss(const RenderSet& set) override {
+    ++calls_;
+    const at::Tensor l = set.images.mean();
+    return calls_ <= 3 ? l * std::numeric_limits<float>::quiet_NaN() : l;  // the first iteration's 3 sets
+  }
+  std::string describe() const override { return "exploding"; }
+
+ private:
+  int calls_ = 0;
+};
+
+TEST(Session, NonFiniteLossSkipsTheStepAndHalvesTheLearningRate) {
+  StylizeConfig c = small_config(3);
+  Session session(make_icosphere(1), c, std::make_unique<ExplodingGuidance>());
+  const auto before = session.snapshot();
+  const IterationLog bad = session.step();
+  EXPECT_TRUE(bad.skipped);
+  EXPECT_DOUBLE_EQ(bad.learning_rate, 0.5 * c.learning_rate);
+  const IterationLog good = session.step();
+  EXPECT_FALSE(good.skipped);
+  EXPECT_DOUBLE_EQ(good.learning_rate, 0.5 * c.learning_rate) << "stays halved";
+  EXPECT_TRUE(at::isfinite(session.snapshot()->vertices).all().item<bool>());
+}
+
+TEST(Session, RefusesAnInvalidConfigOrMissingGuidance) {
+  StylizeConfig bad = small_config(10);
+  bad.n_views = 0;
+  EXPECT_THROW(Session(make_cube(), bad, std::make_unique<TargetMeshGuidance>(make_cube())), ConfigError);
+  EXPECT_THROW(Session(make_cube(), small_config(1), nullptr), InputError);
+}
+
+}  // namespace
+}  // namespace r3m
