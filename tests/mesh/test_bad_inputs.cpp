@@ -73,13 +73,7 @@ TEST(BadInput, TruncatedBinaryPly) {
 TEST(BadInput, TruncatedOff) {
   TempDir dir;
   // The header promises 2 faces; the file stops inside the vertex list.
-  const auto path = dir.write("cut.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1");
-  try {
-    load_mesh(path);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
-  }
+  expect_load_error<ParseError>(dir.write("cut.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1"), "truncated");
 }
 
 TEST(BadInput, NanCoordinate) {

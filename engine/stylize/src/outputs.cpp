@@ -53,18 +53,9 @@ std::vector<IterationLog> parse_log_jsonl(const std::string& text) {
 
 void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path) {
   at::NoGradGuard no_grad;
-  FrontViewOptions front;
-  front.n_views = static_cast<int>(config.n_views);
-  front.center_azim = config.center_azim_deg * M_PI / 180.0;
-  front.center_elev = config.center_elev_deg * M_PI / 180.0;
-  front.std = config.view_std;
-  front.radius = config.radius;
-  const ViewSet views = sample_front_views(front, config.seed);
-  RenderOptions options;
-  options.size = config.render_size;
-  options.background = config.background;
+  const ViewSet views = sample_front_views(front_view_options(config), config.seed);
   const at::Tensor images = render(snapshot.vertices, snapshot.faces, snapshot.colors,
-                                   orbit_cameras(views.radius, views.elev, views.azim), options)
+                                   orbit_cameras(views.radius, views.elev, views.azim), render_options(config))
                                 .image;  // [B,3,H,W]
   write_png(path, at::cat(images.unbind(0), 2));
 }

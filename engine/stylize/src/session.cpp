@@ -58,6 +58,24 @@ Mesh canonical(const Mesh& mesh) {
 
 }  // namespace
 
+FrontViewOptions front_view_options(const StylizeConfig& c) {
+  FrontViewOptions front;
+  front.n_views = static_cast<int>(c.n_views);
+  front.center_azim = c.center_azim_deg * kDegrees;
+  front.center_elev = c.center_elev_deg * kDegrees;
+  front.std = c.view_std;
+  front.radius = c.radius;
+  return front;
+}
+
+RenderOptions render_options(const StylizeConfig& c) {
+  RenderOptions options;
+  options.size = c.render_size;
+  options.background = c.background;
+  options.antialias = c.antialias;
+  return options;
+}
+
 /// Everything a step mutates; only the stepping thread touches it.
 struct Session::Optimizer {
   Mesh base;
@@ -124,16 +142,8 @@ IterationLog Session::step() {
   const at::Tensor stylized = mesh.vertices + blend_displacement(style.displacements, normals, log.lambda);
   log.seconds["nsf"] = seconds_since(t0);
 
-  FrontViewOptions front;
-  front.n_views = static_cast<int>(c.n_views);
-  front.center_azim = c.center_azim_deg * kDegrees;
-  front.center_elev = c.center_elev_deg * kDegrees;
-  front.std = c.view_std;
-  front.radius = c.radius;
-  RenderOptions render_options;
-  render_options.size = c.render_size;
-  render_options.background = c.background;
-  render_options.antialias = c.antialias;
+  const FrontViewOptions front = front_view_options(c);
+  const RenderOptions options = render_options(c);
   const at::Tensor grey = at::full_like(style.colors, 0.5);
 
   at::Tensor total = at::zeros({});
@@ -151,13 +161,13 @@ IterationLog Session::step() {
     RenderSet set;
     set.kind = sets[s].second;
     set.cameras = orbit_cameras(views.radius, views.elev, views.azim);
-    set.render = render_options;
+    set.render = options;
     set.vertices = stylized;
     set.faces = mesh.faces;
     set.topology = o.topology;
     set.seed = mix_seed(c.seed, log.iteration, s + 3);
     set.images =
-        render(stylized, mesh.faces, views.grey ? grey : style.colors, set.cameras, render_options, o.topology).image;
+        render(stylized, mesh.faces, views.grey ? grey : style.colors, set.cameras, options, o.topology).image;
     render_seconds += seconds_since(tr);
     auto tg = Clock::now();
     const at::Tensor term = o.guidance->loss(set);

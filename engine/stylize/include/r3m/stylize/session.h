@@ -19,6 +19,7 @@
 #include "r3m/mesh/mesh.h"
 #include "r3m/mesh/normalize.h"
 #include "r3m/remesh/remesh.h"
+#include "r3m/render/views.h"
 #include "r3m/stylize/config.h"
 
 namespace r3m {
@@ -51,6 +52,11 @@ struct Snapshot {
   at::Tensor views;         ///< [B,3,H,W] float32 last full-set renders
   bool running = false, paused = false, finished = false;
 };
+
+/// The front-view sampler and render settings a config asks for (shared by
+/// the optimization and the output renders).
+FrontViewOptions front_view_options(const StylizeConfig& config);
+RenderOptions render_options(const StylizeConfig& config);
 
 class Session {
  public:
