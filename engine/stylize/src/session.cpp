@@ -76,6 +76,23 @@ RenderOptions render_options(const StylizeConfig& c) {
   return options;
 }
 
+namespace {
+
+// M^S of Eq. 2: the NSF queried at the base vertices, displaced per the schedule.
+struct Stylized {
+  at::Tensor vertices;  // [n,3] base + delta
+  at::Tensor colors;    // [n,3]
+};
+
+Stylized stylize(const NeuralStyleField& nsf, const MeshTensors& mesh, int64_t iteration, int64_t total,
+                 double lambda) {
+  const StyleSample style = nsf.forward(mesh.vertices, iteration, total);
+  const at::Tensor normals = vertex_normals(mesh.vertices, mesh.faces);
+  return {mesh.vertices + blend_displacement(style.displacements, normals, lambda), style.colors};
+}
+
+}  // namespace
+
 /// Everything a step mutates; only the stepping thread touches it.
 struct Session::Optimizer {
   Mesh base;
@@ -136,15 +153,14 @@ IterationLog Session::step() {
   const MeshTensors mesh = to_tensors(o.base);
 
   auto t0 = Clock::now();
-  const StyleSample style = o.nsf.forward(mesh.vertices, o.iteration, c.iterations);
   log.lambda = normal_weight(log.iteration, c.normal_r);
-  const at::Tensor normals = vertex_normals(mesh.vertices, mesh.faces);
-  const at::Tensor stylized = mesh.vertices + blend_displacement(style.displacements, normals, log.lambda);
+  const Stylized styled = stylize(o.nsf, mesh, o.iteration, c.iterations, log.lambda);
+  const at::Tensor& stylized = styled.vertices;
   log.seconds["nsf"] = seconds_since(t0);
 
   const FrontViewOptions front = front_view_options(c);
   const RenderOptions options = render_options(c);
-  const at::Tensor grey = at::full_like(style.colors, 0.5);
+  const at::Tensor grey = at::full_like(styled.colors, 0.5);
 
   at::Tensor total = at::zeros({});
   at::Tensor full_views;
@@ -167,7 +183,7 @@ IterationLog Session::step() {
     set.topology = o.topology;
     set.seed = mix_seed(c.seed, log.iteration, s + 3);
     set.images =
-        render(stylized, mesh.faces, views.grey ? grey : style.colors, set.cameras, options, o.topology).image;
+        render(stylized, mesh.faces, views.grey ? grey : styled.colors, set.cameras, options, o.topology).image;
     render_seconds += seconds_since(tr);
     auto tg = Clock::now();
     const at::Tensor term = o.guidance->loss(set);
@@ -211,7 +227,7 @@ IterationLog Session::step() {
   log.seconds["backward"] = seconds_since(t0);
 
   o.stylized = stylized.detach();
-  o.colors = style.colors.detach();
+  o.colors = styled.colors.detach();
   t0 = Clock::now();
   if (log.iteration == 1 || log.iteration % c.prior_every == 0) {
     o.prior = target_lengths(compute_density(o.base, o.stylized, c.remesh_options.density),
@@ -226,10 +242,9 @@ IterationLog Session::step() {
       o.refresh_topology();
       // Topology changed: re-query the NSF so the snapshot matches the new mesh.
       torch::NoGradGuard no_grad;
-      const MeshTensors m = to_tensors(o.base);
-      const StyleSample s2 = o.nsf.forward(m.vertices, o.iteration, c.iterations);
-      o.stylized = m.vertices + blend_displacement(s2.displacements, vertex_normals(m.vertices, m.faces), log.lambda);
-      o.colors = s2.colors;
+      const Stylized now = stylize(o.nsf, to_tensors(o.base), o.iteration, c.iterations, log.lambda);
+      o.stylized = now.vertices;
+      o.colors = now.colors;
     }
   }
   log.seconds["remesh"] = seconds_since(t0);
@@ -471,11 +486,11 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   {
     // The snapshot of the checkpointed iteration, as the interrupted run published it.
     torch::NoGradGuard no_grad;
-    const MeshTensors m = to_tensors(o.base);
-    const StyleSample s = o.nsf.forward(m.vertices, std::max<int64_t>(0, o.iteration - 1), session->config_.iterations);
-    const double lambda = normal_weight(std::max<int64_t>(1, o.iteration), session->config_.normal_r);
-    o.stylized = m.vertices + blend_displacement(s.displacements, vertex_normals(m.vertices, m.faces), lambda);
-    o.colors = s.colors;
+    const StylizeConfig& c = session->config_;
+    const Stylized now = stylize(o.nsf, to_tensors(o.base), std::max<int64_t>(0, o.iteration - 1), c.iterations,
+                                 normal_weight(std::max<int64_t>(1, o.iteration), c.normal_r));
+    o.stylized = now.vertices;
+    o.colors = now.colors;
   }
   session->publish(nullptr, at::Tensor());
   return session;
