@@ -11,3 +11,6 @@ add_executable(textr3mesh-cli
   cli/cmd_stylize.cpp)
 r3m_target_defaults(textr3mesh-cli)
 target_link_libraries(textr3mesh-cli PRIVATE r3m::engine CLI11::CLI11 fmt::fmt)
+
+# textr3mesh: the GLFW + Dear ImGui viewer (app/viewer).
+add_subdirectory(viewer)

@@ -12,12 +12,9 @@
 #include <fstream>
 
 #include "cli_common.h"
-#include "r3m/clip/clip.h"
-#include "r3m/clip/fetch.h"
 #include "r3m/core/errors.h"
-#include "r3m/guidance/clip_guidance.h"
-#include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/io.h"
+#include "r3m/stylize/guidance_factory.h"
 #include "r3m/stylize/outputs.h"
 
 namespace r3m::cli {
@@ -58,35 +55,6 @@ StylizeConfig make_config(const StylizeArgs& a) {
   if (!a.vocab.empty()) config.vocab = a.vocab;
   validate(config);
   return config;
-}
-
-clip::Clip load_clip(StylizeConfig& config) {
-  const fs::path cache = clip::default_cache_dir();
-  if (config.model.empty()) config.model = (cache / clip::known_models().front().weights.file_name).string();
-  if (config.vocab.empty()) config.vocab = (cache / clip::vocab_file().file_name).string();
-  if (!fs::exists(config.model)) {
-    throw FileNotFoundError("CLIP weights '" + config.model +
-                            "' not found; run 'textr3mesh-cli fetch-model ViT-B/32' or pass --model");
-  }
-  clip::ClipOptions options;
-  options.precision = config.bf16 ? clip::Precision::BFloat16 : clip::Precision::Float32;
-  return clip::Clip::load(config.model, config.vocab, options);
-}
-
-std::unique_ptr<Guidance> make_guidance(StylizeConfig& config) {
-  auto combined = std::make_unique<CombinedGuidance>();
-  if (!config.prompts.empty() || !config.image_prompt.empty()) {
-    const clip::Clip model = load_clip(config);
-    for (const auto& p : config.prompts) combined->add(p.weight, ClipGuidance::from_text(model, p.text));
-    if (!config.image_prompt.empty()) {
-      combined->add(config.image_weight, ClipGuidance::from_image(model, config.image_prompt));
-    }
-  }
-  if (!config.target_mesh.empty()) {
-    combined->add(config.target_weight, std::make_unique<TargetMeshGuidance>(load_mesh(config.target_mesh).mesh));
-  }
-  if (combined->empty()) throw ConfigError("give a guidance: --prompt TEXT, --image PNG or --target MESH");
-  return combined;
 }
 
 // The checkpoint's own config names its guidance; rebuild it from there.

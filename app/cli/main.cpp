@@ -1,32 +1,14 @@
 // textr3mesh-cli: headless entry point. Parses the command line, sets up
 // libtorch threads, warns about a slow BLAS, and runs one subcommand.
-#include <OpenMesh/Core/System/omstream.hh>
-
-#include <malloc.h>
 
 #include <cstdio>
 
 #include "cli_common.h"
 #include "r3m/core/errors.h"
 #include "r3m/core/runtime.h"
+#include "r3m/mesh/io.h"
 
 namespace {
-
-// OpenMesh's readers print to its own streams; the CLI reports errors itself.
-void silence_openmesh() {
-  omerr().disable();
-  omlog().disable();
-  omout().disable();
-}
-
-// The renderer allocates many image-sized tensors per iteration; glibc's
-// defaults return them to the OS each time and page-fault them back in
-// (50k-face render fwd+bwd: 126 ms default vs 79 ms with these, docs/render.md).
-void tune_allocator() {
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_TOP_PAD, 256 << 20);
-}
 
 void set_up_compute(int threads) {
   r3m::set_compute_threads(threads);
@@ -36,8 +18,8 @@ void set_up_compute(int threads) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  silence_openmesh();
-  tune_allocator();
+  r3m::silence_openmesh_streams();
+  r3m::tune_allocator();
   CLI::App app{"TextR3Mesh: stylize 3D meshes from text, headless.", "textr3mesh-cli"};
   app.require_subcommand(1);
   int threads = 0;

@@ -1,5 +1,5 @@
 #pragma once
-// Runs textr3mesh-cli as a user would and captures exit code, stdout, stderr.
+// Runs textr3mesh-cli (or any command) as a user would and captures exit code, stdout, stderr.
 #include <sys/wait.h>
 
 #include <array>
@@ -28,11 +28,11 @@ inline std::string slurp(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-/// `args` is appended to the binary's path as shell words (quote them).
-inline CliResult run_cli(const std::string& args) {
+/// Runs a shell command line, capturing its exit code, stdout and stderr.
+inline CliResult run_command(const std::string& command_line) {
   std::random_device entropy;
   const auto err_path = std::filesystem::temp_directory_path() / ("r3m-cli-err-" + std::to_string(entropy()));
-  const std::string command = std::string("'") + R3M_CLI + "' " + args + " 2>'" + err_path.string() + "'";
+  const std::string command = command_line + " 2>'" + err_path.string() + "'";
   CliResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return result;
@@ -44,5 +44,8 @@ inline CliResult run_cli(const std::string& args) {
   std::filesystem::remove(err_path);
   return result;
 }
+
+/// `args` is appended to the binary's path (R3M_CLI) as shell words (quote them).
+inline CliResult run_cli(const std::string& args) { return run_command(std::string("'") + R3M_CLI + "' " + args); }
 
 }  // namespace r3m::testing

@@ -147,6 +147,25 @@ TEST(Session, WorkerPausesResumesAndStopsWithoutBlockingReaders) {
   EXPECT_EQ(snap->vertices.size(0), snap->colors.size(0));
 }
 
+// The viewer stops a run to write its folder and starts it again.
+TEST(Session, StartsAgainAfterStopAndAfterTheBudget) {
+  Session session(make_icosphere(1), small_config(3), std::make_unique<TargetMeshGuidance>(make_cube()));
+  session.start();
+  session.stop();
+  session.wait();
+  EXPECT_FALSE(session.run_state().running);
+  const int64_t stopped_at = session.iteration();
+  session.start();  // a joinable, ended worker must not terminate the program
+  session.wait();
+  EXPECT_EQ(session.iteration(), 3);
+  EXPECT_TRUE(session.run_state().finished);
+  EXPECT_LE(stopped_at, 3);
+  session.set_field("iterations", "5");
+  session.start();
+  session.wait();
+  EXPECT_EQ(session.iteration(), 5) << "a larger budget continues the run";
+}
+
 TEST(Session, CheckpointAndResumeEqualAnUninterruptedRun) {
   StylizeConfig c = small_config(12);
   c.remesh = true;

@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
@@ -56,6 +57,12 @@ std::optional<std::string> slow_blas_warning(double min_gflops) {
   return "libtorch matmul runs at " + std::to_string(static_cast<int>(gflops)) + " GFLOP/s on " +
          (library.empty() ? std::string("an unknown BLAS") : library) +
          ", the slow reference BLAS; install OpenBLAS (apt-get install libopenblas0-openmp) for a 30x speed-up";
+}
+
+void tune_allocator() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
 }
 
 }  // namespace r3m

@@ -1,3 +1,4 @@
+#include <OpenMesh/Core/System/omstream.hh>
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <tiny_obj_loader.h>
@@ -217,5 +218,11 @@ MeshSoup read_mesh_soup(const fs::path& path) {
 }
 
 BuiltMesh load_mesh(const fs::path& path) { return build_mesh(read_mesh_soup(path), path.string()); }
+
+void silence_openmesh_streams() {
+  omerr().disable();
+  omlog().disable();
+  omout().disable();
+}
 
 }  // namespace r3m

@@ -204,6 +204,10 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
   json merged = json::parse(config_to_json(config));
   merged.merge_patch(patch);
   config = config_from_json(merged.dump());  // validates; on error `config` is untouched
+  return field_needs_restart(field);
+}
+
+bool field_needs_restart(const std::string& field) {
   static const char* const restart_fields[] = {"nsf.", "seed", "model", "vocab", "bf16", "threads",
                                                "image_prompt", "target_mesh"};
   for (const char* prefix : restart_fields) {

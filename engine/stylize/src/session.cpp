@@ -104,6 +104,7 @@ struct Session::Optimizer {
   int64_t iteration = 0;
   double lr_scale = 1.0;  // halved after every non-finite step
   RemeshReport last_remesh;
+  int64_t last_remesh_iteration = 0;  // 0 = no pass yet
   std::vector<IterationLog> history;
   at::Tensor stylized, colors;  // of the latest iteration, detached
   EdgeTopology topology;        // of the base mesh's faces; rebuilt after each remesh
@@ -236,6 +237,7 @@ IterationLog Session::step() {
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
     o.last_remesh = remesh(o.base, o.stylized, c.remesh_options);
+    o.last_remesh_iteration = log.iteration;
     carry_over(o.prior, o.last_remesh);
     if (o.last_remesh.changed()) {
       o.base = canonical(o.base);
@@ -272,6 +274,7 @@ void Session::publish(const IterationLog* log, const at::Tensor& views) {
   snap->complexity = at::tensor(field.complexity, at::kFloat);
   snap->ratio = at::tensor(field.ratio, at::kFloat);
   snap->last_remesh = o.last_remesh;
+  snap->last_remesh_iteration = o.last_remesh_iteration;
   snap->history = o.history;
   snap->views = views.defined() ? views.clone() : views;
   {
@@ -299,22 +302,34 @@ void Session::on_iteration(std::function<void(const IterationLog&)> callback) { 
 // ---------------------------------------------------------------------------
 
 void Session::start() {
+  {
+    std::lock_guard<std::mutex> lock(control_mutex_);
+    if (running_) return;
+  }
+  if (worker_.joinable()) worker_.join();  // an earlier worker ended (stop or budget); restart after it
   std::lock_guard<std::mutex> lock(control_mutex_);
-  if (running_) return;
   running_ = true;
   stop_requested_ = false;
+  error_.clear();
   worker_ = std::thread([this] { worker_loop(); });
 }
 
 void Session::worker_loop() {
   for (;;) {
+    apply_pending();  // a new iteration budget counts before the check below
     {
       std::unique_lock<std::mutex> lock(control_mutex_);
       control_cv_.wait(lock, [this] { return stop_requested_ || !paused_ || step_requested_; });
       if (stop_requested_ || opt_->iteration >= config_.iterations) break;
       step_requested_ = false;
     }
-    step();
+    try {
+      step();
+    } catch (const std::exception& e) {  // e.g. a guidance that fails: end the run, keep the state
+      std::lock_guard<std::mutex> lock(control_mutex_);
+      error_ = e.what();
+      break;
+    }
   }
   {
     std::lock_guard<std::mutex> lock(control_mutex_);
@@ -322,6 +337,11 @@ void Session::worker_loop() {
     finished_ = opt_->iteration >= config_.iterations;
   }
   publish(nullptr, snapshot()->views);  // readers see running = false
+}
+
+Session::RunState Session::run_state() const {
+  std::lock_guard<std::mutex> lock(control_mutex_);
+  return {running_, paused_, finished_, error_};
 }
 
 void Session::pause() {

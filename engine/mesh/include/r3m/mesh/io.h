@@ -24,6 +24,10 @@ void save_mesh(const Mesh& mesh, const std::filesystem::path& path);
 
 /// The two writers, for callers that handle the stream themselves.
 void write_obj(const Mesh& mesh, std::ostream& out);
+
+/// Turns off OpenMesh's own error/log streams: executables report every
+/// load error themselves, in one line.
+void silence_openmesh_streams();
 void write_ply(const Mesh& mesh, std::ostream& out);
 
 /// Lower-case extension without the dot ("obj" for "a/B.OBJ").

@@ -84,4 +84,7 @@ std::vector<std::string> config_field_names();
 /// takes effect after a restart (the field shapes the NSF or the inputs).
 bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value);
 
+/// Whether a field only takes effect after a restart (what set_config_field returns).
+bool field_needs_restart(const std::string& field);
+
 }  // namespace r3m

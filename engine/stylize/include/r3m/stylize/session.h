@@ -48,6 +48,7 @@ struct Snapshot {
   at::Tensor complexity;    ///< [n] float32 K_p
   at::Tensor ratio;         ///< [n] float32 Kbar/K_p
   RemeshReport last_remesh; ///< markers of the latest pass
+  int64_t last_remesh_iteration = 0;  ///< iteration of that pass (0 = none yet)
   std::vector<IterationLog> history;  ///< every iteration so far
   at::Tensor views;         ///< [B,3,H,W] float32 last full-set renders
   bool running = false, paused = false, finished = false;
@@ -72,12 +73,19 @@ class Session {
   IterationLog step();
 
   // Worker control; every call returns at once.
-  void start();         ///< run until config.iterations or stop()
+  void start();         ///< run until config.iterations or stop(); again after either
   void pause();
   void resume();
   void step_once();     ///< while paused: run exactly one iteration
   void stop();          ///< finish the current iteration, then end the worker
   void wait();          ///< block until the worker has ended
+
+  /// The worker's state now (a snapshot's flags date from its iteration).
+  struct RunState {
+    bool running = false, paused = false, finished = false;
+    std::string error;  ///< why the worker ended early ("" = it did not)
+  };
+  RunState run_state() const;
 
   /// Changes a hyperparameter (JSON value), applied before the next
   /// iteration. Returns true when it only takes effect after a restart.
@@ -128,6 +136,7 @@ class Session {
   mutable std::mutex control_mutex_;
   std::condition_variable control_cv_;
   bool running_ = false, paused_ = false, stop_requested_ = false, step_requested_ = false, finished_ = false;
+  std::string error_;  // a worker iteration's exception
   std::vector<std::pair<std::string, std::string>> pending_fields_;
   std::unique_ptr<Guidance> pending_guidance_;
   std::function<void(const IterationLog&)> callback_;

@@ -1,0 +1,276 @@
+#include "actions.h"
+
+#include <ATen/ATen.h>
+
+#include <chrono>
+#include <ctime>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "r3m/mesh/mesh_tensors.h"
+#include "r3m/mesh/normalize.h"
+#include "r3m/stylize/guidance_factory.h"
+
+namespace r3m::viewer {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void report_error(AppState& state, const std::string& message) {
+  state.banner_error = message;
+  state.log.error(message);
+}
+
+void MarkerHistory::add(int64_t iteration, RemeshReport report, std::size_t keep) {
+  if (!passes.empty() && passes.back().first == iteration) return;
+  passes.emplace_back(iteration, std::move(report));
+  while (passes.size() > std::max<std::size_t>(keep, 1)) passes.pop_front();
+}
+
+std::shared_ptr<const Snapshot> AppState::current_snapshot() const {
+  if (auto snap = run.snapshot()) return snap;
+  return document ? document->preview : nullptr;
+}
+
+bool open_mesh(AppState& state, const std::string& path) {
+  try {
+    auto doc = open_document(path);
+    state.run.reset();
+    state.document = std::move(doc);
+    state.markers.clear();
+    state.run_folder.clear();
+    state.mesh_path_input = path;
+    state.settings.remember_mesh(path);
+    const MeshStats& s = state.document->stats;
+    state.log.info("opened " + path + ": " + std::to_string(s.vertices) + " vertices, " + std::to_string(s.faces) +
+                   " faces");
+    if (!state.document->load_report.empty()) state.log.warning(state.document->load_report);
+    frame_mesh(state);
+    return true;
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+    return false;
+  }
+}
+
+namespace {
+
+std::vector<WeightedPrompt> prompt_lines(const std::string& text) {
+  std::vector<WeightedPrompt> prompts;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const auto last = line.find_last_not_of(" \t\r");
+    prompts.push_back({line.substr(first, last - first + 1), 1.0});
+  }
+  return prompts;
+}
+
+std::string prompts_json(const std::vector<WeightedPrompt>& prompts) {
+  json j = json::array();
+  for (const auto& p : prompts) j.push_back({{"text", p.text}, {"weight", p.weight}});
+  return j.dump();
+}
+
+}  // namespace
+
+StylizeConfig run_config(const AppState& state) {
+  StylizeConfig config = state.config;
+  config.prompts = prompt_lines(state.prompt.text);
+  config.image_prompt = state.prompt.image;
+  config.target_mesh = state.prompt.target;
+  config.model = state.settings.model;
+  config.vocab = state.settings.vocab;
+  return config;
+}
+
+bool clip_missing(const AppState& state) {
+  const StylizeConfig config = run_config(state);
+  return !clip_paths(config).exist();
+}
+
+void start_run(AppState& state) {
+  if (!state.document) return report_error(state, "open a mesh first (Mesh panel, or drop a file on the window)");
+  const StylizeConfig config = run_config(state);
+  if (needs_clip(config) && !clip_paths(config).exist() && config.target_mesh.empty()) {
+    return report_error(state, "CLIP weights '" + clip_paths(config).weights.string() +
+                                   "' not found: download them (banner above) or set a target mesh");
+  }
+  try {
+    validate(config);
+  } catch (const std::exception& e) {
+    return report_error(state, e.what());
+  }
+  StylizeConfig usable = config;
+  if (!clip_paths(config).exist()) {  // offline: the target mesh guides alone
+    usable.prompts.clear();
+    usable.image_prompt.clear();
+  }
+  state.markers.clear();
+  state.run_folder.clear();
+  state.run.start(state.document->input, usable);
+  if (!state.prompt.text.empty()) state.prompt.history.insert(state.prompt.history.begin(), state.prompt.text);
+  state.settings.prompt = state.prompt.text;
+  state.settings.image_prompt = state.prompt.image;
+}
+
+void apply_prompt(AppState& state, bool record_undo) {
+  const std::string before = state.settings.prompt;
+  state.settings.prompt = state.prompt.text;
+  state.settings.image_prompt = state.prompt.image;
+  if (record_undo) state.undo.record({"prompt", before, state.prompt.text});
+  auto& history = state.prompt.history;
+  if (!state.prompt.text.empty() && (history.empty() || history.front() != state.prompt.text)) {
+    history.insert(history.begin(), state.prompt.text);
+  }
+  if (!state.run.has_session()) return;
+  const StylizeConfig config = run_config(state);
+  try {
+    state.run.set_field("prompts", prompts_json(config.prompts));  // recorded in the run's config.json
+    state.run.apply_guidance(config);
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+  }
+}
+
+std::string field_value(const AppState& state, const std::string& field) {
+  std::string pointer = "/" + field;
+  for (char& c : pointer) c = c == '.' ? '/' : c;
+  const json j = json::parse(config_to_json(state.config));
+  const json::json_pointer p(pointer);
+  return j.contains(p) ? j.at(p).dump() : "null";
+}
+
+bool edit_field(AppState& state, const std::string& field, const std::string& json_value, bool record_undo) {
+  const std::string before = field_value(state, field);
+  bool restart = false;
+  try {
+    restart = set_config_field(state.config, field, json_value);
+    state.run.set_field(field, json_value);
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+    return false;
+  }
+  if (record_undo) state.undo.record({field, before, field_value(state, field)});
+  if (restart && state.run.has_session()) state.log.warning(field + " takes effect when the run is started again");
+  return restart;
+}
+
+namespace {
+
+void apply_edit(AppState& state, const std::string& field, const std::string& value) {
+  if (field == "prompt") {
+    state.prompt.text = value;
+    apply_prompt(state, false);
+  } else {
+    edit_field(state, field, value, false);
+  }
+}
+
+}  // namespace
+
+void undo(AppState& state) {
+  if (!state.undo.can_undo()) return;
+  const FieldEdit e = state.undo.undo();
+  apply_edit(state, e.field, e.before);
+  state.log.info("undo: " + e.field);
+}
+
+void redo(AppState& state) {
+  if (!state.undo.can_redo()) return;
+  const FieldEdit e = state.undo.redo();
+  apply_edit(state, e.field, e.after);
+  state.log.info("redo: " + e.field);
+}
+
+fs::path run_folder(AppState& state) {
+  if (state.run_folder.empty()) {
+    const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+    const std::string stem = state.document ? fs::path(state.document->path).stem().string() : "run";
+    state.run_folder = (fs::path(state.settings.output_root) / (stem + "-" + stamp)).string();
+  }
+  return state.run_folder;
+}
+
+Mesh current_mesh(const AppState& state) {
+  const auto snap = state.current_snapshot();
+  if (!snap || !state.document) throw InputError("no mesh is open");
+  Mesh mesh = from_tensors(snap->vertices, snap->faces, snap->ids, snap->colors);
+  denormalize(mesh, state.document->transform);
+  return mesh;
+}
+
+bool export_mesh(AppState& state, const fs::path& path) {
+  try {
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
+    save_mesh(current_mesh(state), path);
+    state.log.info("saved " + path.string());
+    return true;
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+    return false;
+  }
+}
+
+bool write_run_folder(AppState& state) {
+  if (!state.run.has_session()) {
+    report_error(state, "start a run first: the run folder holds its outputs");
+    return false;
+  }
+  try {
+    state.run.write_outputs(run_folder(state));
+    return true;
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+    return false;
+  }
+}
+
+void preview_remesh(AppState& state) {
+  if (!state.document) return;
+  try {
+    RemeshReport report = preview_remesh(*state.document, state.config.remesh_options);
+    state.log.info("remesh preview: " + std::to_string(report.splits.size()) + " splits, " +
+                   std::to_string(report.collapses.size()) + " collapses, " + std::to_string(report.flips.size()) +
+                   " flips");
+    state.markers.clear();
+    state.markers.add(0, std::move(report), state.display.fade_passes);
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+  }
+}
+
+void update_markers(AppState& state, const Snapshot& snapshot) {
+  if (snapshot.last_remesh_iteration <= 0) return;
+  state.markers.add(snapshot.last_remesh_iteration, snapshot.last_remesh, state.display.fade_passes);
+}
+
+void frame_mesh(AppState& state) {
+  // Every snapshot lives in the unit box centered at the origin.
+  state.camera.frame(glm::vec3(0.0f), 0.5f * std::sqrt(3.0f));
+}
+
+void optimizer_view(AppState& state) {
+  state.camera.target = glm::vec3(0.0f);
+  state.camera.look_from(static_cast<float>(state.config.center_azim_deg),
+                         static_cast<float>(state.config.center_elev_deg));
+  state.camera.distance = static_cast<float>(state.config.radius);
+  state.camera.fov_y_deg = 60.0f;  // the engine's PerspectiveOptions default
+}
+
+void shutdown(AppState& state) {
+  if (state.run.has_session() && state.run.session()->iteration() > 0) write_run_folder(state);
+  state.run.reset();
+  if (!state.options.persist) return;
+  try {
+    save_settings(state.settings, state.options.settings_dir / "settings.json");
+  } catch (const std::exception& e) {
+    state.log.error(std::string("settings not saved: ") + e.what());
+  }
+}
+
+}  // namespace r3m::viewer

@@ -1,0 +1,58 @@
+#pragma once
+/// What the user can do, as functions over AppState: the panels call them,
+/// the tests call them without a window. None blocks on the optimizer except
+/// where the name says so (writing a run folder, shutting down).
+#include <filesystem>
+#include <string>
+
+#include "app_state.h"
+
+namespace r3m::viewer {
+
+/// Shows an error in the banner and the log.
+void report_error(AppState& state, const std::string& message);
+
+/// Opens a mesh (drops the current run); false and a banner on bad input.
+bool open_mesh(AppState& state, const std::string& path);
+
+/// The config a run starts with: the edited config plus the Prompt panel.
+StylizeConfig run_config(const AppState& state);
+/// Whether CLIP files are needed but missing (the download banner).
+bool clip_missing(const AppState& state);
+
+void start_run(AppState& state);
+/// Applies the Prompt panel to the running session (new guidance).
+void apply_prompt(AppState& state, bool record_undo = true);
+
+/// Sets a hyperparameter from JSON in the config and the live session;
+/// records it for undo. Returns whether it needs a restart; on a bad value
+/// the banner says why and nothing changes.
+bool edit_field(AppState& state, const std::string& field, const std::string& json_value, bool record_undo = true);
+/// The field's current JSON value in state.config.
+std::string field_value(const AppState& state, const std::string& field);
+void undo(AppState& state);
+void redo(AppState& state);
+
+/// The export folder (named <mesh>-<date-time> below output_root if unset).
+std::filesystem::path run_folder(AppState& state);
+/// The stylized mesh of the current snapshot, in input coordinates.
+Mesh current_mesh(const AppState& state);
+/// OBJ or PLY by extension, atomically; errors go to the banner.
+bool export_mesh(AppState& state, const std::filesystem::path& path);
+/// Stops the run and writes its outputs into run_folder() (blocks for the
+/// iteration in flight); the user resumes with Run > Resume.
+bool write_run_folder(AppState& state);
+
+/// Markers of one remesh pass of the input (before any run).
+void preview_remesh(AppState& state);
+/// Takes the new snapshot's remesh pass into the marker history.
+void update_markers(AppState& state, const Snapshot& snapshot);
+
+void frame_mesh(AppState& state);
+/// The camera of the optimizer's front views (config center and radius).
+void optimizer_view(AppState& state);
+
+/// Window closing: stops a run and writes its outputs (if it ran), saves settings.
+void shutdown(AppState& state);
+
+}  // namespace r3m::viewer

@@ -1,0 +1,87 @@
+#pragma once
+/// Everything the panels read and edit: one AppState per viewer. Panels and
+/// the viewport only change it through the actions in actions.h, which the
+/// tests drive without a window.
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "document.h"
+#include "gl/mesh_renderer.h"
+#include "log_buffer.h"
+#include "model_download.h"
+#include "orbit_camera.h"
+#include "run_controller.h"
+#include "settings.h"
+#include "undo_stack.h"
+
+namespace r3m::viewer {
+
+/// Which per-vertex density quantity the heatmap shows.
+enum class HeatQuantity { MeanLength, Complexity, Ratio };
+constexpr const char* kHeatQuantityNames[] = {"l (mean edge length)", "K (complexity)", "Kbar/K (ratio)"};
+
+struct DisplaySettings {
+  Surface surface = Surface::Colors;
+  bool base_mesh = false;     ///< show M (undisplaced) instead of the stylized mesh
+  bool wireframe = false;
+  bool ghost = false;         ///< the input mesh, translucent
+  bool markers = true;
+  bool show_splits = true, show_collapses = true, show_flips = true;
+  int fade_passes = 3;        ///< markers of this many passes, older ones fainter
+  float marker_size = 7.0f;
+  HeatQuantity quantity = HeatQuantity::Ratio;
+  Colormap colormap = Colormap::Viridis;
+  bool auto_range = true;     ///< 2nd-98th percentile of the finite values
+  float range_min = 0.0f, range_max = 2.0f;
+};
+
+/// Markers of the last few remesh passes, newest last.
+struct MarkerHistory {
+  std::deque<std::pair<int64_t, RemeshReport>> passes;  ///< (iteration, report)
+  void add(int64_t iteration, RemeshReport report, std::size_t keep);
+  void clear() { passes.clear(); }
+};
+
+struct PromptState {
+  std::string text;           ///< one prompt per line
+  std::string image;          ///< image prompt path
+  std::string target;         ///< target mesh path (guidance without CLIP)
+  std::vector<std::string> history;  ///< applied prompts, newest first
+};
+
+/// How the viewer was opened (from the command line).
+struct AppOptions {
+  std::filesystem::path settings_dir;  ///< settings.json and imgui.ini
+  bool persist = true;                 ///< write settings on exit (off for screenshots)
+};
+
+struct AppState {
+  explicit AppState(AppOptions opts) : options(std::move(opts)), run(log) {}
+
+  AppOptions options;
+  AppSettings settings;
+  LogBuffer log;
+  RunController run;
+  ModelDownload download;
+  std::unique_ptr<Document> document;
+  StylizeConfig config;        ///< the next run's config; live edits also go to the session
+  PromptState prompt;
+  DisplaySettings display;
+  OrbitCamera camera;
+  MarkerHistory markers;
+  UndoStack undo;
+  std::string banner_error;    ///< the latest error, shown until dismissed
+  std::string mesh_path_input; ///< the Mesh panel's path field
+  std::string run_folder;      ///< where exports go ("" = a new one below output_root)
+  std::string pending_open;    ///< a dropped file, opened next frame
+  std::filesystem::path pending_screenshot;  ///< written after the next frame
+  bool quit_requested = false;
+
+  /// What the viewport shows: the run's latest snapshot, else the input's.
+  std::shared_ptr<const Snapshot> current_snapshot() const;
+};
+
+}  // namespace r3m::viewer

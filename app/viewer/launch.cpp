@@ -1,0 +1,86 @@
+#include "launch.h"
+
+#include <fstream>
+
+#include "actions.h"
+#include "r3m/core/errors.h"
+
+#ifndef R3M_ASSETS_DIR
+#error "R3M_ASSETS_DIR must name the assets/ folder"
+#endif
+
+namespace r3m::viewer {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw FileNotFoundError("cannot read config '" + path.string() + "'; check the path");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void apply_mode(AppState& state, const std::string& mode) {
+  DisplaySettings& d = state.display;
+  if (mode == "colors") {
+    d.surface = Surface::Colors;
+  } else if (mode == "grey") {
+    d.surface = Surface::Grey;
+  } else if (mode == "heatmap") {
+    d.surface = Surface::Heatmap;
+  } else if (mode == "wireframe") {
+    d.wireframe = true;
+  } else if (mode == "ghost") {
+    d.ghost = true;
+    d.base_mesh = true;
+  } else if (mode == "markers") {
+    d.markers = true;
+    d.surface = Surface::Grey;  // markers read best on grey
+    if (!state.run.has_session()) preview_remesh(state);
+  } else {
+    throw ConfigError("--mode '" + mode + "' is unknown; use colors, grey, heatmap, markers, wireframe or ghost");
+  }
+}
+
+}  // namespace
+
+void prepare_state(AppState& state, const LaunchOptions& o) {
+  std::string warning;
+  state.settings = load_settings(state.options.settings_dir / "settings.json", &warning);
+  if (!warning.empty()) state.log.warning(warning);
+  const fs::path assets = R3M_ASSETS_DIR;
+  const std::string config_file = o.config_file.empty() ? (assets / "default_config.json").string() : o.config_file;
+  state.config = config_from_json(read_text(config_file));
+  std::string prompt;
+  for (const auto& p : o.prompts.empty() ? state.config.prompts : std::vector<WeightedPrompt>{}) {
+    prompt += (prompt.empty() ? "" : "\n") + p.text;
+  }
+  for (const auto& p : o.prompts) prompt += (prompt.empty() ? "" : "\n") + p;
+  state.prompt.text = prompt;
+  if (!state.settings.prompt.empty() && state.settings.prompt != prompt) {
+    state.prompt.history.push_back(state.settings.prompt);
+  }
+  state.prompt.image = o.image.empty() ? state.config.image_prompt : o.image;
+  state.prompt.target = o.target.empty() ? state.config.target_mesh : o.target;
+  if (!o.model.empty()) state.settings.model = o.model;
+  if (!o.vocab.empty()) state.settings.vocab = o.vocab;
+  if (!state.config.model.empty() && o.model.empty()) state.settings.model = state.config.model;
+  if (!state.config.vocab.empty() && o.vocab.empty()) state.settings.vocab = state.config.vocab;
+  const std::string mesh = o.mesh.empty() ? (assets / "meshes" / "cylinder.obj").string() : o.mesh;
+  if (!open_mesh(state, mesh)) throw InputError(state.banner_error);
+  if (o.start) start_run(state);
+  apply_mode(state, o.mode);
+}
+
+bool screenshot_ready(const AppState& state, const LaunchOptions& options, std::int64_t frames_drawn) {
+  if (frames_drawn < options.frames) return false;
+  if (!options.start || options.wait_iterations <= 0) return true;
+  const RunPhase phase = state.run.phase();
+  if (phase == RunPhase::Starting) return false;
+  const auto snap = state.run.snapshot();
+  const bool ended = phase == RunPhase::Idle || phase == RunPhase::Stopped || phase == RunPhase::Finished;
+  return ended || (snap && snap->iteration >= options.wait_iterations);
+}
+
+}  // namespace r3m::viewer

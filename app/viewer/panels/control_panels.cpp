@@ -1,0 +1,144 @@
+// Prompt, Mesh, Run and Export panels: the left column's workflow.
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "actions.h"
+#include "panels/panels.h"
+#include "r3m/stylize/guidance_factory.h"
+
+namespace r3m::viewer {
+
+namespace {
+
+void help_marker(const char* text) {
+  ImGui::SameLine();
+  ImGui::TextDisabled("(?)");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+// A button that is greyed out and inert when `enabled` is false.
+bool button(const char* label, bool enabled, ImVec2 size = ImVec2(0, 0)) {
+  if (!enabled) ImGui::BeginDisabled();
+  const bool pressed = ImGui::Button(label, size);
+  if (!enabled) ImGui::EndDisabled();
+  return pressed && enabled;
+}
+
+}  // namespace
+
+void PromptPanel::Draw(AppState& state) {
+  PromptState& p = state.prompt;
+  ImGui::TextUnformatted("Prompt (one per line)");
+  ImGui::InputTextMultiline("##prompt", &p.text, ImVec2(-1, ImGui::GetTextLineHeight() * 3.5f));
+  const bool ctrl_enter = ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl &&
+                          ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
+  ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
+  ImGui::InputTextWithHint("Target", "target mesh (no CLIP)", &p.target);
+  help_marker("Inverse-rendering guidance towards another mesh: works without CLIP weights.");
+  const bool running = state.run.has_session();
+  if (button(running ? "Apply to run" : "Apply", true) || ctrl_enter) apply_prompt(state);
+  ImGui::SameLine();
+  ImGui::TextDisabled(running ? "applied at the next iteration" : "used when the run starts");
+  if (!p.history.empty() && ImGui::TreeNode("History")) {
+    for (std::size_t i = 0; i < p.history.size() && i < 10; ++i) {
+      ImGui::PushID(static_cast<int>(i));
+      if (ImGui::Selectable(p.history[i].c_str())) p.text = p.history[i];
+      ImGui::PopID();
+    }
+    ImGui::TreePop();
+  }
+  if (ImGui::TreeNode("CLIP model")) {
+    ImGui::InputTextWithHint("Weights", "default: fetch-model cache", &state.settings.model);
+    ImGui::InputTextWithHint("Vocab", "default: fetch-model cache", &state.settings.vocab);
+    ImGui::TextDisabled("%s", clip_paths(run_config(state)).weights.string().c_str());
+    ImGui::TreePop();
+  }
+}
+
+void MeshPanel::Draw(AppState& state) {
+  ImGui::InputTextWithHint("##path", "mesh path (.obj .ply .off .stl)", &state.mesh_path_input);
+  ImGui::SameLine();
+  if (ImGui::Button("Open")) open_mesh(state, state.mesh_path_input);
+  ImGui::TextDisabled("or drop a mesh file onto the window");
+  if (!state.settings.recent_meshes.empty() && ImGui::TreeNode("Recent")) {
+    for (const std::string& recent : state.settings.recent_meshes) {
+      if (ImGui::Selectable(recent.c_str())) {
+        state.pending_open = recent;  // not now: open_mesh edits the list being drawn
+      }
+    }
+    ImGui::TreePop();
+  }
+  if (!state.document) return;
+  const MeshStats& s = state.document->stats;
+  ImGui::Text("%s", state.document->path.c_str());
+  ImGui::Text("%zu vertices, %zu faces, %zu components", s.vertices, s.faces, s.components);
+  ImGui::Text("%s, genus %ld, %zu boundary loops", s.manifold ? "manifold" : "non-manifold", s.genus,
+              s.boundary_loops);
+  ImGui::Text("edge length %.4f .. %.4f (unit box)", s.edge_length.min, s.edge_length.max);
+  if (!state.document->load_report.empty()) ImGui::TextWrapped("repaired: %s", state.document->load_report.c_str());
+  if (button("Preview remesh pass", !state.run.has_session())) preview_remesh(state);
+  help_marker("Markers where one remesh pass would split, collapse and flip the input.");
+}
+
+namespace {
+
+void draw_progress(AppState& state) {
+  const auto snap = state.current_snapshot();
+  const int64_t iteration = snap ? snap->iteration : 0;
+  const int64_t total = state.run.has_session() ? state.run.session()->config().iterations : state.config.iterations;
+  const double rate = state.run.iterations_per_second();
+  char overlay[96];
+  std::snprintf(overlay, sizeof overlay, "%lld / %lld", static_cast<long long>(iteration),
+                static_cast<long long>(total));
+  ImGui::ProgressBar(total > 0 ? static_cast<float>(iteration) / static_cast<float>(total) : 0.0f, ImVec2(-1, 0),
+                     overlay);
+  const std::size_t vertices = snap ? static_cast<std::size_t>(snap->vertices.size(0)) : 0;
+  if (rate > 0) {
+    ImGui::Text("%.2f it/s  ETA %.0f s  %zu vertices", rate, static_cast<double>(total - iteration) / rate, vertices);
+  } else {
+    ImGui::Text("%s  %zu vertices", phase_name(state.run.phase()), vertices);
+  }
+  if (snap && !snap->history.empty()) ImGui::Text("loss %.4f", snap->history.back().loss);
+}
+
+}  // namespace
+
+void RunPanel::Draw(AppState& state) {
+  const RunPhase phase = state.run.phase();
+  const bool idle = phase == RunPhase::Idle || phase == RunPhase::Finished || phase == RunPhase::Stopped;
+  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting)) start_run(state);
+  ImGui::SameLine();
+  if (phase == RunPhase::Running) {
+    if (ImGui::Button("Pause")) state.run.pause();
+  } else if (button("Resume", phase == RunPhase::Paused || phase == RunPhase::Stopped)) {
+    state.run.resume();
+  }
+  ImGui::SameLine();
+  if (button("Step", state.run.has_session() && phase != RunPhase::Finished)) state.run.step_once();
+  ImGui::SameLine();
+  if (button("Stop", phase == RunPhase::Running || phase == RunPhase::Paused)) state.run.stop();
+  ImGui::SameLine();
+  if (button("Reset", state.run.has_session() && idle)) {
+    state.run.reset();
+    state.markers.clear();
+  }
+  draw_progress(state);
+}
+
+void ExportPanel::Draw(AppState& state) {
+  ImGui::InputTextWithHint("Folder", "new folder below output root", &state.run_folder);
+  ImGui::InputText("Output root", &state.settings.output_root);
+  const bool has_mesh = state.document != nullptr;
+  if (button("Save OBJ", has_mesh)) export_mesh(state, run_folder(state) / "mesh.obj");
+  ImGui::SameLine();
+  if (button("Save PLY", has_mesh)) export_mesh(state, run_folder(state) / "mesh.ply");
+  ImGui::SameLine();
+  if (ImGui::Button("Screenshot")) state.pending_screenshot = run_folder(state) / "screenshot.png";
+  if (button("Write run folder", state.run.has_session())) write_run_folder(state);
+  help_marker("Stops the run after its iteration and writes meshes, config, log, renders and a checkpoint.");
+}
+
+}  // namespace r3m::viewer

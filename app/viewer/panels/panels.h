@@ -1,0 +1,83 @@
+#pragma once
+/// The viewer's panels: each a struct with Draw() over the one AppState.
+/// They read state, draw widgets and call actions.h; none owns run state.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <imgui.h>
+
+#include "app_state.h"
+#include "gl/imgui_renderer.h"
+
+namespace r3m::viewer {
+
+/// Text prompt(s), image prompt, target mesh, CLIP files; history.
+struct PromptPanel {
+  void Draw(AppState& state);
+};
+
+/// Open by path, recent files, drop hint, mesh info, remesh preview.
+struct MeshPanel {
+  void Draw(AppState& state);
+};
+
+/// Start, pause/resume, single step, stop, reset; progress.
+struct RunPanel {
+  void Draw(AppState& state);
+};
+
+/// Surface, base mesh, wireframe, ghost, heatmap settings and legend, markers.
+struct DisplayPanel {
+  void Draw(AppState& state);
+  /// The latest heatmap range actually used (auto or manual), for the legend.
+  float shown_min = 0.0f, shown_max = 1.0f;
+};
+
+/// Every StylizeConfig field, applied live; restart-only fields marked.
+struct HyperparametersPanel {
+  void Draw(AppState& state);
+
+ private:
+  void field(AppState& state, const std::string& name);
+  std::string before_;  // JSON value when the active widget was grabbed (one undo step per drag)
+};
+
+/// Loss per term, E_a and vertex count over the iterations.
+struct PlotsPanel {
+  void Draw(AppState& state);
+};
+
+/// The last full-set CLIP renders as thumbnails.
+struct ViewsPanel {
+  explicit ViewsPanel(ImGuiRenderer& renderer) : renderer_(renderer) {}
+  ~ViewsPanel();
+  ViewsPanel(const ViewsPanel&) = delete;
+  ViewsPanel& operator=(const ViewsPanel&) = delete;
+  void Draw(AppState& state);
+
+ private:
+  void refresh(std::shared_ptr<const Snapshot> snapshot);
+  ImGuiRenderer& renderer_;
+  std::vector<ImTextureID> textures_;
+  std::shared_ptr<const Snapshot> shown_;  // the snapshot the textures hold
+  int size_ = 0;
+};
+
+/// OBJ/PLY of the current mesh, PNG screenshot, the run folder.
+struct ExportPanel {
+  void Draw(AppState& state);
+};
+
+/// Messages of the app, the run and downloads.
+struct LogPanel {
+  void Draw(AppState& state);
+
+ private:
+  std::size_t seen_version_ = 0;
+};
+
+/// Draws a colormap bar of the given size at the cursor with min/max labels.
+void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size);
+
+}  // namespace r3m::viewer

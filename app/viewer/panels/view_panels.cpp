@@ -1,0 +1,178 @@
+// Display, Plots, Views and Log panels: what the run looks like.
+#include <ATen/ATen.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "actions.h"
+#include "panels/panels.h"
+
+namespace r3m::viewer {
+
+void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size) {
+  const ColormapTable& table = colormap_table(map);
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const float step = size.x / static_cast<float>(table.size());
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const auto& c = table[i];
+    const ImU32 color = ImGui::ColorConvertFloat4ToU32(ImVec4(c[0], c[1], c[2], 1.0f));
+    const float x = origin.x + step * static_cast<float>(i);
+    draw->AddRectFilled(ImVec2(x, origin.y), ImVec2(x + step + 0.5f, origin.y + size.y), color);
+  }
+  ImGui::Dummy(size);
+  ImGui::Text("%.3g", min);
+  char right[32];
+  std::snprintf(right, sizeof right, "%.3g", max);
+  ImGui::SameLine(std::max(0.0f, size.x - ImGui::CalcTextSize(right).x));
+  ImGui::TextUnformatted(right);
+}
+
+void DisplayPanel::Draw(AppState& state) {
+  DisplaySettings& d = state.display;
+  int surface = static_cast<int>(d.surface);
+  ImGui::RadioButton("Colors", &surface, static_cast<int>(Surface::Colors));
+  ImGui::SameLine();
+  ImGui::RadioButton("Grey", &surface, static_cast<int>(Surface::Grey));
+  ImGui::SameLine();
+  ImGui::RadioButton("Heatmap", &surface, static_cast<int>(Surface::Heatmap));
+  d.surface = static_cast<Surface>(surface);
+  ImGui::Checkbox("Base mesh", &d.base_mesh);
+  ImGui::SameLine();
+  ImGui::Checkbox("Wireframe", &d.wireframe);
+  ImGui::SameLine();
+  ImGui::Checkbox("Ghost input", &d.ghost);
+  if (d.surface == Surface::Heatmap) {
+    int quantity = static_cast<int>(d.quantity);
+    ImGui::Combo("Quantity", &quantity, kHeatQuantityNames, 3);
+    d.quantity = static_cast<HeatQuantity>(quantity);
+    int map = static_cast<int>(d.colormap);
+    const char* names[] = {kColormapNames[0].data(), kColormapNames[1].data(), kColormapNames[2].data()};
+    ImGui::Combo("Colormap", &map, names, 3);
+    d.colormap = static_cast<Colormap>(map);
+    ImGui::Checkbox("Auto range", &d.auto_range);
+    if (!d.auto_range) ImGui::DragFloatRange2("Range", &d.range_min, &d.range_max, 0.01f);
+    draw_colormap_legend(d.colormap, shown_min, shown_max, ImVec2(ImGui::GetContentRegionAvail().x, 12));
+  }
+  ImGui::Checkbox("Markers", &d.markers);
+  if (d.markers) {
+    ImGui::SameLine();
+    ImGui::Checkbox("split", &d.show_splits);
+    ImGui::SameLine();
+    ImGui::Checkbox("collapse", &d.show_collapses);
+    ImGui::SameLine();
+    ImGui::Checkbox("flip", &d.show_flips);
+    ImGui::SliderInt("Passes shown", &d.fade_passes, 1, 10);
+    ImGui::SliderFloat("Marker size", &d.marker_size, 2.0f, 20.0f);
+    std::size_t splits = 0, collapses = 0, flips = 0;
+    if (!state.markers.passes.empty()) {
+      const RemeshReport& last = state.markers.passes.back().second;
+      splits = last.splits.size();
+      collapses = last.collapses.size();
+      flips = last.flips.size();
+    }
+    ImGui::TextColored(ImVec4(0.2f, 0.9f, 0.3f, 1), "%zu splits", splits);
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.95f, 0.25f, 0.2f, 1), "%zu collapses", collapses);
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.3f, 0.6f, 1.0f, 1), "%zu flips", flips);
+  }
+  if (ImGui::Button("Frame (F)")) frame_mesh(state);
+  ImGui::SameLine();
+  if (ImGui::Button("Optimizer view (0)")) optimizer_view(state);
+  ImGui::TextDisabled("drag: orbit  right/shift-drag: pan  wheel: zoom  1/3/7: front/side/top");
+}
+
+namespace {
+
+std::vector<float> series(const std::vector<IterationLog>& history, const std::string& term) {
+  std::vector<float> values;
+  values.reserve(history.size());
+  for (const IterationLog& log : history) {
+    if (term.empty()) {
+      values.push_back(static_cast<float>(log.loss));
+    } else if (term == "vertices") {
+      values.push_back(static_cast<float>(log.vertices));
+    } else {
+      const auto it = log.terms.find(term);
+      values.push_back(it == log.terms.end() ? 0.0f : static_cast<float>(it->second));
+    }
+  }
+  return values;
+}
+
+void plot(const char* label, const std::vector<float>& values) {
+  if (values.empty()) return;
+  char overlay[64];
+  std::snprintf(overlay, sizeof overlay, "%s %.4g", label, values.back());
+  ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, FLT_MAX, FLT_MAX,
+                   ImVec2(ImGui::GetContentRegionAvail().x, 48));
+}
+
+}  // namespace
+
+void PlotsPanel::Draw(AppState& state) {
+  const auto snap = state.current_snapshot();
+  if (!snap || snap->history.empty()) {
+    ImGui::TextDisabled("no iterations yet");
+    return;
+  }
+  const std::vector<IterationLog>& h = snap->history;
+  plot("loss", series(h, ""));
+  for (const char* term : {"full", "local", "displ"}) plot(term, series(h, term));
+  plot("E_a", series(h, "density"));
+  plot("vertices", series(h, "vertices"));
+}
+
+ViewsPanel::~ViewsPanel() {
+  for (ImTextureID t : textures_) renderer_.delete_texture(t);
+}
+
+void ViewsPanel::refresh(std::shared_ptr<const Snapshot> snapshot) {
+  // [B,3,H,W] float in [0,1] -> one RGB8 texture per view.
+  const at::Tensor views = (snapshot->views.clamp(0, 1) * 255).round().to(at::kByte).permute({0, 2, 3, 1}).contiguous();
+  const int count = static_cast<int>(views.size(0));
+  size_ = static_cast<int>(views.size(1));
+  const int width = static_cast<int>(views.size(2));
+  for (int i = count; i < static_cast<int>(textures_.size()); ++i) renderer_.delete_texture(textures_[i]);
+  textures_.resize(count, nullptr);
+  for (int i = 0; i < count; ++i) {
+    textures_[i] = renderer_.upload_rgb_texture(textures_[i], width, size_, views[i].data_ptr<std::uint8_t>());
+  }
+  shown_ = std::move(snapshot);
+}
+
+void ViewsPanel::Draw(AppState& state) {
+  const auto snap = state.run.snapshot();
+  if (!snap || !snap->views.defined() || snap->views.dim() != 4) {
+    ImGui::TextDisabled("the optimizer's renders appear here");
+    return;
+  }
+  if (shown_ != snap) refresh(snap);
+  const float edge = 88.0f;
+  const float avail = ImGui::GetContentRegionAvail().x;
+  float x = 0;
+  for (std::size_t i = 0; i < textures_.size(); ++i) {
+    if (i > 0 && x + edge <= avail) ImGui::SameLine();
+    if (i > 0 && x + edge > avail) x = 0;
+    ImGui::Image(textures_[i], ImVec2(edge, edge));
+    x += edge + ImGui::GetStyle().ItemSpacing.x;
+  }
+}
+
+void LogPanel::Draw(AppState& state) {
+  if (ImGui::SmallButton("Clear")) state.log.clear();
+  ImGui::BeginChild("##log", ImVec2(0, 0), false, ImGuiWindowFlags_HorizontalScrollbar);
+  for (const LogLine& line : state.log.lines()) {
+    const ImVec4 color = line.level == LogLevel::Error     ? ImVec4(1.0f, 0.4f, 0.35f, 1)
+                         : line.level == LogLevel::Warning ? ImVec4(1.0f, 0.8f, 0.3f, 1)
+                                                           : ImGui::GetStyleColorVec4(ImGuiCol_Text);
+    ImGui::TextColored(color, "%s", line.text.c_str());
+  }
+  const std::size_t version = state.log.version();
+  if (version != seen_version_) ImGui::SetScrollHereY(1.0f);  // follow new lines
+  seen_version_ = version;
+  ImGui::EndChild();
+}
+
+}  // namespace r3m::viewer

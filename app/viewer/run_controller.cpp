@@ -1,0 +1,182 @@
+#include "run_controller.h"
+
+#include <cstdio>
+
+#include "r3m/stylize/guidance_factory.h"
+#include "r3m/stylize/outputs.h"
+
+namespace r3m::viewer {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <typename T>
+bool ready(const std::future<T>& f) {
+  return f.valid() && f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+std::string describe(const IterationLog& log) {
+  char line[160];
+  std::snprintf(line, sizeof line, "iteration %lld  loss %.4f  %zu vertices%s", static_cast<long long>(log.iteration),
+                log.loss, log.vertices, log.skipped ? "  (non-finite: step skipped)" : "");
+  return line;
+}
+
+}  // namespace
+
+const char* phase_name(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::Idle: return "idle";
+    case RunPhase::Starting: return "starting";
+    case RunPhase::Running: return "running";
+    case RunPhase::Paused: return "paused";
+    case RunPhase::Stopped: return "stopped";
+    case RunPhase::Finished: return "finished";
+  }
+  return "?";
+}
+
+RunController::~RunController() {
+  if (start_job_.valid()) start_job_.wait();  // its session is dropped with it
+  if (guidance_job_.valid()) guidance_job_.wait();
+}
+
+const clip::Clip* RunController::clip_for(const StylizeConfig& config) {
+  if (!needs_clip(config)) return nullptr;
+  const ClipPaths paths = clip_paths(config);
+  const std::string key = paths.weights.string() + "|" + paths.vocab.string() + (config.bf16 ? "|bf16" : "|fp32");
+  std::lock_guard<std::mutex> lock(clip_mutex_);
+  if (!clip_ || clip_key_ != key) {
+    log_.info("loading CLIP " + paths.weights.string());
+    clip_.emplace(load_clip(config));
+    clip_key_ = key;
+  }
+  return &*clip_;
+}
+
+void RunController::start(const Mesh& input, const StylizeConfig& config) {
+  reset();
+  starting_ = true;
+  start_job_ = std::async(std::launch::async, [this, input, config]() {
+    Started s;
+    s.session = std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
+    s.session->on_iteration([this](const IterationLog& log) {
+      log.skipped ? log_.warning(describe(log)) : log_.info(describe(log));
+    });
+    return s;
+  });
+}
+
+void RunController::apply_guidance(const StylizeConfig& config) {
+  if (!session_) return;
+  guidance_job_ = std::async(std::launch::async, [this, config]() {
+    Started s;
+    s.guidance = make_guidance(config, clip_for(config));
+    return s;
+  });
+}
+
+std::string RunController::poll() {
+  std::string error;
+  if (ready(start_job_)) {
+    starting_ = false;
+    try {
+      session_ = start_job_.get().session;
+      session_->start();
+      rate_samples_.clear();
+      log_.info("run started");
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  if (ready(guidance_job_)) {
+    try {
+      std::unique_ptr<Guidance> guidance = guidance_job_.get().guidance;
+      if (session_) {
+        log_.info("guidance: " + guidance->describe());
+        session_->set_guidance(std::move(guidance));
+      }
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  if (session_) {
+    const std::string worker_error = session_->run_state().error;
+    if (!worker_error.empty() && worker_error != reported_error_) error = worker_error;
+    reported_error_ = worker_error;
+    track_rate(session_->iteration());
+  }
+  if (!error.empty()) log_.error(error);
+  return error;
+}
+
+void RunController::pause() {
+  if (session_) session_->pause();
+}
+
+void RunController::resume() {
+  if (!session_) return;
+  session_->resume();
+  session_->start();  // no-op while the worker runs; restarts a stopped one
+}
+
+void RunController::step_once() {
+  if (!session_) return;
+  session_->pause();
+  session_->step_once();
+  session_->start();
+}
+
+void RunController::stop() {
+  if (session_) session_->stop();
+}
+
+void RunController::reset() {
+  if (start_job_.valid()) start_job_.wait();  // a half-built session is dropped below
+  start_job_ = {};
+  starting_ = false;
+  session_.reset();  // ~Session stops and joins the worker
+  rate_samples_.clear();
+  reported_error_.clear();
+}
+
+RunPhase RunController::phase() const {
+  if (starting_) return RunPhase::Starting;
+  if (!session_) return RunPhase::Idle;
+  const Session::RunState s = session_->run_state();
+  if (s.running) return s.paused ? RunPhase::Paused : RunPhase::Running;
+  return session_->iteration() >= session_->config().iterations ? RunPhase::Finished : RunPhase::Stopped;
+}
+
+std::shared_ptr<const Snapshot> RunController::snapshot() const { return session_ ? session_->snapshot() : nullptr; }
+
+void RunController::track_rate(int64_t iteration) {
+  const auto now = Clock::now();
+  if (rate_samples_.empty() || rate_samples_.back().second != iteration) rate_samples_.emplace_back(now, iteration);
+  while (rate_samples_.size() > 2 && now - rate_samples_.front().first > std::chrono::seconds(10)) {
+    rate_samples_.pop_front();
+  }
+}
+
+double RunController::iterations_per_second() const {
+  if (rate_samples_.size() < 2 || phase() != RunPhase::Running) return 0.0;
+  const auto& [t0, i0] = rate_samples_.front();
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return seconds > 0 ? static_cast<double>(rate_samples_.back().second - i0) / seconds : 0.0;
+}
+
+bool RunController::set_field(const std::string& field, const std::string& json_value) {
+  return session_ ? session_->set_field(field, json_value) : false;
+}
+
+void RunController::write_outputs(const std::filesystem::path& dir) {
+  if (!session_) return;
+  session_->stop();
+  session_->wait();
+  r3m::write_outputs(*session_, dir);  // creates dir
+  session_->save_checkpoint(dir / "checkpoint.pt");
+  log_.info("run written to " + dir.string());
+}
+
+}  // namespace r3m::viewer

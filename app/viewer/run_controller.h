@@ -1,0 +1,84 @@
+#pragma once
+/// Owns the Session of the viewer. Building a guidance (loading CLIP, encoding
+/// a prompt) runs on a background job so the frame loop never waits for it;
+/// poll() picks up finished jobs once per frame.
+#include <chrono>
+#include <deque>
+#include <filesystem>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "log_buffer.h"
+#include "r3m/clip/clip.h"
+#include "r3m/stylize/session.h"
+
+namespace r3m::viewer {
+
+enum class RunPhase {
+  Idle,      ///< no session (the input is shown)
+  Starting,  ///< building guidance and session
+  Running,
+  Paused,
+  Stopped,   ///< worker ended before the budget (stop or error); can continue
+  Finished,  ///< the iteration budget is done
+};
+const char* phase_name(RunPhase phase);
+
+class RunController {
+ public:
+  explicit RunController(LogBuffer& log) : log_(log) {}
+  ~RunController();
+  RunController(const RunController&) = delete;
+  RunController& operator=(const RunController&) = delete;
+
+  /// Starts a new run on `input` (any coordinates) in the background; the
+  /// previous session is dropped. Errors arrive through poll().
+  void start(const Mesh& input, const StylizeConfig& config);
+  /// Replaces the running session's guidance with the one `config` names.
+  void apply_guidance(const StylizeConfig& config);
+  /// Once per frame: installs finished jobs. Returns an error line when a
+  /// job or the worker failed since the last call ("" otherwise).
+  std::string poll();
+
+  void pause();
+  void resume();   ///< also continues a stopped or extended run
+  void step_once();
+  void stop();     ///< the worker ends after its iteration (non-blocking)
+  void reset();    ///< drops the session (blocks for the iteration in flight)
+
+  RunPhase phase() const;
+  bool has_session() const { return session_ != nullptr; }
+  Session* session() { return session_.get(); }
+  /// The session's latest snapshot, or null without a session.
+  std::shared_ptr<const Snapshot> snapshot() const;
+  /// Iterations per second over the last few seconds (0 when idle).
+  double iterations_per_second() const;
+
+  /// Applies a field to the running session (returns "needs a restart").
+  bool set_field(const std::string& field, const std::string& json_value);
+  /// Stops the worker, waits for it and writes the run's outputs to `dir`.
+  void write_outputs(const std::filesystem::path& dir);
+
+ private:
+  struct Started {
+    std::unique_ptr<Session> session;
+    std::unique_ptr<Guidance> guidance;  // for apply_guidance jobs
+  };
+  const clip::Clip* clip_for(const StylizeConfig& config);  // job thread only
+  void track_rate(int64_t iteration);
+
+  LogBuffer& log_;
+  std::unique_ptr<Session> session_;
+  std::future<Started> start_job_, guidance_job_;
+  std::mutex clip_mutex_;  // the cached model; jobs may overlap
+  std::optional<clip::Clip> clip_;
+  std::string clip_key_;   // paths + precision of clip_
+  bool starting_ = false;
+  std::string reported_error_;
+  mutable std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>> rate_samples_;
+};
+
+}  // namespace r3m::viewer

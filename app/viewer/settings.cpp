@@ -1,0 +1,84 @@
+#include "settings.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "r3m/core/atomic_file.h"
+
+namespace r3m::viewer {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void AppSettings::remember_mesh(const std::string& path) {
+  recent_meshes.erase(std::remove(recent_meshes.begin(), recent_meshes.end(), path), recent_meshes.end());
+  recent_meshes.insert(recent_meshes.begin(), path);
+  if (recent_meshes.size() > kMaxRecent) recent_meshes.resize(kMaxRecent);
+  last_mesh = path;
+}
+
+fs::path default_settings_dir() {
+  if (const char* xdg = std::getenv("XDG_CONFIG_HOME"); xdg && *xdg) return fs::path(xdg) / "textr3mesh";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".config" / "textr3mesh";
+  return fs::current_path() / ".textr3mesh";
+}
+
+namespace {
+
+json to_json(const AppSettings& s) {
+  return {{"last_mesh", s.last_mesh},         {"prompt", s.prompt},
+          {"image_prompt", s.image_prompt},   {"model", s.model},
+          {"vocab", s.vocab},                 {"recent_meshes", s.recent_meshes},
+          {"window", {{"x", s.window_x}, {"y", s.window_y}, {"width", s.window_width}, {"height", s.window_height}}},
+          {"output_root", s.output_root}};
+}
+
+template <typename T>
+void read(const json& j, const char* key, T& value) {
+  if (j.contains(key)) value = j.at(key).get<T>();
+}
+
+AppSettings from_json(const json& j) {
+  AppSettings s;
+  read(j, "last_mesh", s.last_mesh);
+  read(j, "prompt", s.prompt);
+  read(j, "image_prompt", s.image_prompt);
+  read(j, "model", s.model);
+  read(j, "vocab", s.vocab);
+  read(j, "recent_meshes", s.recent_meshes);
+  read(j, "output_root", s.output_root);
+  if (j.contains("window")) {
+    const json& w = j.at("window");
+    read(w, "x", s.window_x);
+    read(w, "y", s.window_y);
+    read(w, "width", s.window_width);
+    read(w, "height", s.window_height);
+  }
+  s.window_width = std::clamp(s.window_width, 320, 16384);
+  s.window_height = std::clamp(s.window_height, 240, 16384);
+  if (s.recent_meshes.size() > AppSettings::kMaxRecent) s.recent_meshes.resize(AppSettings::kMaxRecent);
+  return s;
+}
+
+}  // namespace
+
+AppSettings load_settings(const fs::path& file, std::string* warning) {
+  std::ifstream in(file);
+  if (!in) return {};
+  try {
+    return from_json(json::parse(in));
+  } catch (const json::exception& e) {
+    if (warning) *warning = "settings '" + file.string() + "' are unreadable (" + e.what() + "); using defaults";
+    return {};
+  }
+}
+
+void save_settings(const AppSettings& settings, const fs::path& file) {
+  fs::create_directories(file.parent_path());
+  write_file_atomically(file, to_json(settings).dump(2) + "\n");
+}
+
+}  // namespace r3m::viewer

@@ -1,0 +1,285 @@
+#include "viewer.h"
+
+#include <ATen/ATen.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "actions.h"
+#include "r3m/mesh/mesh_tensors.h"
+#include "r3m/render/image_io.h"
+
+namespace r3m::viewer {
+
+namespace {
+
+constexpr float kLeftWidth = 340.0f, kRightWidth = 370.0f;  // default column widths in points
+
+std::vector<float> floats_of(const at::Tensor& t) {
+  const at::Tensor c = t.to(at::kFloat).contiguous();
+  return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
+}
+
+std::vector<std::uint32_t> indices_of(const at::Tensor& faces) {
+  const at::Tensor c = faces.to(at::kInt).contiguous();
+  const std::int32_t* p = c.data_ptr<std::int32_t>();
+  return {p, p + c.numel()};
+}
+
+MeshGeometry geometry_of(const Snapshot& snap, bool base) {
+  MeshGeometry g;
+  g.positions = floats_of(base ? snap.base_vertices : snap.vertices);
+  if (snap.colors.defined()) g.colors = floats_of(snap.colors);
+  g.faces = indices_of(snap.faces);
+  return g;
+}
+
+MeshGeometry geometry_of(const Mesh& mesh) {
+  const MeshTensors t = to_tensors(mesh);
+  return {floats_of(t.vertices), {}, indices_of(t.faces)};
+}
+
+glm::vec3 to_glm(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
+}  // namespace
+
+std::vector<float> heat_values(const Snapshot& snapshot, HeatQuantity quantity) {
+  const at::Tensor& t = quantity == HeatQuantity::MeanLength   ? snapshot.mean_length
+                        : quantity == HeatQuantity::Complexity ? snapshot.complexity
+                                                               : snapshot.ratio;
+  return t.defined() ? floats_of(t) : std::vector<float>{};
+}
+
+std::pair<float, float> robust_range(const std::vector<float>& values) {
+  std::vector<float> finite;
+  finite.reserve(values.size());
+  for (float v : values) {
+    if (std::isfinite(v)) finite.push_back(v);
+  }
+  if (finite.empty()) return {0.0f, 1.0f};
+  auto at_fraction = [&finite](double f) {
+    auto it = finite.begin() + static_cast<std::ptrdiff_t>(f * static_cast<double>(finite.size() - 1));
+    std::nth_element(finite.begin(), it, finite.end());
+    return *it;
+  };
+  const float lo = at_fraction(0.02), hi = at_fraction(0.98);
+  return hi > lo ? std::pair{lo, hi} : std::pair{lo, lo + 1e-6f};
+}
+
+std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& d) {
+  std::vector<Marker> markers;
+  const std::size_t n = history.passes.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    // The newest pass is opaque; each older one fades by an equal step.
+    const float alpha = 1.0f - static_cast<float>(n - 1 - i) / static_cast<float>(std::max(d.fade_passes, 1));
+    if (alpha <= 0.0f) continue;
+    const RemeshReport& r = history.passes[i].second;
+    if (d.show_splits) {
+      for (const auto& s : r.splits) markers.push_back({to_glm(s.position), {0.2f, 0.9f, 0.3f, alpha}});
+    }
+    if (d.show_collapses) {
+      for (const auto& c : r.collapses) markers.push_back({to_glm(c.position), {0.95f, 0.25f, 0.2f, alpha}});
+    }
+    if (d.show_flips) {
+      for (const auto& f : r.flips) {
+        markers.push_back({0.5f * (to_glm(f.new_positions[0]) + to_glm(f.new_positions[1])), {0.3f, 0.6f, 1.0f, alpha}});
+      }
+    }
+  }
+  return markers;
+}
+
+void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  at::Tensor bytes = at::empty({height, width, 3}, at::kByte);
+  std::memcpy(bytes.data_ptr<std::uint8_t>(), rgb.data(), rgb.size());
+  write_png(path, bytes.permute({2, 0, 1}).to(at::kFloat).div(255.0));
+}
+
+Viewer::Viewer(const GlApi& gl, AppState& state)
+    : gl_(gl), state_(state), mesh_renderer_(gl), imgui_renderer_(gl), views_panel_(imgui_renderer_) {}
+
+Viewer::~Viewer() = default;
+
+void Viewer::sync_gpu() {
+  const auto snap = state_.current_snapshot();
+  const DisplaySettings& d = state_.display;
+  if (snap != uploaded_) {
+    if (snap) update_markers(state_, *snap);
+    shown_iteration_ = snap ? snap->iteration : -1;
+  }
+  if (snap != uploaded_ || d.base_mesh != uploaded_base_ || d.quantity != uploaded_quantity_) {
+    mesh_renderer_.upload_mesh(snap ? geometry_of(*snap, d.base_mesh) : MeshGeometry{});
+    const std::vector<float> heat = snap ? heat_values(*snap, d.quantity) : std::vector<float>{};
+    mesh_renderer_.upload_scalar(heat);
+    std::tie(auto_min_, auto_max_) = robust_range(heat);
+    uploaded_ = snap;
+    uploaded_base_ = d.base_mesh;
+    uploaded_quantity_ = d.quantity;
+  }
+  if (state_.document.get() != uploaded_ghost_) {
+    mesh_renderer_.upload_ghost(state_.document ? geometry_of(state_.document->normalized) : MeshGeometry{});
+    uploaded_ghost_ = state_.document.get();
+  }
+  // Markers are few (one per operation): rebuilt each frame so toggles and fading apply at once.
+  mesh_renderer_.upload_markers(d.markers ? build_markers(state_.markers, d) : std::vector<Marker>{});
+  heat_min_ = d.auto_range ? auto_min_ : d.range_min;
+  heat_max_ = d.auto_range ? auto_max_ : std::max(d.range_max, d.range_min + 1e-6f);
+  display_panel_.shown_min = heat_min_;
+  display_panel_.shown_max = heat_max_;
+}
+
+void Viewer::draw_panels() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float height = io.DisplaySize.y;
+  auto column = [&](const char* title, float x, float width) {
+    ImGui::SetNextWindowPos(ImVec2(x, 0), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(width, height), ImGuiCond_Always);
+    return ImGui::Begin(title, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  };
+  const auto section = [](const char* name, bool open) {
+    return ImGui::CollapsingHeader(name, open ? ImGuiTreeNodeFlags_DefaultOpen : 0);
+  };
+  if (column("TextR3Mesh", 0, kLeftWidth)) {
+    if (section("Prompt", true)) prompt_panel_.Draw(state_);
+    if (section("Mesh", true)) mesh_panel_.Draw(state_);
+    if (section("Run", true)) run_panel_.Draw(state_);
+    if (section("Display", true)) display_panel_.Draw(state_);
+  }
+  ImGui::End();
+  if (column("Inspect", io.DisplaySize.x - kRightWidth, kRightWidth)) {
+    if (section("Plots", true)) plots_panel_.Draw(state_);
+    if (section("Views", true)) views_panel_.Draw(state_);
+    if (section("Hyperparameters", false)) hyper_panel_.Draw(state_);
+    if (section("Export", true)) export_panel_.Draw(state_);
+    if (section("Log", true)) {
+      ImGui::BeginChild("##logframe", ImVec2(0, std::max(120.0f, ImGui::GetContentRegionAvail().y)), true);
+      log_panel_.Draw(state_);
+      ImGui::EndChild();
+    }
+  }
+  ImGui::End();
+}
+
+Viewport Viewer::viewport_rect(int fb_width, int fb_height) const {
+  const int left = static_cast<int>(kLeftWidth * scale_), right = static_cast<int>(kRightWidth * scale_);
+  if (fb_width - left - right < 64) return {0, 0, fb_width, fb_height};  // too narrow: under the panels
+  return {left, 0, fb_width - left - right, fb_height};
+}
+
+void Viewer::handle_input(const Viewport& vp) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (!io.WantCaptureKeyboard) {
+    const bool ctrl = io.KeyCtrl;
+    if (ctrl && ImGui::IsKeyPressed('Z')) io.KeyShift ? redo(state_) : undo(state_);
+    if (ctrl && ImGui::IsKeyPressed('Y')) redo(state_);
+    if (!ctrl && ImGui::IsKeyPressed('F')) frame_mesh(state_);
+    if (!ctrl && ImGui::IsKeyPressed('0')) optimizer_view(state_);
+    const float azim = static_cast<float>(state_.config.center_azim_deg);
+    if (!ctrl && ImGui::IsKeyPressed('1')) state_.camera.look_from(azim, 0);
+    if (!ctrl && ImGui::IsKeyPressed('3')) state_.camera.look_from(azim + 90, 0);
+    if (!ctrl && ImGui::IsKeyPressed('7')) state_.camera.look_from(azim, 89);
+  }
+  if (io.WantCaptureMouse) return;
+  const float scale = scale_;
+  const bool pan = ImGui::IsMouseDragging(1, 0.0f) || (ImGui::IsMouseDragging(0, 0.0f) && io.KeyShift);
+  if (pan) {
+    state_.camera.pan(io.MouseDelta.x, io.MouseDelta.y, static_cast<float>(vp.height) / std::max(scale, 1e-3f));
+  } else if (ImGui::IsMouseDragging(0, 0.0f)) {
+    state_.camera.orbit(io.MouseDelta.x, io.MouseDelta.y);
+  }
+  if (io.MouseWheel != 0.0f) state_.camera.zoom(io.MouseWheel);
+  if (ImGui::IsMouseDoubleClicked(0)) state_.camera.target = glm::vec3(0.0f);  // recenter on the mesh
+}
+
+void Viewer::draw_overlay(const Viewport& vp) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float scale = scale_;
+  const float x = static_cast<float>(vp.x) / scale + 8, width = static_cast<float>(vp.width) / scale - 16;
+  ImGui::SetNextWindowPos(ImVec2(x, 8), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(width, 0), ImGuiCond_Always);
+  ImGui::SetNextWindowBgAlpha(0.55f);
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                 ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_AlwaysAutoResize |
+                                 ImGuiWindowFlags_NoFocusOnAppearing;
+  ImGui::Begin("##status", nullptr, flags);
+  const auto snap = state_.current_snapshot();
+  ImGui::Text("%s  |  iteration %lld  |  %zu vertices  |  %.0f fps", phase_name(state_.run.phase()),
+              static_cast<long long>(snap ? snap->iteration : 0), mesh_renderer_.vertex_count(), io.Framerate);
+  if (state_.run.phase() == RunPhase::Starting) ImGui::TextUnformatted("loading CLIP and building the style field...");
+  if (!state_.banner_error.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+    ImGui::TextWrapped("%s", state_.banner_error.c_str());
+    ImGui::PopStyleColor();
+    if (ImGui::SmallButton("Dismiss")) state_.banner_error.clear();
+  }
+  if (clip_missing(state_)) {
+    if (state_.download.active()) {
+      const float p = state_.download.progress();
+      ImGui::ProgressBar(p < 0 ? 0.0f : p, ImVec2(-1, 0), state_.download.status().c_str());
+    } else {
+      ImGui::TextWrapped("No CLIP weights found: text and image prompts need ViT-B/32 (338 MB). "
+                         "Target-mesh guidance and everything else work without them.");
+      if (ImGui::Button("Download ViT-B/32")) state_.download.start("ViT-B/32");
+    }
+  }
+  if (state_.display.surface == Surface::Heatmap) {
+    ImGui::TextUnformatted(kHeatQuantityNames[static_cast<int>(state_.display.quantity)]);
+    draw_colormap_legend(state_.display.colormap, heat_min_, heat_max_, ImVec2(std::min(width - 16, 320.0f), 10));
+  }
+  ImGui::End();
+}
+
+DrawOptions Viewer::draw_options() const {
+  const DisplaySettings& d = state_.display;
+  DrawOptions o;
+  o.surface = d.surface;
+  o.wireframe = d.wireframe;
+  o.ghost = d.ghost;
+  o.markers = d.markers;
+  o.colormap = d.colormap;
+  o.heat_min = heat_min_;
+  o.heat_max = heat_max_;
+  o.marker_size = d.marker_size;
+  return o;
+}
+
+void Viewer::frame(int fb_width, int fb_height) {
+  if (const std::string error = state_.run.poll(); !error.empty()) state_.banner_error = error;
+  std::string download_error;
+  if (state_.download.finished(&download_error)) {
+    download_error.empty() ? state_.log.info("CLIP ViT-B/32 downloaded") : report_error(state_, download_error);
+  }
+  if (!state_.pending_open.empty()) open_mesh(state_, std::exchange(state_.pending_open, {}));
+  sync_gpu();
+  const ImGuiIO& io = ImGui::GetIO();
+  scale_ = io.DisplaySize.x > 0 ? static_cast<float>(fb_width) / io.DisplaySize.x : 1.0f;  // HiDPI
+
+  ImGui::NewFrame();
+  draw_panels();
+  const Viewport vp = viewport_rect(fb_width, fb_height);
+  handle_input(vp);
+  draw_overlay(vp);
+  ImGui::Render();
+
+  gl_.Viewport(0, 0, fb_width, fb_height);
+  const ImVec4 bg = ImGui::GetStyleColorVec4(ImGuiCol_WindowBg);
+  gl_.ClearColor(bg.x, bg.y, bg.z, 1.0f);
+  gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const float aspect = static_cast<float>(vp.width) / static_cast<float>(std::max(vp.height, 1));
+  mesh_renderer_.draw(state_.camera.view_projection(aspect), vp, draw_options());
+  imgui_renderer_.render(ImGui::GetDrawData());
+  if (!state_.pending_screenshot.empty()) {
+    const auto path = std::exchange(state_.pending_screenshot, {});
+    try {
+      write_rgb_png(path, read_pixels_rgb(gl_, fb_width, fb_height), fb_width, fb_height);
+      state_.log.info("screenshot " + path.string());
+    } catch (const std::exception& e) {
+      report_error(state_, e.what());
+    }
+  }
+  ++frames_;
+}
+
+}  // namespace r3m::viewer

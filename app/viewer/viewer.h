@@ -1,0 +1,80 @@
+#pragma once
+/// One viewer frame over an AppState, for any GL context: polls the run,
+/// uploads a new snapshot to the GPU, draws the panels and the viewport.
+/// The platform layer (GLFW window or OSMesa) creates the ImGui context,
+/// fills its io for the frame, then calls frame().
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "app_state.h"
+#include "gl/gl_api.h"
+#include "gl/imgui_renderer.h"
+#include "gl/mesh_renderer.h"
+#include "panels/panels.h"
+
+namespace r3m::viewer {
+
+/// The per-vertex scalar of a snapshot that the heatmap shows.
+std::vector<float> heat_values(const Snapshot& snapshot, HeatQuantity quantity);
+/// The 2nd and 98th percentile of the finite values (a robust auto range).
+std::pair<float, float> robust_range(const std::vector<float>& values);
+/// Markers of the history, colored by kind, fading with age.
+std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& display);
+
+/// Writes top-down RGB8 pixels as PNG, atomically.
+void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height);
+
+class Viewer {
+ public:
+  Viewer(const GlApi& gl, AppState& state);
+  ~Viewer();
+  Viewer(const Viewer&) = delete;
+  Viewer& operator=(const Viewer&) = delete;
+
+  /// Draws one frame into the bound framebuffer (fb_width x fb_height
+  /// pixels; ImGui's io.DisplaySize is the window size in points).
+  void frame(int fb_width, int fb_height);
+
+  /// Frames drawn so far.
+  std::int64_t frames() const { return frames_; }
+  /// The iteration of the snapshot on the GPU (-1 before the first upload).
+  std::int64_t shown_iteration() const { return shown_iteration_; }
+  const MeshRenderer& mesh_renderer() const { return mesh_renderer_; }
+
+ private:
+  void sync_gpu();
+  void draw_panels();
+  Viewport viewport_rect(int fb_width, int fb_height) const;
+  void handle_input(const Viewport& viewport);
+  void draw_overlay(const Viewport& viewport);
+  DrawOptions draw_options() const;
+
+  const GlApi& gl_;
+  AppState& state_;
+  MeshRenderer mesh_renderer_;
+  ImGuiRenderer imgui_renderer_;
+  PromptPanel prompt_panel_;
+  MeshPanel mesh_panel_;
+  RunPanel run_panel_;
+  DisplayPanel display_panel_;
+  HyperparametersPanel hyper_panel_;
+  PlotsPanel plots_panel_;
+  ViewsPanel views_panel_;
+  ExportPanel export_panel_;
+  LogPanel log_panel_;
+
+  // What the GPU holds, to upload only when it changes.
+  std::shared_ptr<const Snapshot> uploaded_;
+  const Document* uploaded_ghost_ = nullptr;
+  bool uploaded_base_ = false;
+  HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
+  std::size_t uploaded_marker_passes_ = 0;
+  std::int64_t uploaded_marker_iteration_ = -1;
+  std::int64_t frames_ = 0, shown_iteration_ = -1;
+  float scale_ = 1.0f;  // framebuffer pixels per ImGui point
+  float heat_min_ = 0.0f, heat_max_ = 1.0f, auto_min_ = 0.0f, auto_max_ = 1.0f;
+};
+
+}  // namespace r3m::viewer

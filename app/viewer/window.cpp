@@ -1,0 +1,93 @@
+// The GLFW window: GL 3.3 core through glfwGetProcAddress (GLFW loads libGL
+// itself; the binary links only OSMesa), ImGui's GLFW input backend, our
+// own ImGui renderer.
+#define GLFW_INCLUDE_NONE  // GL types come from glcorearb.h (gl_api.h), not GLFW's gl.h
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+
+#include <cstdio>
+
+#include "actions.h"
+#include "launch.h"
+#include "viewer.h"
+
+namespace r3m::viewer {
+
+namespace {
+
+GlProc glfw_proc(const char* name) { return reinterpret_cast<GlProc>(glfwGetProcAddress(name)); }
+
+void on_drop(GLFWwindow* window, int count, const char** paths) {
+  auto* state = static_cast<AppState*>(glfwGetWindowUserPointer(window));
+  if (count > 0) state->pending_open = paths[0];  // opened by the next frame, on the UI thread
+}
+
+// GLFW's lifetime and the window as one object, so every exit path cleans up.
+struct GlfwWindow {
+  GLFWwindow* window = nullptr;
+  GlfwWindow(const AppSettings& s) {
+    if (!glfwInit()) throw GlError("cannot initialise GLFW: no display? (use --screenshot for offscreen renders)");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    window = glfwCreateWindow(s.window_width, s.window_height, "TextR3Mesh", nullptr, nullptr);
+    if (!window) {
+      glfwTerminate();
+      throw GlError("cannot open an OpenGL 3.3 window; check the display and its GL driver");
+    }
+    if (s.window_x >= 0 && s.window_y >= 0) glfwSetWindowPos(window, s.window_x, s.window_y);
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(1);  // vsync: 60 fps without spinning a core the optimizer wants
+  }
+  ~GlfwWindow() {
+    glfwDestroyWindow(window);
+    glfwTerminate();
+  }
+};
+
+void remember_placement(GLFWwindow* window, AppSettings& s) {
+  glfwGetWindowPos(window, &s.window_x, &s.window_y);
+  glfwGetWindowSize(window, &s.window_width, &s.window_height);
+}
+
+}  // namespace
+
+int run_window(AppState& state, const LaunchOptions& options) {
+  GlfwWindow glfw(state.settings);
+  const GlApi gl = GlApi::load(glfw_proc);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  const std::string ini = (state.options.settings_dir / "imgui.ini").string();
+  ImGui::GetIO().IniFilename = state.options.persist ? ini.c_str() : nullptr;
+  if (state.options.persist) std::filesystem::create_directories(state.options.settings_dir);
+  ImGui_ImplGlfw_InitForOther(glfw.window, true);
+  glfwSetWindowUserPointer(glfw.window, &state);
+  glfwSetDropCallback(glfw.window, on_drop);
+  int status = 0;
+  {
+    Viewer viewer(gl, state);
+    const bool shooting = !options.window_screenshot.empty();
+    while (!glfwWindowShouldClose(glfw.window) && !state.quit_requested) {
+      glfwPollEvents();
+      ImGui_ImplGlfw_NewFrame();
+      int width = 0, height = 0;
+      glfwGetFramebufferSize(glfw.window, &width, &height);
+      viewer.frame(width, height);
+      if (shooting && screenshot_ready(state, options, viewer.frames())) {
+        write_rgb_png(options.window_screenshot, read_pixels_rgb(gl, width, height), width, height);
+        if (!state.banner_error.empty()) status = 2;
+        break;
+      }
+      glfwSwapBuffers(glfw.window);
+    }
+    remember_placement(glfw.window, state.settings);
+    shutdown(state);  // stops the run and writes its outputs: nothing is lost on close
+  }
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  if (status != 0) std::fprintf(stderr, "textr3mesh: %s\n", state.banner_error.c_str());
+  return status;
+}
+
+}  // namespace r3m::viewer

@@ -1,0 +1,175 @@
+// The viewer's state and actions without a window: settings, undo, markers,
+// heatmap ranges, opening meshes, live edits, exports.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "actions.h"
+#include "r3m/mesh/io.h"
+#include "r3m/mesh/normalize.h"
+#include "viewer.h"
+#include "../common/temp_dir.h"
+
+namespace r3m::viewer {
+namespace {
+
+const std::string kMeshes = std::string(R3M_SHARED_DATA) + "/meshes/";
+
+AppOptions test_options(const testing::TempDir& dir) { return {dir.path() / "settings", false}; }
+
+TEST(UndoStack, UndoesAndRedoesInOrderAndDropsNoOps) {
+  UndoStack stack;
+  stack.record({"learning_rate", "0.0005", "0.001"});
+  stack.record({"radius", "1.5", "1.5"});  // no change: not an edit
+  stack.record({"radius", "1.5", "2.0"});
+  EXPECT_EQ(stack.size(), 2u);
+  EXPECT_EQ(stack.undo().field, "radius");
+  const FieldEdit first = stack.undo();
+  EXPECT_EQ(first.before, "0.0005");
+  EXPECT_FALSE(stack.can_undo());
+  EXPECT_EQ(stack.redo().field, "learning_rate");
+  stack.record({"n_views", "5", "3"});
+  EXPECT_FALSE(stack.can_redo()) << "a new edit clears the redo side";
+  EXPECT_THROW((UndoStack{}.undo()), InputError);
+}
+
+TEST(Settings, RoundTripAndCorruptFileFallsBackToDefaults) {
+  testing::TempDir dir;
+  AppSettings s;
+  s.prompt = "a vase made of gold";
+  s.window_width = 1000;
+  for (int i = 0; i < 12; ++i) s.remember_mesh("m" + std::to_string(i) + ".obj");
+  s.remember_mesh("m5.obj");
+  EXPECT_EQ(s.recent_meshes.size(), AppSettings::kMaxRecent);
+  EXPECT_EQ(s.recent_meshes.front(), "m5.obj");
+  EXPECT_EQ(std::count(s.recent_meshes.begin(), s.recent_meshes.end(), "m5.obj"), 1);
+  save_settings(s, dir / "cfg/settings.json");
+  const AppSettings back = load_settings(dir / "cfg/settings.json");
+  EXPECT_EQ(back.prompt, s.prompt);
+  EXPECT_EQ(back.window_width, 1000);
+  EXPECT_EQ(back.recent_meshes, s.recent_meshes);
+  std::string warning;
+  const AppSettings fallback = load_settings(dir.write("bad.json", "{not json"), &warning);
+  EXPECT_NE(warning.find("unreadable"), std::string::npos) << warning;
+  EXPECT_EQ(fallback.window_width, 1280);
+  EXPECT_TRUE(load_settings(dir / "missing.json", &warning).last_mesh.empty());
+}
+
+TEST(Heatmap, RobustRangeIgnoresInfinityAndOutliers) {
+  std::vector<float> values(1000);
+  for (int i = 0; i < 1000; ++i) values[i] = static_cast<float>(i) / 999.0f;
+  values[10] = std::numeric_limits<float>::infinity();  // Kbar/K where the curvature is zero
+  values[20] = 1e6f;
+  const auto [lo, hi] = robust_range(values);
+  EXPECT_NEAR(lo, 0.02f, 0.01f);
+  EXPECT_NEAR(hi, 0.98f, 0.01f);
+  EXPECT_EQ(robust_range({}).second, 1.0f);
+}
+
+TEST(Markers, NewestPassOpaqueOlderFadedAndTogglesFilter) {
+  MarkerHistory history;
+  for (int64_t it = 10; it <= 40; it += 10) {
+    RemeshReport r;
+    r.splits.push_back({});
+    r.splits.back().position = Vec3(static_cast<float>(it), 0, 0);
+    r.collapses.push_back({});
+    history.add(it, r, 3);
+  }
+  history.add(40, {}, 3);  // the same pass seen in a later snapshot: not added twice
+  ASSERT_EQ(history.passes.size(), 3u) << "keeps fade_passes passes";
+  DisplaySettings d;
+  d.fade_passes = 3;
+  const std::vector<Marker> all = build_markers(history, d);
+  ASSERT_EQ(all.size(), 6u);
+  EXPECT_FLOAT_EQ(all.back().color.a, 1.0f);  // collapse of the newest pass
+  EXPECT_NEAR(all.front().color.a, 1.0f / 3.0f, 1e-6) << "oldest pass fades";
+  EXPECT_FLOAT_EQ(all.front().position.x, 20.0f);
+  d.show_collapses = false;
+  EXPECT_EQ(build_markers(history, d).size(), 3u);
+  EXPECT_GT(all[4].color.g, all[5].color.g) << "splits green, collapses red";
+}
+
+TEST(Actions, BadMeshGoesToTheBannerAndKeepsTheOpenOne) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  EXPECT_FALSE(open_mesh(state, (dir / "nope.obj").string()));
+  EXPECT_NE(state.banner_error.find("does not exist"), std::string::npos) << state.banner_error;
+  ASSERT_TRUE(open_mesh(state, kMeshes + "suzanne.obj"));
+  EXPECT_FALSE(open_mesh(state, dir.write("bad.obj", "v nan 0 0\nf 1 1 1\n").string()));
+  ASSERT_TRUE(state.document);
+  EXPECT_EQ(state.document->stats.vertices, 510u) << "the earlier mesh stays open";
+  EXPECT_EQ(state.settings.recent_meshes.front(), kMeshes + "suzanne.obj");
+  const auto snap = state.current_snapshot();
+  ASSERT_TRUE(snap);
+  EXPECT_EQ(snap->vertices.size(0), 510);
+  EXPECT_EQ(snap->ratio.size(0), 510) << "the heatmap works before a run";
+}
+
+TEST(Actions, EditsApplyValidateAndUndo) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(open_mesh(state, kMeshes + "suzanne.obj"));
+  EXPECT_FALSE(edit_field(state, "learning_rate", "0.002"));
+  EXPECT_DOUBLE_EQ(state.config.learning_rate, 0.002);
+  EXPECT_TRUE(edit_field(state, "nsf.sigma", "7")) << "shapes the NSF: restart";
+  EXPECT_FALSE(edit_field(state, "radius", "-1"));
+  EXPECT_NE(state.banner_error.find("radius"), std::string::npos) << state.banner_error;
+  EXPECT_DOUBLE_EQ(state.config.radius, 1.5) << "a bad value changes nothing";
+  state.prompt.text = "a golden monkey";
+  apply_prompt(state);
+  state.prompt.text = "a wooden monkey";
+  apply_prompt(state);
+  undo(state);
+  EXPECT_EQ(state.prompt.text, "a golden monkey");
+  undo(state);
+  EXPECT_EQ(state.config.nsf.sigma, NsfOptions{}.sigma);
+  undo(state);
+  EXPECT_DOUBLE_EQ(state.config.learning_rate, 5e-4);
+  redo(state);
+  EXPECT_DOUBLE_EQ(state.config.learning_rate, 0.002);
+  EXPECT_EQ(field_value(state, "remesh_options.alpha"), "0.5");
+}
+
+TEST(Actions, ExportWritesTheMeshInInputCoordinates) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(open_mesh(state, kMeshes + "horse.obj"));
+  ASSERT_TRUE(export_mesh(state, dir / "out/horse.ply"));
+  const Mesh back = load_mesh(dir / "out/horse.ply").mesh;
+  const BoundingBox a = bounding_box(state.document->input), b = bounding_box(back);
+  EXPECT_EQ(back.tri().n_vertices(), state.document->input.tri().n_vertices());
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(a.min[k], b.min[k], 1e-4f * (a.max[k] - a.min[k]));
+    EXPECT_NEAR(a.max[k], b.max[k], 1e-4f * (a.max[k] - a.min[k]));
+  }
+  EXPECT_FALSE(export_mesh(state, dir / "out/horse.fbx"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "out/horse.fbx"));
+  EXPECT_FALSE(write_run_folder(state)) << "no run yet";
+}
+
+TEST(Actions, RemeshPreviewGivesMarkersOnTheInput) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(open_mesh(state, kMeshes + "suzanne.obj"));
+  preview_remesh(state);
+  ASSERT_EQ(state.markers.passes.size(), 1u);
+  const RemeshReport& r = state.markers.passes.back().second;
+  EXPECT_GT(r.splits.size() + r.collapses.size() + r.flips.size(), 0u) << "suzanne has curvature contrast";
+  EXPECT_EQ(state.document->normalized.tri().n_vertices(), 510u) << "the preview works on a copy";
+}
+
+TEST(Camera, OptimizerViewMatchesTheEngineEyeConvention) {
+  OrbitCamera camera;
+  camera.look_from(90, 0);
+  camera.distance = 2;
+  EXPECT_NEAR(camera.eye().z, 2.0f, 1e-5f) << "eye = r (cos e cos a, sin e, cos e sin a)";
+  camera.orbit(0, 1e6f);
+  EXPECT_LT(camera.elevation, glm::radians(89.01f)) << "clamped below the pole";
+  camera.frame(glm::vec3(0), 1.0f);
+  const glm::vec4 edge = camera.view_projection(1.0f) * glm::vec4(0, 1.0f, 0, 1);
+  EXPECT_LT(std::abs(edge.y / edge.w), 1.0f) << "a framed sphere stays inside the view";
+}
+
+}  // namespace
+}  // namespace r3m::viewer

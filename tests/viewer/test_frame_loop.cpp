@@ -1,0 +1,188 @@
+// The viewer's frame loop on an OSMesa context, over a live Session with the
+// tiny CLIP fixture: frames keep coming while the optimizer works (and while
+// it is stuck inside an iteration), new snapshots reach the GPU, display
+// modes change the pixels, and the run folder is written.
+#include <gtest/gtest.h>
+
+#include <ATen/ATen.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "actions.h"
+#include "gl/offscreen_context.h"
+#include "viewer.h"
+#include "../common/temp_dir.h"
+
+namespace r3m::viewer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+const std::string kData = R3M_SHARED_DATA;
+
+struct ImGuiScope {
+  ImGuiScope(int width, int height) {
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;
+    io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
+    io.DeltaTime = 1.0f / 60.0f;
+  }
+  ~ImGuiScope() { ImGui::DestroyContext(); }
+};
+
+// A guidance that holds the worker inside loss() until the test lets go:
+// frames drawn meanwhile prove the UI never waits for an iteration.
+struct Gate {
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool entered = false, released = false, returned = false;
+};
+
+class BlockingGuidance : public Guidance {
+ public:
+  explicit BlockingGuidance(std::shared_ptr<Gate> gate) : gate_(std::move(gate)) {}
+  at::Tensor loss(const RenderSet& set) override {
+    std::unique_lock<std::mutex> lock(gate_->mutex);
+    gate_->entered = true;
+    gate_->cv.notify_all();
+    gate_->cv.wait_for(lock, std::chrono::seconds(60), [this] { return gate_->released; });
+    gate_->returned = true;
+    return set.images.mean();
+  }
+  std::string describe() const override { return "blocking test guidance"; }
+
+ private:
+  std::shared_ptr<Gate> gate_;
+};
+
+StylizeConfig small_config() {
+  StylizeConfig c;
+  c.iterations = 200;
+  c.n_views = 2;
+  c.render_size = 64;
+  c.nsf.width = 64;
+  c.nsf.fourier_features = 64;
+  c.remesh_every = 2;
+  c.prior_every = 2;
+  return c;
+}
+
+class FrameLoop : public ::testing::Test {
+ protected:
+  static constexpr int kWidth = 1024, kHeight = 640;
+  FrameLoop() : context_(kWidth, kHeight), imgui_(kWidth, kHeight), state_(AppOptions{dir_.path(), false}) {
+    state_.settings.model = kData + "/clip/tiny-clip.pt";
+    state_.settings.vocab = kData + "/clip/bpe_simple_vocab_16e6.txt.gz";
+    state_.settings.output_root = (dir_.path() / "runs").string();
+    state_.config = small_config();
+    state_.prompt.text = "a red monkey";
+  }
+  // Draws frames until `done` or the deadline; returns whether `done` held.
+  template <typename Done>
+  bool draw_until(Viewer& viewer, Done done, std::chrono::seconds deadline = std::chrono::seconds(180)) {
+    const auto end = Clock::now() + deadline;
+    while (!done()) {
+      if (Clock::now() > end) return false;
+      viewer.frame(kWidth, kHeight);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  }
+
+  testing::TempDir dir_;
+  OffscreenContext context_;
+  ImGuiScope imgui_;
+  AppState state_;
+};
+
+// Pixels of the viewport (between the panel columns) that differ between two frames.
+int changed_viewport_pixels(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b, int width,
+                            int height) {
+  int changed = 0;
+  for (int y = 60; y < height; ++y) {
+    for (int x = 360; x < width - 380; ++x) {
+      const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
+      const int d = std::abs(a[i] - b[i]) + std::abs(a[i + 1] - b[i + 1]) + std::abs(a[i + 2] - b[i + 2]);
+      changed += d > 30;
+    }
+  }
+  return changed;
+}
+
+TEST_F(FrameLoop, DisplayModesChangeTheViewportPixels) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  Viewer viewer(context_.gl(), state_);
+  viewer.frame(kWidth, kHeight);
+  const auto colors = context_.read_rgb();
+  state_.display.surface = Surface::Heatmap;
+  viewer.frame(kWidth, kHeight);
+  const auto heat = context_.read_rgb();
+  state_.display.surface = Surface::Grey;
+  state_.display.wireframe = true;
+  viewer.frame(kWidth, kHeight);
+  const auto wire = context_.read_rgb();
+  // Suzanne covers ~15 % of the 284 x 580 viewport at the framing distance:
+  // each mode must recolor at least 2000 of those pixels.
+  EXPECT_GT(changed_viewport_pixels(colors, heat, kWidth, kHeight), 2000);
+  EXPECT_GT(changed_viewport_pixels(heat, wire, kWidth, kHeight), 2000);
+  EXPECT_EQ(viewer.mesh_renderer().vertex_count(), 510u);
+  EXPECT_EQ(context_.gl().GetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
+TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  Viewer viewer(context_.gl(), state_);
+  start_run(state_);
+  ASSERT_TRUE(state_.banner_error.empty()) << state_.banner_error;
+  std::set<std::int64_t> shown;
+  ASSERT_TRUE(draw_until(viewer, [&] {
+    shown.insert(viewer.shown_iteration());
+    return viewer.shown_iteration() >= 4;
+  })) << "phase " << phase_name(state_.run.phase()) << " error " << state_.banner_error;
+  EXPECT_GE(shown.size(), 3u) << "several snapshots reached the GPU one after another";
+  EXPECT_GT(viewer.frames(), viewer.shown_iteration()) << "more frames than iterations";
+  const auto snap = state_.run.snapshot();
+  EXPECT_FALSE(state_.markers.passes.empty()) << "remesh passes at iterations 2 and 4 give markers";
+  ASSERT_TRUE(draw_until(viewer, [&] { return viewer.mesh_renderer().vertex_count() > 0; }));
+
+  // Hold the worker inside an iteration; the frame loop must go on.
+  auto gate = std::make_shared<Gate>();
+  state_.run.session()->set_guidance(std::make_unique<BlockingGuidance>(gate));
+  ASSERT_TRUE(draw_until(viewer, [&] {
+    std::lock_guard<std::mutex> lock(gate->mutex);
+    return gate->entered;
+  }));
+  const std::int64_t frames_before = viewer.frames();
+  for (int i = 0; i < 20; ++i) viewer.frame(kWidth, kHeight);
+  {
+    std::lock_guard<std::mutex> lock(gate->mutex);
+    EXPECT_FALSE(gate->returned) << "the 20 frames were drawn while the iteration was stuck";
+    gate->released = true;
+  }
+  gate->cv.notify_all();
+  EXPECT_EQ(viewer.frames(), frames_before + 20);
+
+  // A prompt edit while running, then stop and write the run folder.
+  state_.prompt.text = "a blue monkey";
+  apply_prompt(state_);
+  ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.session()->iteration() >= snap->iteration + 3; }));
+  ASSERT_TRUE(write_run_folder(state_)) << state_.banner_error;
+  const std::filesystem::path folder = state_.run_folder;
+  for (const char* file : {"mesh.obj", "mesh.ply", "base.obj", "config.json", "log.jsonl", "checkpoint.pt"}) {
+    EXPECT_TRUE(std::filesystem::exists(folder / file)) << file;
+  }
+  std::ifstream config(folder / "config.json");
+  const std::string text{std::istreambuf_iterator<char>(config), std::istreambuf_iterator<char>()};
+  EXPECT_NE(text.find("a blue monkey"), std::string::npos) << "the applied prompt is recorded";
+  EXPECT_EQ(state_.run.phase(), RunPhase::Stopped);
+  state_.run.resume();
+  ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.phase() == RunPhase::Running; }));
+}
+
+}  // namespace
+}  // namespace r3m::viewer
