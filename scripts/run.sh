@@ -1,22 +1,24 @@
 #!/usr/bin/env bash
 # README command (1): install dependencies, build, fetch the CLIP model if it
-# is missing, and stylize the default mesh with the default prompt
-# (assets/default_config.json). Offline, it says so in one line and runs the
-# target-mesh demo instead, which needs no CLIP weights.
+# is missing (offline: one line, then go on: target-mesh guidance needs no
+# CLIP), and open the viewer on the default mesh and prompt
+# (assets/meshes/cylinder.obj, assets/default_config.json). Without a display
+# it renders the viewer offscreen into runs/viewer.png instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 ./scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc)"
-cli=./build/app/textr3mesh-cli
+cmake --build build -j"$(nproc)" --target textr3mesh textr3mesh-cli
 
-if "$cli" fetch-model ViT-B/32; then
-  "$cli" stylize --mesh assets/meshes/cylinder.obj --config assets/default_config.json \
-    --out runs/default --overwrite
-else
-  echo "run.sh: no CLIP weights (offline?); running the target-mesh demo instead" >&2
-  "$cli" generate icosphere --level 3 --out runs/sphere.obj
-  "$cli" stylize --mesh runs/sphere.obj --target assets/meshes/cube.obj --iters 150 \
-    --nsf-max-displacement 0.3 --learning-rate 0.005 --out runs/demo --overwrite
+if ! ./build/app/textr3mesh-cli fetch-model ViT-B/32 2>/tmp/textr3mesh-fetch.log; then
+  echo "run.sh: CLIP weights not downloaded ($(tail -n 1 /tmp/textr3mesh-fetch.log)); the viewer opens anyway" >&2
 fi
+
+viewer=./build/app/viewer/textr3mesh
+if [[ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]]; then
+  exec "$viewer" "$@"
+fi
+mkdir -p runs
+echo "run.sh: no display; rendering the viewer offscreen to runs/viewer.png" >&2
+exec "$viewer" --screenshot runs/viewer.png "$@"

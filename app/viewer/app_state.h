@@ -79,6 +79,7 @@ struct AppState {
   std::string pending_open;    ///< a dropped file, opened next frame
   std::filesystem::path pending_screenshot;  ///< written after the next frame
   bool quit_requested = false;
+  bool closing = false;        ///< the window is closing: the run is stopping to write its outputs
 
   /// What the viewport shows: the run's latest snapshot, else the input's.
   std::shared_ptr<const Snapshot> current_snapshot() const;

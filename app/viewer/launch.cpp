@@ -21,6 +21,15 @@ std::string read_text(const fs::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+const char* const kModes[] = {"colors", "grey", "heatmap", "markers", "wireframe", "ghost"};
+
+void check_mode(const std::string& mode) {
+  for (const char* known : kModes) {
+    if (mode == known) return;
+  }
+  throw ConfigError("--mode '" + mode + "' is unknown; use colors, grey, heatmap, markers, wireframe or ghost");
+}
+
 void apply_mode(AppState& state, const std::string& mode) {
   DisplaySettings& d = state.display;
   if (mode == "colors") {
@@ -38,14 +47,13 @@ void apply_mode(AppState& state, const std::string& mode) {
     d.markers = true;
     d.surface = Surface::Grey;  // markers read best on grey
     if (!state.run.has_session()) preview_remesh(state);
-  } else {
-    throw ConfigError("--mode '" + mode + "' is unknown; use colors, grey, heatmap, markers, wireframe or ghost");
   }
 }
 
 }  // namespace
 
 void prepare_state(AppState& state, const LaunchOptions& o) {
+  check_mode(o.mode);
   std::string warning;
   state.settings = load_settings(state.options.settings_dir / "settings.json", &warning);
   if (!warning.empty()) state.log.warning(warning);

@@ -1,11 +1,8 @@
 #include "log_buffer.h"
 
-#include <cstdio>
-
 namespace r3m::viewer {
 
 void LogBuffer::add(LogLevel level, std::string text) {
-  if (level != LogLevel::Info) std::fprintf(stderr, "%s\n", text.c_str());  // also visible without the panel
   std::lock_guard<std::mutex> lock(mutex_);
   lines_.push_back({level, std::move(text)});
   if (lines_.size() > capacity_) lines_.pop_front();

@@ -67,7 +67,22 @@ std::pair<float, float> robust_range(const std::vector<float>& values) {
   return hi > lo ? std::pair{lo, hi} : std::pair{lo, lo + 1e-6f};
 }
 
-std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& d) {
+MarkerAnchors marker_anchors(const Snapshot& snapshot) {
+  MarkerAnchors anchors;
+  if (!snapshot.ids.defined() || !snapshot.vertices.defined()) return anchors;
+  const std::vector<float> p = floats_of(snapshot.vertices);
+  const at::Tensor ids = snapshot.ids.contiguous();
+  const std::int64_t* id = ids.data_ptr<std::int64_t>();
+  anchors.reserve(static_cast<std::size_t>(ids.numel()));
+  for (std::int64_t i = 0; i < ids.numel(); ++i) anchors.emplace(id[i], glm::vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+  return anchors;
+}
+
+std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& d, const MarkerAnchors& anchors) {
+  auto where = [&anchors](VertexId id, const Vec3& fallback) {
+    const auto it = anchors.find(id);
+    return it != anchors.end() ? it->second : to_glm(fallback);
+  };
   std::vector<Marker> markers;
   const std::size_t n = history.passes.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -76,14 +91,15 @@ std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySet
     if (alpha <= 0.0f) continue;
     const RemeshReport& r = history.passes[i].second;
     if (d.show_splits) {
-      for (const auto& s : r.splits) markers.push_back({to_glm(s.position), {0.2f, 0.9f, 0.3f, alpha}});
+      for (const auto& s : r.splits) markers.push_back({where(s.id, s.position), {0.2f, 0.9f, 0.3f, alpha}});
     }
     if (d.show_collapses) {
-      for (const auto& c : r.collapses) markers.push_back({to_glm(c.position), {0.95f, 0.25f, 0.2f, alpha}});
+      for (const auto& c : r.collapses) markers.push_back({where(c.survivor, c.position), {0.95f, 0.25f, 0.2f, alpha}});
     }
     if (d.show_flips) {
       for (const auto& f : r.flips) {
-        markers.push_back({0.5f * (to_glm(f.new_positions[0]) + to_glm(f.new_positions[1])), {0.3f, 0.6f, 1.0f, alpha}});
+        const glm::vec3 a = where(f.new_edge[0], f.new_positions[0]), b = where(f.new_edge[1], f.new_positions[1]);
+        markers.push_back({0.5f * (a + b), {0.3f, 0.6f, 1.0f, alpha}});
       }
     }
   }
@@ -114,6 +130,7 @@ void Viewer::sync_gpu() {
     const std::vector<float> heat = snap ? heat_values(*snap, d.quantity) : std::vector<float>{};
     mesh_renderer_.upload_scalar(heat);
     std::tie(auto_min_, auto_max_) = robust_range(heat);
+    anchors_ = snap && !d.base_mesh ? marker_anchors(*snap) : MarkerAnchors{};
     uploaded_ = snap;
     uploaded_base_ = d.base_mesh;
     uploaded_quantity_ = d.quantity;
@@ -122,8 +139,14 @@ void Viewer::sync_gpu() {
     mesh_renderer_.upload_ghost(state_.document ? geometry_of(state_.document->normalized) : MeshGeometry{});
     uploaded_ghost_ = state_.document.get();
   }
-  // Markers are few (one per operation): rebuilt each frame so toggles and fading apply at once.
-  mesh_renderer_.upload_markers(d.markers ? build_markers(state_.markers, d) : std::vector<Marker>{});
+  // Markers change with a new pass, a new snapshot (anchors) or a toggle.
+  const MarkerKey key{state_.markers.passes.empty() ? -1 : state_.markers.passes.back().first,
+                      state_.markers.passes.size(), uploaded_.get(), d.markers, d.show_splits, d.show_collapses,
+                      d.show_flips, d.fade_passes, d.base_mesh};
+  if (key != uploaded_markers_) {
+    mesh_renderer_.upload_markers(d.markers ? build_markers(state_.markers, d, anchors_) : std::vector<Marker>{});
+    uploaded_markers_ = key;
+  }
   heat_min_ = d.auto_range ? auto_min_ : d.range_min;
   heat_max_ = d.auto_range ? auto_max_ : std::max(d.range_max, d.range_min + 1e-6f);
   display_panel_.shown_min = heat_min_;
@@ -208,6 +231,7 @@ void Viewer::draw_overlay(const Viewport& vp) {
   ImGui::Text("%s  |  iteration %lld  |  %zu vertices  |  %.0f fps", phase_name(state_.run.phase()),
               static_cast<long long>(snap ? snap->iteration : 0), mesh_renderer_.vertex_count(), io.Framerate);
   if (state_.run.phase() == RunPhase::Starting) ImGui::TextUnformatted("loading CLIP and building the style field...");
+  if (state_.closing) ImGui::TextUnformatted("closing: finishing the iteration, then writing the run's outputs...");
   if (!state_.banner_error.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
     ImGui::TextWrapped("%s", state_.banner_error.c_str());

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <tuple>
+#include <unordered_map>
 #include <vector>
 
 #include "app_state.h"
@@ -20,8 +22,15 @@ namespace r3m::viewer {
 std::vector<float> heat_values(const Snapshot& snapshot, HeatQuantity quantity);
 /// The 2nd and 98th percentile of the finite values (a robust auto range).
 std::pair<float, float> robust_range(const std::vector<float>& values);
+/// Where markers sit: the shown (stylized) position of each vertex id. A
+/// vertex missing here (removed since, or the base mesh is shown) keeps the
+/// base-mesh position its record holds.
+using MarkerAnchors = std::unordered_map<VertexId, glm::vec3>;
+MarkerAnchors marker_anchors(const Snapshot& snapshot);
+
 /// Markers of the history, colored by kind, fading with age.
-std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& display);
+std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& display,
+                                  const MarkerAnchors& anchors = {});
 
 /// Writes top-down RGB8 pixels as PNG, atomically.
 void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height);
@@ -67,11 +76,13 @@ class Viewer {
 
   // What the GPU holds, to upload only when it changes.
   std::shared_ptr<const Snapshot> uploaded_;
+  MarkerAnchors anchors_;  // of uploaded_ (empty when the base mesh is shown)
   const Document* uploaded_ghost_ = nullptr;
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
-  std::size_t uploaded_marker_passes_ = 0;
-  std::int64_t uploaded_marker_iteration_ = -1;
+  // What the uploaded markers were built from.
+  using MarkerKey = std::tuple<std::int64_t, std::size_t, const Snapshot*, bool, bool, bool, bool, int, bool>;
+  MarkerKey uploaded_markers_{};
   std::int64_t frames_ = 0, shown_iteration_ = -1;
   float scale_ = 1.0f;  // framebuffer pixels per ImGui point
   float heat_min_ = 0.0f, heat_max_ = 1.0f, auto_min_ = 0.0f, auto_max_ = 1.0f;

@@ -51,6 +51,23 @@ void remember_placement(GLFWwindow* window, AppSettings& s) {
   glfwGetWindowSize(window, &s.window_width, &s.window_height);
 }
 
+// On close, the window keeps drawing (and says why) until the worker has
+// finished its iteration, instead of freezing for it.
+void finish_iteration(GLFWwindow* window, Viewer& viewer, AppState& state) {
+  const RunPhase phase = state.run.phase();
+  if (phase != RunPhase::Running && phase != RunPhase::Paused) return;
+  state.closing = true;
+  state.run.stop();
+  while (state.run.phase() == RunPhase::Running || state.run.phase() == RunPhase::Paused) {
+    glfwPollEvents();
+    ImGui_ImplGlfw_NewFrame();
+    int width = 0, height = 0;
+    glfwGetFramebufferSize(window, &width, &height);
+    viewer.frame(width, height);
+    glfwSwapBuffers(window);
+  }
+}
+
 }  // namespace
 
 int run_window(AppState& state, const LaunchOptions& options) {
@@ -82,7 +99,8 @@ int run_window(AppState& state, const LaunchOptions& options) {
       glfwSwapBuffers(glfw.window);
     }
     remember_placement(glfw.window, state.settings);
-    shutdown(state);  // stops the run and writes its outputs: nothing is lost on close
+    finish_iteration(glfw.window, viewer, state);
+    shutdown(state);  // writes the run's outputs: nothing is lost on close
   }
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();

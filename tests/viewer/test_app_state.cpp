@@ -2,8 +2,12 @@
 // heatmap ranges, opening meshes, live edits, exports.
 #include <gtest/gtest.h>
 
+#include <ATen/ATen.h>
+
 #include <cmath>
+#include <chrono>
 #include <limits>
+#include <thread>
 
 #include "actions.h"
 #include "r3m/mesh/io.h"
@@ -88,6 +92,20 @@ TEST(Markers, NewestPassOpaqueOlderFadedAndTogglesFilter) {
   d.show_collapses = false;
   EXPECT_EQ(build_markers(history, d).size(), 3u);
   EXPECT_GT(all[4].color.g, all[5].color.g) << "splits green, collapses red";
+
+  // On the stylized mesh a marker sits at its vertex's displaced position.
+  Snapshot snap;
+  snap.ids = at::tensor(std::vector<int64_t>{0, 7}, at::kLong);
+  snap.vertices = at::tensor(std::vector<float>{0, 0, 0, 1, 2, 3}, at::kFloat).view({2, 3});
+  MarkerHistory one;
+  RemeshReport r;
+  r.splits.push_back({7, {0, 0}, Vec3(9, 9, 9)});
+  r.splits.push_back({8, {0, 0}, Vec3(5, 5, 5)});  // not in the snapshot: base position
+  one.add(3, r, 1);
+  const std::vector<Marker> anchored = build_markers(one, d, marker_anchors(snap));
+  ASSERT_EQ(anchored.size(), 2u);
+  EXPECT_EQ(anchored[0].position, glm::vec3(1, 2, 3));
+  EXPECT_EQ(anchored[1].position, glm::vec3(5, 5, 5));
 }
 
 TEST(Actions, BadMeshGoesToTheBannerAndKeepsTheOpenOne) {
@@ -123,6 +141,8 @@ TEST(Actions, EditsApplyValidateAndUndo) {
   undo(state);
   EXPECT_EQ(state.prompt.text, "a golden monkey");
   undo(state);
+  EXPECT_EQ(state.prompt.text, "") << "before the first prompt edit";
+  undo(state);
   EXPECT_EQ(state.config.nsf.sigma, NsfOptions{}.sigma);
   undo(state);
   EXPECT_DOUBLE_EQ(state.config.learning_rate, 5e-4);
@@ -146,6 +166,33 @@ TEST(Actions, ExportWritesTheMeshInInputCoordinates) {
   EXPECT_FALSE(export_mesh(state, dir / "out/horse.fbx"));
   EXPECT_FALSE(std::filesystem::exists(dir / "out/horse.fbx"));
   EXPECT_FALSE(write_run_folder(state)) << "no run yet";
+}
+
+TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  start_run(state);
+  EXPECT_NE(state.banner_error.find("open a mesh"), std::string::npos) << state.banner_error;
+  ASSERT_TRUE(open_mesh(state, kMeshes + "suzanne.obj"));
+  state.prompt.text = "a golden monkey";
+  state.settings.model = dir.write("weights.pt", "not a model").string();
+  state.settings.vocab = std::string(R3M_SHARED_DATA) + "/clip/bpe_simple_vocab_16e6.txt.gz";
+  start_run(state);
+  std::string error;
+  for (int i = 0; i < 2000 && error.empty(); ++i) {
+    error = state.run.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_FALSE(error.empty()) << "the failed start is reported";
+  EXPECT_EQ(state.run.phase(), RunPhase::Idle);
+  state.prompt.text.clear();
+  state.banner_error.clear();
+  start_run(state);  // no prompt, no image, no target
+  for (int i = 0; i < 2000 && state.run.phase() == RunPhase::Starting; ++i) {
+    if (const std::string e = state.run.poll(); !e.empty()) state.banner_error = e;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_NE(state.banner_error.find("give a guidance"), std::string::npos) << state.banner_error;
 }
 
 TEST(Actions, RemeshPreviewGivesMarkersOnTheInput) {

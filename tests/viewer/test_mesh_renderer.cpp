@@ -126,7 +126,7 @@ std::vector<bool> covered(const Image& img, glm::vec3 background) {
 std::size_t count(const std::vector<bool>& mask) { return static_cast<std::size_t>(std::count(mask.begin(), mask.end(), true)); }
 
 void write_png(const std::string& name, const Image& img) {
-  const fs::path dir = "/tmp/viewer_gl_renders";
+  const fs::path dir = R3M_RENDER_OUTPUT;  // in the build tree
   fs::create_directories(dir);
   stbi_write_png((dir / name).c_str(), img.width, img.height, 3, img.rgb.data(), img.width * 3);
 }
@@ -491,7 +491,7 @@ TEST_F(MeshRendererTest, ReadRgbIsTopDown) {
   EXPECT_EQ(gl.GetError(), static_cast<GLenum>(GL_NO_ERROR));
 }
 
-// Writes 512 x 512 renders to /tmp/viewer_gl_renders/ for a person to look
+// Writes 512 x 512 renders to <build>/tests/viewer/renders/ for a person to look
 // at (checked here only for GL errors): lit colors, grey + wireframe, two
 // heatmaps, markers, the ghost.
 TEST(MeshRendererPngs, WritesReferenceRenders) {
@@ -632,6 +632,69 @@ TEST_F(ImGuiRendererTest, DrawsWindowTextButtonAndImage) {
     ASSERT_GE(blue_n, 200u);
     EXPECT_LT(static_cast<double>(red_top) / red_n, static_cast<double>(blue_bottom) / blue_n);
     imgui.delete_texture(image);
+  }
+  ImGui::DestroyContext();
+}
+
+void count_callback(const ImDrawList*, const ImDrawCmd* cmd) { ++*static_cast<int*>(cmd->UserCallbackData); }
+
+// 8b. FramebufferScale 2 (DisplaySize 128 points on the 256 px frame): the
+// window at (10,10) 100 x 75 points covers pixels (20,20)-(220,170), so the
+// same patch as above holds WindowBg and (10,10) the clear color. A draw
+// list of > 64k vertices (3000 antialiased circles) makes ImGui use
+// VtxOffset: the last circle, in its own color, shows at its position
+// (>= 30 px of it within its radius). A user callback runs once, and
+// ImDrawCallback_ResetRenderState keeps the drawing after it intact.
+TEST_F(ImGuiRendererTest, FramebufferScaleVtxOffsetAndCallbacks) {
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;
+  io.DisplaySize = ImVec2(kSize / 2, kSize / 2);
+  io.DisplayFramebufferScale = ImVec2(2.0f, 2.0f);
+  io.DeltaTime = 1.0f / 60.0f;
+  ImGui::StyleColorsDark();
+  {
+    ImGuiRenderer imgui(gl);
+    int calls = 0;
+    const ImU32 grey = IM_COL32(90, 90, 90, 255), orange = IM_COL32(255, 128, 0, 255);
+    for (int frame = 0; frame < 2; ++frame) {
+      ImGui::NewFrame();
+      ImGui::SetNextWindowPos(ImVec2(10, 10));
+      ImGui::SetNextWindowSize(ImVec2(100, 75));
+      ImGui::Begin("scaled", nullptr, ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoResize);
+      ImGui::End();
+      ImDrawList* bg = ImGui::GetBackgroundDrawList();
+      for (int i = 0; i < 3000; ++i) bg->AddCircleFilled(ImVec2(115, 100), 4.0f, grey, 32);
+      bg->AddCallback(count_callback, &calls);
+      bg->AddCallback(ImDrawCallback_ResetRenderState, nullptr);
+      bg->AddCircleFilled(ImVec2(118, 118), 6.0f, orange, 32);
+      ImGui::Render();
+    }
+    ASSERT_GT(ImGui::GetDrawData()->TotalVtxCount, 65536);
+    const glm::vec3 clear(0.5f, 0.25f, 0.2f);
+    gl.Viewport(0, 0, kSize, kSize);
+    gl.ClearColor(clear.r, clear.g, clear.b, 1.0f);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    calls = 0;
+    imgui.render(ImGui::GetDrawData());
+    EXPECT_EQ(gl.GetError(), static_cast<GLenum>(GL_NO_ERROR));
+    EXPECT_EQ(calls, 1);
+    const Image img{context.read_rgb()};
+    write_png("imgui_scaled.png", img);
+
+    const ImVec4 wb = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+    const glm::vec3 window = glm::vec3(wb.x, wb.y, wb.z) * wb.w + clear * (1.0f - wb.w);
+    std::size_t patch = 0, patch_ok = 0;
+    for (int y = 140; y < 160; ++y)
+      for (int x = 150; x < 210; ++x) ++patch, patch_ok += img.equals(x, y, window, 2.0f / 255.0f);
+    EXPECT_EQ(patch_ok, patch);
+    EXPECT_TRUE(img.equals(10, 10, clear, 1.0f / 255.0f));
+    EXPECT_TRUE(img.equals(230, 30, clear, 1.0f / 255.0f));  // right of the window
+
+    std::size_t last = 0;  // the orange circle: center (236,236) px, radius 12 px
+    for (int y = 224; y < 248; ++y)
+      for (int x = 224; x < 248; ++x) last += img.equals(x, y, glm::vec3(1.0f, 128.0f / 255.0f, 0.0f), 2.0f / 255.0f);
+    EXPECT_GE(last, 30u);
   }
   ImGui::DestroyContext();
 }

@@ -67,8 +67,12 @@ ImGuiRenderer::ImGuiRenderer(const GlApi& gl) : gl_(gl) {
 
 ImGuiRenderer::~ImGuiRenderer() {
   // The ImGui context may be gone already (destroyed before the renderer).
-  if (ImGui::GetCurrentContext() != nullptr && ImGui::GetIO().Fonts->TexID == texture_id(font_texture_))
-    ImGui::GetIO().Fonts->SetTexID(nullptr);
+  if (ImGui::GetCurrentContext() != nullptr) {
+    ImGuiIO& io = ImGui::GetIO();
+    if (io.Fonts->TexID == texture_id(font_texture_)) io.Fonts->SetTexID(nullptr);
+    io.BackendRendererName = nullptr;
+    io.BackendFlags &= ~ImGuiBackendFlags_RendererHasVtxOffset;
+  }
   gl_.DeleteTextures(1, &font_texture_);
   gl_.DeleteBuffers(1, &vbo_);
   gl_.DeleteBuffers(1, &ebo_);

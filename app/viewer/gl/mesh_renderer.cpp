@@ -1,6 +1,7 @@
 #include "gl/mesh_renderer.h"
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -165,6 +166,7 @@ void MeshRenderer::upload_markers(const std::vector<Marker>& markers) {
 }
 
 void MeshRenderer::draw(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options) {
+  if (viewport.width <= 0 || viewport.height <= 0) return;  // a minimized window or a collapsed panel
   gl_.Viewport(viewport.x, viewport.y, viewport.width, viewport.height);
   gl_.Scissor(viewport.x, viewport.y, viewport.width, viewport.height);
   gl_.Enable(GL_SCISSOR_TEST);  // the clear stays inside the viewport
