@@ -250,8 +250,13 @@ void update_markers(AppState& state, const Snapshot& snapshot) {
 }
 
 void frame_mesh(AppState& state) {
-  // Every snapshot lives in the unit box centered at the origin.
-  state.camera.frame(glm::vec3(0.0f), 0.5f * std::sqrt(3.0f));
+  // The bounding sphere of the shown mesh's box (snapshots live in the unit box).
+  const auto snap = state.current_snapshot();
+  if (!snap || snap->vertices.size(0) == 0) return state.camera.frame(glm::vec3(0.0f), 0.5f * std::sqrt(3.0f));
+  const at::Tensor lo = std::get<0>(snap->vertices.min(0)), hi = std::get<0>(snap->vertices.max(0));
+  const glm::vec3 min(lo[0].item<float>(), lo[1].item<float>(), lo[2].item<float>());
+  const glm::vec3 max(hi[0].item<float>(), hi[1].item<float>(), hi[2].item<float>());
+  state.camera.frame(0.5f * (min + max), 0.5f * glm::length(max - min));
 }
 
 void optimizer_view(AppState& state) {

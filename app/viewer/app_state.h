@@ -31,7 +31,7 @@ struct DisplaySettings {
   bool markers = true;
   bool show_splits = true, show_collapses = true, show_flips = true;
   int fade_passes = 3;        ///< markers of this many passes, older ones fainter
-  float marker_size = 7.0f;
+  float marker_size = 5.0f;
   HeatQuantity quantity = HeatQuantity::Ratio;
   Colormap colormap = Colormap::Viridis;
   bool auto_range = true;     ///< 2nd-98th percentile of the finite values

@@ -24,14 +24,18 @@ std::string read_text(const fs::path& path) {
 const char* const kModes[] = {"colors", "grey", "heatmap", "markers", "wireframe", "ghost"};
 
 void check_mode(const std::string& mode) {
+  if (mode.empty()) return;
   for (const char* known : kModes) {
     if (mode == known) return;
   }
   throw ConfigError("--mode '" + mode + "' is unknown; use colors, grey, heatmap, markers, wireframe or ghost");
 }
 
+// Each mode is one display: markers only show in their own.
 void apply_mode(AppState& state, const std::string& mode) {
   DisplaySettings& d = state.display;
+  if (mode.empty()) return;
+  d.markers = mode == "markers";
   if (mode == "colors") {
     d.surface = Surface::Colors;
   } else if (mode == "grey") {
@@ -44,7 +48,6 @@ void apply_mode(AppState& state, const std::string& mode) {
     d.ghost = true;
     d.base_mesh = true;
   } else if (mode == "markers") {
-    d.markers = true;
     d.surface = Surface::Grey;  // markers read best on grey
     if (!state.run.has_session()) preview_remesh(state);
   }

@@ -15,7 +15,7 @@ struct LaunchOptions {
   bool start = false;          ///< start the run at once
   std::string screenshot;      ///< offscreen PNG (OSMesa), then exit
   std::string window_screenshot;  ///< PNG of the real window after `frames`, then exit
-  std::string mode = "colors"; ///< colors|grey|heatmap|markers|wireframe|ghost
+  std::string mode;            ///< colors|grey|heatmap|markers|wireframe|ghost ("" = the defaults)
   int frames = 3;              ///< frames drawn before a screenshot
   std::int64_t wait_iterations = 0;  ///< with --start: also wait for this many iterations
   int width = 1280, height = 800;

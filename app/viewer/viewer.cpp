@@ -99,7 +99,7 @@ std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySet
     if (d.show_flips) {
       for (const auto& f : r.flips) {
         const glm::vec3 a = where(f.new_edge[0], f.new_positions[0]), b = where(f.new_edge[1], f.new_positions[1]);
-        markers.push_back({0.5f * (a + b), {0.3f, 0.6f, 1.0f, alpha}});
+        markers.push_back({0.5f * (a + b), {0.9f, 0.35f, 0.95f, alpha}});
       }
     }
   }
@@ -213,7 +213,11 @@ void Viewer::handle_input(const Viewport& vp) {
     state_.camera.orbit(io.MouseDelta.x, io.MouseDelta.y);
   }
   if (io.MouseWheel != 0.0f) state_.camera.zoom(io.MouseWheel);
-  if (ImGui::IsMouseDoubleClicked(0)) state_.camera.target = glm::vec3(0.0f);  // recenter on the mesh
+  if (ImGui::IsMouseDoubleClicked(0)) {  // recenter on the mesh, keeping the zoom
+    const float distance = state_.camera.distance;
+    frame_mesh(state_);
+    state_.camera.distance = distance;
+  }
 }
 
 void Viewer::draw_overlay(const Viewport& vp) {

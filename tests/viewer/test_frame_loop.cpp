@@ -134,6 +134,47 @@ TEST_F(FrameLoop, DisplayModesChangeTheViewportPixels) {
   EXPECT_EQ(context_.gl().GetError(), static_cast<GLenum>(GL_NO_ERROR));
 }
 
+// Mouse and keys through ImGui's io, as the GLFW backend feeds them.
+TEST_F(FrameLoop, ViewportInputOrbitsZoomsFramesAndUndoesWhilePanelsKeepTheMouse) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  Viewer viewer(context_.gl(), state_);
+  ImGuiIO& io = ImGui::GetIO();
+  auto frame_at = [&](float x, float y, bool down) {
+    io.MousePos = ImVec2(x, y);
+    io.MouseDown[0] = down;
+    viewer.frame(kWidth, kHeight);
+  };
+  frame_at(500, 320, false);
+  const float azimuth = state_.camera.azimuth, framed = state_.camera.distance;
+  frame_at(500, 320, true);
+  frame_at(550, 320, true);  // 50 px right in the viewport
+  frame_at(550, 320, false);
+  EXPECT_NEAR(state_.camera.azimuth - azimuth, 50 * 0.008f, 1e-4f);
+  frame_at(100, 300, true);  // the same drag over the left panel
+  frame_at(150, 300, true);
+  frame_at(150, 300, false);
+  EXPECT_NEAR(state_.camera.azimuth - azimuth, 50 * 0.008f, 1e-4f) << "the panel keeps the mouse";
+  io.MouseWheel = 1.0f;
+  frame_at(500, 320, false);
+  io.MouseWheel = 0.0f;
+  EXPECT_NEAR(state_.camera.distance, framed * 0.9f, 1e-4f);
+  auto press = [&](int key, bool ctrl) {
+    io.KeyCtrl = ctrl;
+    io.KeysDown[key] = true;
+    viewer.frame(kWidth, kHeight);
+    io.KeysDown[key] = false;
+    io.KeyCtrl = false;
+    viewer.frame(kWidth, kHeight);
+  };
+  press('F', false);
+  EXPECT_NEAR(state_.camera.distance, framed, 1e-4f) << "F frames the mesh";
+  edit_field(state_, "radius", "2.5");
+  press('0', false);
+  EXPECT_NEAR(state_.camera.distance, 2.5f, 1e-5f) << "0: the optimizer's camera";
+  press('Z', true);
+  EXPECT_DOUBLE_EQ(state_.config.radius, 1.5) << "Ctrl+Z undoes the edit";
+}
+
 TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck) {
   ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
   Viewer viewer(context_.gl(), state_);

@@ -75,7 +75,7 @@ void DisplayPanel::Draw(AppState& state) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(0.95f, 0.25f, 0.2f, 1), "%zu collapses", collapses);
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.3f, 0.6f, 1.0f, 1), "%zu flips", flips);
+    ImGui::TextColored(ImVec4(0.9f, 0.35f, 0.95f, 1), "%zu flips", flips);
   }
   if (ImGui::Button("Frame (F)")) frame_mesh(state);
   ImGui::SameLine();
