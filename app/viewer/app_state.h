@@ -25,16 +25,16 @@ constexpr const char* kHeatQuantityNames[] = {"l (mean edge length)", "K (comple
 
 struct DisplaySettings {
   Surface surface = Surface::Colors;
-  bool base_mesh = false;     ///< show M (undisplaced) instead of the stylized mesh
+  bool base_mesh = false;  ///< show M (undisplaced) instead of the stylized mesh
   bool wireframe = false;
-  bool ghost = false;         ///< the input mesh, translucent
+  bool ghost = false;  ///< the input mesh, translucent
   bool markers = true;
   bool show_splits = true, show_collapses = true, show_flips = true;
-  int fade_passes = 3;        ///< markers of this many passes, older ones fainter
+  int fade_passes = 3;  ///< markers of this many passes, older ones fainter
   float marker_size = 5.0f;
   HeatQuantity quantity = HeatQuantity::Ratio;
   Colormap colormap = Colormap::Viridis;
-  bool auto_range = true;     ///< 2nd-98th percentile of the finite values
+  bool auto_range = true;  ///< 2nd-98th percentile of the finite values
   float range_min = 0.0f, range_max = 2.0f;
 };
 
@@ -46,9 +46,9 @@ struct MarkerHistory {
 };
 
 struct PromptState {
-  std::string text;           ///< one prompt per line
-  std::string image;          ///< image prompt path
-  std::string target;         ///< target mesh path (guidance without CLIP)
+  std::string text;                  ///< one prompt per line
+  std::string image;                 ///< image prompt path
+  std::string target;                ///< target mesh path (guidance without CLIP)
   std::vector<std::string> history;  ///< applied prompts, newest first
 };
 
@@ -67,19 +67,19 @@ struct AppState {
   RunController run;
   ModelDownload download;
   std::unique_ptr<Document> document;
-  StylizeConfig config;        ///< the next run's config; live edits also go to the session
+  StylizeConfig config;  ///< the next run's config; live edits also go to the session
   PromptState prompt;
   DisplaySettings display;
   OrbitCamera camera;
   MarkerHistory markers;
   UndoStack undo;
-  std::string banner_error;    ///< the latest error, shown until dismissed
-  std::string mesh_path_input; ///< the Mesh panel's path field
-  std::string run_folder;      ///< where exports go ("" = a new one below output_root)
-  std::string pending_open;    ///< a dropped file, opened next frame
+  std::string banner_error;                  ///< the latest error, shown until dismissed
+  std::string mesh_path_input;               ///< the Mesh panel's path field
+  std::string run_folder;                    ///< where exports go ("" = a new one below output_root)
+  std::string pending_open;                  ///< a dropped file, opened next frame
   std::filesystem::path pending_screenshot;  ///< written after the next frame
   bool quit_requested = false;
-  bool closing = false;        ///< the window is closing: the run is stopping to write its outputs
+  bool closing = false;  ///< the window is closing: the run is stopping to write its outputs
 
   /// What the viewport shows: the run's latest snapshot, else the input's.
   std::shared_ptr<const Snapshot> current_snapshot() const;

@@ -19,7 +19,7 @@ struct Document {
   Mesh normalized;  ///< unit box (the frame of every Snapshot)
   NormalizeTransform transform;
   MeshStats stats;
-  std::string load_report;  ///< what the loader repaired, one line ("" = nothing)
+  std::string load_report;                  ///< what the loader repaired, one line ("" = nothing)
   std::shared_ptr<const Snapshot> preview;  ///< the input as an iteration-0 snapshot
 };
 

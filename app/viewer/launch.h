@@ -9,14 +9,14 @@
 namespace r3m::viewer {
 
 struct LaunchOptions {
-  std::string mesh;            ///< "" = the default mesh from assets/
+  std::string mesh;                  ///< "" = the default mesh from assets/
   std::vector<std::string> prompts;  ///< "" = the default prompt from assets/
   std::string image, target, model, vocab, config_file;
-  bool start = false;          ///< start the run at once
-  std::string screenshot;      ///< offscreen PNG (OSMesa), then exit
-  std::string window_screenshot;  ///< PNG of the real window after `frames`, then exit
-  std::string mode;            ///< colors|grey|heatmap|markers|wireframe|ghost ("" = the defaults)
-  int frames = 3;              ///< frames drawn before a screenshot
+  bool start = false;                ///< start the run at once
+  std::string screenshot;            ///< offscreen PNG (OSMesa), then exit
+  std::string window_screenshot;     ///< PNG of the real window after `frames`, then exit
+  std::string mode;                  ///< colors|grey|heatmap|markers|wireframe|ghost ("" = the defaults)
+  int frames = 3;                    ///< frames drawn before a screenshot
   std::int64_t wait_iterations = 0;  ///< with --start: also wait for this many iterations
   int width = 1280, height = 800;
 };

@@ -8,10 +8,10 @@ namespace r3m::viewer {
 
 struct OrbitCamera {
   glm::vec3 target{0.0f};
-  float azimuth = 0.0f;    ///< radians
-  float elevation = 0.0f;  ///< radians, kept inside (-90, 90) degrees
-  float distance = 1.5f;   ///< to the target
-  float fov_y_deg = 60.0f; ///< the optimizer's field of view
+  float azimuth = 0.0f;     ///< radians
+  float elevation = 0.0f;   ///< radians, kept inside (-90, 90) degrees
+  float distance = 1.5f;    ///< to the target
+  float fov_y_deg = 60.0f;  ///< the optimizer's field of view
 
   glm::vec3 eye() const;
   glm::mat4 view() const;

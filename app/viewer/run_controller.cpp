@@ -27,12 +27,18 @@ std::string describe(const IterationLog& log) {
 
 const char* phase_name(RunPhase phase) {
   switch (phase) {
-    case RunPhase::Idle: return "idle";
-    case RunPhase::Starting: return "starting";
-    case RunPhase::Running: return "running";
-    case RunPhase::Paused: return "paused";
-    case RunPhase::Stopped: return "stopped";
-    case RunPhase::Finished: return "finished";
+    case RunPhase::Idle:
+      return "idle";
+    case RunPhase::Starting:
+      return "starting";
+    case RunPhase::Running:
+      return "running";
+    case RunPhase::Paused:
+      return "paused";
+    case RunPhase::Stopped:
+      return "stopped";
+    case RunPhase::Finished:
+      return "finished";
   }
   return "?";
 }
@@ -61,9 +67,8 @@ void RunController::start(const Mesh& input, const StylizeConfig& config) {
   start_job_ = std::async(std::launch::async, [this, input, config]() {
     Started s;
     s.session = std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
-    s.session->on_iteration([this](const IterationLog& log) {
-      log.skipped ? log_.warning(describe(log)) : log_.info(describe(log));
-    });
+    s.session->on_iteration(
+        [this](const IterationLog& log) { log.skipped ? log_.warning(describe(log)) : log_.info(describe(log)); });
     return s;
   });
 }

@@ -44,10 +44,10 @@ class RunController {
   std::string poll();
 
   void pause();
-  void resume();   ///< also continues a stopped or extended run
+  void resume();  ///< also continues a stopped or extended run
   void step_once();
-  void stop();     ///< the worker ends after its iteration (non-blocking)
-  void reset();    ///< drops the session (blocks for the iteration in flight)
+  void stop();   ///< the worker ends after its iteration (non-blocking)
+  void reset();  ///< drops the session (blocks for the iteration in flight)
 
   RunPhase phase() const;
   bool has_session() const { return session_ != nullptr; }
@@ -75,7 +75,7 @@ class RunController {
   std::future<Started> start_job_, guidance_job_;
   std::mutex clip_mutex_;  // the cached model; jobs may overlap
   std::optional<clip::Clip> clip_;
-  std::string clip_key_;   // paths + precision of clip_
+  std::string clip_key_;  // paths + precision of clip_
   bool starting_ = false;
   std::string reported_error_;
   mutable std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>> rate_samples_;

@@ -29,9 +29,12 @@ fs::path default_settings_dir() {
 namespace {
 
 json to_json(const AppSettings& s) {
-  return {{"last_mesh", s.last_mesh},         {"prompt", s.prompt},
-          {"image_prompt", s.image_prompt},   {"model", s.model},
-          {"vocab", s.vocab},                 {"recent_meshes", s.recent_meshes},
+  return {{"last_mesh", s.last_mesh},
+          {"prompt", s.prompt},
+          {"image_prompt", s.image_prompt},
+          {"model", s.model},
+          {"vocab", s.vocab},
+          {"recent_meshes", s.recent_meshes},
           {"window", {{"x", s.window_x}, {"y", s.window_y}, {"width", s.window_width}, {"height", s.window_height}}},
           {"output_root", s.output_root}};
 }

@@ -11,11 +11,11 @@ struct AppSettings {
   std::string last_mesh;
   std::string prompt;
   std::string image_prompt;
-  std::string model, vocab;              ///< CLIP files ("" = the fetch-model cache)
+  std::string model, vocab;                ///< CLIP files ("" = the fetch-model cache)
   std::vector<std::string> recent_meshes;  ///< newest first, at most kMaxRecent
-  int window_x = -1, window_y = -1;      ///< -1 = let the window manager place it
+  int window_x = -1, window_y = -1;        ///< -1 = let the window manager place it
   int window_width = 1280, window_height = 800;
-  std::string output_root = "runs";      ///< run folders go below it
+  std::string output_root = "runs";  ///< run folders go below it
 
   static constexpr std::size_t kMaxRecent = 8;
   /// Moves `path` to the front of recent_meshes.

@@ -7,8 +7,8 @@
 namespace r3m::viewer {
 
 struct FieldEdit {
-  std::string field;         ///< dotted config field name
-  std::string before, after; ///< JSON values
+  std::string field;          ///< dotted config field name
+  std::string before, after;  ///< JSON values
 };
 
 class UndoStack {

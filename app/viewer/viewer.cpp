@@ -74,11 +74,13 @@ MarkerAnchors marker_anchors(const Snapshot& snapshot) {
   const at::Tensor ids = snapshot.ids.contiguous();
   const std::int64_t* id = ids.data_ptr<std::int64_t>();
   anchors.reserve(static_cast<std::size_t>(ids.numel()));
-  for (std::int64_t i = 0; i < ids.numel(); ++i) anchors.emplace(id[i], glm::vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+  for (std::int64_t i = 0; i < ids.numel(); ++i)
+    anchors.emplace(id[i], glm::vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
   return anchors;
 }
 
-std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& d, const MarkerAnchors& anchors) {
+std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& d,
+                                  const MarkerAnchors& anchors) {
   auto where = [&anchors](VertexId id, const Vec3& fallback) {
     const auto it = anchors.find(id);
     return it != anchors.end() ? it->second : to_glm(fallback);
@@ -141,8 +143,14 @@ void Viewer::sync_gpu() {
   }
   // Markers change with a new pass, a new snapshot (anchors) or a toggle.
   const MarkerKey key{state_.markers.passes.empty() ? -1 : state_.markers.passes.back().first,
-                      state_.markers.passes.size(), uploaded_.get(), d.markers, d.show_splits, d.show_collapses,
-                      d.show_flips, d.fade_passes, d.base_mesh};
+                      state_.markers.passes.size(),
+                      uploaded_.get(),
+                      d.markers,
+                      d.show_splits,
+                      d.show_collapses,
+                      d.show_flips,
+                      d.fade_passes,
+                      d.base_mesh};
   if (key != uploaded_markers_) {
     mesh_renderer_.upload_markers(d.markers ? build_markers(state_.markers, d, anchors_) : std::vector<Marker>{});
     uploaded_markers_ = key;
@@ -159,7 +167,8 @@ void Viewer::draw_panels() {
   auto column = [&](const char* title, float x, float width) {
     ImGui::SetNextWindowPos(ImVec2(x, 0), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(width, height), ImGuiCond_Always);
-    return ImGui::Begin(title, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+    return ImGui::Begin(title, nullptr,
+                        ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   };
   const auto section = [](const char* name, bool open) {
     return ImGui::CollapsingHeader(name, open ? ImGuiTreeNodeFlags_DefaultOpen : 0);
@@ -247,8 +256,9 @@ void Viewer::draw_overlay(const Viewport& vp) {
       const float p = state_.download.progress();
       ImGui::ProgressBar(p < 0 ? 0.0f : p, ImVec2(-1, 0), state_.download.status().c_str());
     } else {
-      ImGui::TextWrapped("No CLIP weights found: text and image prompts need ViT-B/32 (338 MB). "
-                         "Target-mesh guidance and everything else work without them.");
+      ImGui::TextWrapped(
+          "No CLIP weights found: text and image prompts need ViT-B/32 (338 MB). "
+          "Target-mesh guidance and everything else work without them.");
       if (ImGui::Button("Download ViT-B/32")) state_.download.start("ViT-B/32");
     }
   }

@@ -58,7 +58,8 @@ void BM_MarkerAnchors(benchmark::State& bench) {
 
 void BM_HeatValuesAndRange(benchmark::State& bench) {
   Fixture f;
-  for (auto _ : bench) benchmark::DoNotOptimize(robust_range(heat_values(*f.state.document->preview, HeatQuantity::Ratio)));
+  for (auto _ : bench)
+    benchmark::DoNotOptimize(robust_range(heat_values(*f.state.document->preview, HeatQuantity::Ratio)));
 }
 
 BENCHMARK(BM_FrameUnchangedSnapshot)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -4,16 +4,16 @@
 
 #include <ATen/ATen.h>
 
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <thread>
 
+#include "../common/temp_dir.h"
 #include "actions.h"
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/normalize.h"
 #include "viewer.h"
-#include "../common/temp_dir.h"
 
 namespace r3m::viewer {
 namespace {

@@ -13,10 +13,10 @@
 #include <set>
 #include <thread>
 
+#include "../common/temp_dir.h"
 #include "actions.h"
 #include "gl/offscreen_context.h"
 #include "viewer.h"
-#include "../common/temp_dir.h"
 
 namespace r3m::viewer {
 namespace {
@@ -181,10 +181,12 @@ TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck)
   start_run(state_);
   ASSERT_TRUE(state_.banner_error.empty()) << state_.banner_error;
   std::set<std::int64_t> shown;
-  ASSERT_TRUE(draw_until(viewer, [&] {
-    shown.insert(viewer.shown_iteration());
-    return viewer.shown_iteration() >= 4;
-  })) << "phase " << phase_name(state_.run.phase()) << " error " << state_.banner_error;
+  ASSERT_TRUE(draw_until(viewer,
+                         [&] {
+                           shown.insert(viewer.shown_iteration());
+                           return viewer.shown_iteration() >= 4;
+                         }))
+      << "phase " << phase_name(state_.run.phase()) << " error " << state_.banner_error;
   EXPECT_GE(shown.size(), 3u) << "several snapshots reached the GPU one after another";
   EXPECT_GT(viewer.frames(), viewer.shown_iteration()) << "more frames than iterations";
   const auto snap = state_.run.snapshot();

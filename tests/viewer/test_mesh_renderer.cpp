@@ -119,11 +119,14 @@ float luminance(glm::vec3 c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * 
 std::vector<bool> covered(const Image& img, glm::vec3 background) {
   std::vector<bool> mask(static_cast<std::size_t>(img.width) * img.height);
   for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) mask[static_cast<std::size_t>(y) * img.width + x] = !img.equals(x, y, background);
+    for (int x = 0; x < img.width; ++x)
+      mask[static_cast<std::size_t>(y) * img.width + x] = !img.equals(x, y, background);
   return mask;
 }
 
-std::size_t count(const std::vector<bool>& mask) { return static_cast<std::size_t>(std::count(mask.begin(), mask.end(), true)); }
+std::size_t count(const std::vector<bool>& mask) {
+  return static_cast<std::size_t>(std::count(mask.begin(), mask.end(), true));
+}
 
 void write_png(const std::string& name, const Image& img) {
   const fs::path dir = R3M_RENDER_OUTPUT;  // in the build tree
@@ -304,9 +307,9 @@ TEST_F(MeshRendererTest, MarkersDrawOnTopAtProjectedPositions) {
   const std::size_t n = m.geometry.positions.size() / 3;
   for (std::size_t k = 0; k < 10; ++k) {
     const std::size_t v = (k * n) / 10 + n / 20;
-    markers.push_back({glm::vec3(m.geometry.positions[3 * v], m.geometry.positions[3 * v + 1],
-                                 m.geometry.positions[3 * v + 2]),
-                       glm::vec4(green, 1.0f)});
+    markers.push_back(
+        {glm::vec3(m.geometry.positions[3 * v], m.geometry.positions[3 * v + 1], m.geometry.positions[3 * v + 2]),
+         glm::vec4(green, 1.0f)});
   }
   renderer.upload_markers(markers);
   const Camera cam = oblique_camera();
@@ -481,8 +484,10 @@ TEST_F(MeshRendererTest, ReadRgbIsTopDown) {
   for (int y = 0; y < kSize; ++y)
     for (int x = 0; x < kSize; ++x) {
       const bool black = img.equals(x, y, glm::vec3(0.0f), 0.0f);
-      if (y < kSize / 2) top_black += black, top_magenta += img.equals(x, y, kMagenta, 0.0f);
-      else bottom_black += black;
+      if (y < kSize / 2)
+        top_black += black, top_magenta += img.equals(x, y, kMagenta, 0.0f);
+      else
+        bottom_black += black;
     }
   EXPECT_EQ(top_black, 0u);
   EXPECT_GT(top_magenta, static_cast<std::size_t>(kPixels / 4));  // mostly background, some mesh
@@ -515,9 +520,9 @@ TEST(MeshRendererPngs, WritesReferenceRenders) {
   renderer.upload_scalar(y);
   std::vector<Marker> markers;
   for (std::size_t v = 0; v < m.geometry.positions.size() / 3; v += 37)
-    markers.push_back({glm::vec3(m.geometry.positions[3 * v], m.geometry.positions[3 * v + 1],
-                                 m.geometry.positions[3 * v + 2]),
-                       glm::vec4(1.0f, 0.55f, 0.1f, v % 2 ? 1.0f : 0.5f)});
+    markers.push_back(
+        {glm::vec3(m.geometry.positions[3 * v], m.geometry.positions[3 * v + 1], m.geometry.positions[3 * v + 2]),
+         glm::vec4(1.0f, 0.55f, 0.1f, v % 2 ? 1.0f : 0.5f)});
   renderer.upload_markers(markers);
   renderer.upload_ghost(scaled(m, 1.08f).geometry);
   const Camera cam = camera_from({0.45f, 0.3f, 1.0f}, 1.4f);
@@ -700,8 +705,8 @@ TEST_F(ImGuiRendererTest, FramebufferScaleVtxOffsetAndCallbacks) {
 }
 
 TEST(ShaderSources, EmbedsEveryShaderAndRejectsUnknownNames) {
-  for (const char* name : {"surface.vert", "surface.frag", "wire.geom", "marker.vert", "marker.frag", "imgui.vert",
-                           "imgui.frag"})
+  for (const char* name :
+       {"surface.vert", "surface.frag", "wire.geom", "marker.vert", "marker.frag", "imgui.vert", "imgui.frag"})
     EXPECT_EQ(shader_source(name).rfind("#version 330 core", 0), 0u) << name;
   EXPECT_THROW(shader_source("missing.frag"), GlError);
 }

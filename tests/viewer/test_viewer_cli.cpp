@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <vector>
 
-#include "gl/colormap.h"
 #include "../cli/cli_runner.h"
 #include "../common/temp_dir.h"
+#include "gl/colormap.h"
 
 namespace r3m::testing {
 namespace {
@@ -88,12 +88,13 @@ TEST(ViewerCli, MarkersScreenshotShowsSplitMarkers) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Image image = load_png(dir / "markers.png");
   // Split markers are (0.2, 0.9, 0.3): strongly green pixels, absent from a grey render.
-  const int green = count_viewport(image, [](const std::array<int, 3>& p) { return p[1] > 180 && p[0] < 120 && p[2] < 140; });
+  const int green =
+      count_viewport(image, [](const std::array<int, 3>& p) { return p[1] > 180 && p[0] < 120 && p[2] < 140; });
   EXPECT_GT(green, 50);
   const CliResult grey = screenshot(dir, "grey");
   ASSERT_EQ(grey.exit_code, 0) << grey.err;
-  const int grey_green =
-      count_viewport(load_png(dir / "grey.png"), [](const std::array<int, 3>& p) { return p[1] > 180 && p[0] < 120 && p[2] < 140; });
+  const int grey_green = count_viewport(
+      load_png(dir / "grey.png"), [](const std::array<int, 3>& p) { return p[1] > 180 && p[0] < 120 && p[2] < 140; });
   EXPECT_LT(grey_green, green / 10);
 }
 
@@ -109,8 +110,8 @@ TEST(ViewerCli, WireframeDarkensTheMesh) {
 
 TEST(ViewerCli, BadInputIsOneLineAndNoFile) {
   TempDir dir;
-  const CliResult missing = run_cli("--screenshot '" + (dir / "a.png").string() + "' --mesh '" +
-                                    (dir / "missing.obj").string() + "'");
+  const CliResult missing =
+      run_cli("--screenshot '" + (dir / "a.png").string() + "' --mesh '" + (dir / "missing.obj").string() + "'");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(missing.err_lines(), 1) << missing.err;
   EXPECT_NE(missing.err.find("does not exist"), std::string::npos) << missing.err;
@@ -129,10 +130,10 @@ TEST(ViewerCli, LiveRunScreenshotAndOutputsWrittenOnExit) {
   const fs::path config = dir.write("config.json",
                                     R"({"iterations": 100, "n_views": 2, "render_size": 64, "remesh_every": 2,
                                         "nsf": {"width": 64, "fourier_features": 64}})");
-  const CliResult r = run_cli("--screenshot '" + (dir / "run.png").string() + "' --mesh '" + kSuzanne +
-                              "' --prompt 'a red monkey' --model '" + kData + "/clip/tiny-clip.pt' --vocab '" + kData +
-                              "/clip/bpe_simple_vocab_16e6.txt.gz' --config '" + config.string() +
-                              "' --start --wait-iterations 3 --mode markers --settings-dir '" + dir.path().string() + "'");
+  const CliResult r = run_cli(
+      "--screenshot '" + (dir / "run.png").string() + "' --mesh '" + kSuzanne + "' --prompt 'a red monkey' --model '" +
+      kData + "/clip/tiny-clip.pt' --vocab '" + kData + "/clip/bpe_simple_vocab_16e6.txt.gz' --config '" +
+      config.string() + "' --start --wait-iterations 3 --mode markers --settings-dir '" + dir.path().string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "run.png"));
   std::vector<fs::path> runs;
@@ -147,8 +148,8 @@ TEST(ViewerCli, RealWindowUnderXvfb) {
   ASSERT_EQ(std::system("command -v xvfb-run >/dev/null"), 0) << "install xvfb and xauth (scripts/install-deps.sh)";
   TempDir dir;
   const fs::path out = dir / "window.png";
-  const CliResult r = run_command("xvfb-run -a -s '-screen 0 1280x800x24' '" + std::string(R3M_CLI) + "' '" +
-                                  kSuzanne + "' --window-screenshot '" + out.string() + "' --frames 5 --settings-dir '" +
+  const CliResult r = run_command("xvfb-run -a -s '-screen 0 1280x800x24' '" + std::string(R3M_CLI) + "' '" + kSuzanne +
+                                  "' --window-screenshot '" + out.string() + "' --frames 5 --settings-dir '" +
                                   dir.path().string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Image image = load_png(out);

@@ -10,9 +10,9 @@ GlApi GlApi::load(GetGlProc get_proc) {
   GlApi api;
   // Each entry point is looked up by its full name; a missing one means the
   // context is older than 3.3 core or the loader belongs to another library.
-#define R3M_GL_LOAD(type, name)                                                                  \
-  api.name = reinterpret_cast<type>(get_proc("gl" #name));                                       \
-  if (api.name == nullptr)                                                                       \
+#define R3M_GL_LOAD(type, name)                            \
+  api.name = reinterpret_cast<type>(get_proc("gl" #name)); \
+  if (api.name == nullptr)                                 \
     throw GlError("OpenGL entry point gl" #name " is missing (needs an OpenGL 3.3 core context)");
   R3M_GL_FUNCTIONS(R3M_GL_LOAD)
 #undef R3M_GL_LOAD
@@ -21,8 +21,7 @@ GlApi GlApi::load(GetGlProc get_proc) {
 
 std::vector<std::uint8_t> read_pixels_rgb(const GlApi& gl, int width, int height) {
   if (width <= 0 || height <= 0)
-    throw GlError("read_pixels_rgb needs a positive size, got " + std::to_string(width) + "x" +
-                  std::to_string(height));
+    throw GlError("read_pixels_rgb needs a positive size, got " + std::to_string(width) + "x" + std::to_string(height));
   const std::size_t row = static_cast<std::size_t>(width) * 3;
   std::vector<std::uint8_t> bottom_up(row * static_cast<std::size_t>(height));
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);  // RGB rows are not 4-byte multiples

@@ -28,10 +28,22 @@ unsigned new_texture(const GlApi& gl) {
 void ortho_projection(const ImDrawData* d, float out[16]) {
   const float l = d->DisplayPos.x, r = d->DisplayPos.x + d->DisplaySize.x;
   const float t = d->DisplayPos.y, b = d->DisplayPos.y + d->DisplaySize.y;
-  const float m[16] = {2.0f / (r - l),    0.0f,              0.0f,  0.0f,  // column-major
-                       0.0f,              2.0f / (t - b),    0.0f,  0.0f,  //
-                       0.0f,              0.0f,              -1.0f, 0.0f,  //
-                       (r + l) / (l - r), (t + b) / (b - t), 0.0f,  1.0f};
+  const float m[16] = {2.0f / (r - l),
+                       0.0f,
+                       0.0f,
+                       0.0f,  // column-major
+                       0.0f,
+                       2.0f / (t - b),
+                       0.0f,
+                       0.0f,  //
+                       0.0f,
+                       0.0f,
+                       -1.0f,
+                       0.0f,  //
+                       (r + l) / (l - r),
+                       (t + b) / (b - t),
+                       0.0f,
+                       1.0f};
   for (int i = 0; i < 16; ++i) out[i] = m[i];
 }
 
@@ -117,7 +129,7 @@ void ImGuiRenderer::render(const ImDrawData* draw_data) {
   const ImVec2 scale = draw_data->FramebufferScale;
   const int fb_width = static_cast<int>(draw_data->DisplaySize.x * scale.x);
   const int fb_height = static_cast<int>(draw_data->DisplaySize.y * scale.y);
-  if (fb_width <= 0 || fb_height <= 0) return;  // minimized
+  if (fb_width <= 0 || fb_height <= 0) return;                 // minimized
   if (ImGui::GetIO().Fonts->TexID == nullptr) upload_fonts();  // the atlas was rebuilt
   setup_state(draw_data, fb_width, fb_height);
   for (int n = 0; n < draw_data->CmdListsCount; ++n) render_list(draw_data, draw_data->CmdLists[n], fb_height);
@@ -149,12 +161,13 @@ void ImGuiRenderer::render_list(const ImDrawData* draw_data, const ImDrawList* l
     const float x0 = (cmd.ClipRect.x - origin.x) * scale.x, y0 = (cmd.ClipRect.y - origin.y) * scale.y;
     const float x1 = (cmd.ClipRect.z - origin.x) * scale.x, y1 = (cmd.ClipRect.w - origin.y) * scale.y;
     if (x1 <= x0 || y1 <= y0) continue;
-    gl_.Scissor(static_cast<int>(x0), static_cast<int>(static_cast<float>(fb_height) - y1),
-                static_cast<int>(x1 - x0), static_cast<int>(y1 - y0));
+    gl_.Scissor(static_cast<int>(x0), static_cast<int>(static_cast<float>(fb_height) - y1), static_cast<int>(x1 - x0),
+                static_cast<int>(y1 - y0));
     gl_.BindTexture(GL_TEXTURE_2D, texture_name(cmd.GetTexID()));
-    gl_.DrawElementsBaseVertex(GL_TRIANGLES, static_cast<GLsizei>(cmd.ElemCount), index_type,
-                               reinterpret_cast<const void*>(static_cast<std::uintptr_t>(cmd.IdxOffset) * sizeof(ImDrawIdx)),
-                               static_cast<GLint>(cmd.VtxOffset));
+    gl_.DrawElementsBaseVertex(
+        GL_TRIANGLES, static_cast<GLsizei>(cmd.ElemCount), index_type,
+        reinterpret_cast<const void*>(static_cast<std::uintptr_t>(cmd.IdxOffset) * sizeof(ImDrawIdx)),
+        static_cast<GLint>(cmd.VtxOffset));
   }
 }
 

@@ -34,8 +34,8 @@ void check_geometry(const MeshGeometry& mesh, const char* what) {
     throw InputError(name + " upload: faces must hold 3 indices per triangle, got " +
                      std::to_string(mesh.faces.size()));
   if (!mesh.colors.empty() && mesh.colors.size() != mesh.positions.size())
-    throw InputError(name + " upload: colors must be empty or 3 per vertex (" +
-                     std::to_string(mesh.positions.size()) + "), got " + std::to_string(mesh.colors.size()));
+    throw InputError(name + " upload: colors must be empty or 3 per vertex (" + std::to_string(mesh.positions.size()) +
+                     "), got " + std::to_string(mesh.colors.size()));
   const std::size_t n = mesh.positions.size() / 3;
   for (std::uint32_t i : mesh.faces)
     if (i >= n)  // the GPU would read past the vertex buffer
@@ -241,7 +241,8 @@ void MeshRenderer::draw_faces(const glm::mat4& view_projection, const Viewport& 
   const GLsizei count = static_cast<GLsizei>(index_count_);
   if (options.show_mesh) {
     // The wireframe is part of the face pass (wire.geom): one pass, no lines.
-    set_surface_uniforms(options.wireframe ? wire_program_ : surface_program_, view_projection, viewport, mode, options);
+    set_surface_uniforms(options.wireframe ? wire_program_ : surface_program_, view_projection, viewport, mode,
+                         options);
     if (heatmap) use_colormap(options.colormap);
     bind_mesh_attributes(heatmap);
     gl_.DrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);

@@ -15,9 +15,9 @@ namespace r3m::viewer {
 
 /// A triangle mesh as flat arrays (what one upload sends to the GPU).
 struct MeshGeometry {
-  std::vector<float> positions;       ///< 3 per vertex
-  std::vector<float> colors;          ///< 3 per vertex in [0,1]; empty = grey
-  std::vector<std::uint32_t> faces;   ///< 3 per triangle, counter-clockwise
+  std::vector<float> positions;      ///< 3 per vertex
+  std::vector<float> colors;         ///< 3 per vertex in [0,1]; empty = grey
+  std::vector<std::uint32_t> faces;  ///< 3 per triangle, counter-clockwise
 };
 
 /// What the faces show.
@@ -36,17 +36,17 @@ struct Marker {
 
 struct DrawOptions {
   Surface surface = Surface::Colors;
-  bool show_mesh = true;        ///< draw the faces at all
-  bool wireframe = false;       ///< dark edges over the faces
-  bool ghost = false;           ///< the ghost mesh, translucent, after opaque faces
-  bool markers = true;          ///< the uploaded markers as round points
+  bool show_mesh = true;   ///< draw the faces at all
+  bool wireframe = false;  ///< dark edges over the faces
+  bool ghost = false;      ///< the ghost mesh, translucent, after opaque faces
+  bool markers = true;     ///< the uploaded markers as round points
   Colormap colormap = Colormap::Viridis;
   float heat_min = 0.0f, heat_max = 1.0f;  ///< scalar range mapped to the colormap ends
-  float marker_size = 8.0f;     ///< point diameter in pixels
+  float marker_size = 8.0f;                ///< point diameter in pixels
   glm::vec3 wire_color{0.08f, 0.08f, 0.1f};
   glm::vec4 ghost_color{0.55f, 0.65f, 0.85f, 0.25f};
   glm::vec3 background{0.16f, 0.17f, 0.2f};
-  bool clear = true;            ///< clear color and depth of the viewport first
+  bool clear = true;  ///< clear color and depth of the viewport first
 };
 
 /// The viewport rectangle in framebuffer pixels, origin bottom-left (GL).
@@ -80,7 +80,7 @@ class MeshRenderer {
  private:
   struct Program;
   void set_surface_uniforms(unsigned program, const glm::mat4& view_projection, const Viewport& viewport, int mode,
-                             const DrawOptions& options);
+                            const DrawOptions& options);
   void bind_mesh_attributes(bool heatmap);
   void use_colormap(Colormap map);
   void draw_faces(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options);

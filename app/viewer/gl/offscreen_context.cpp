@@ -16,13 +16,20 @@ namespace {
 // A 3.3 core request: Mesa answers with its highest core version (4.5 on
 // llvmpipe). The depth buffer is what MeshRenderer needs; stencil is unused.
 OSMesaContext create_core_context() {
-  const int attribs[] = {OSMESA_FORMAT,                OSMESA_RGBA,
-                         OSMESA_DEPTH_BITS,            24,
-                         OSMESA_STENCIL_BITS,          0,
-                         OSMESA_ACCUM_BITS,            0,
-                         OSMESA_PROFILE,               OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 3,
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
                          0};
   OSMesaContext context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (context == nullptr)

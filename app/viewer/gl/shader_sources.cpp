@@ -66,8 +66,7 @@ unsigned compile_shader(const GlApi& gl, GLenum stage, std::string_view name) {
 
 }  // namespace
 
-unsigned build_program(const GlApi& gl, std::string_view vertex, std::string_view fragment,
-                       std::string_view geometry) {
+unsigned build_program(const GlApi& gl, std::string_view vertex, std::string_view fragment, std::string_view geometry) {
   std::vector<unsigned> shaders;
   auto release = [&] {
     for (unsigned shader : shaders) gl.DeleteShader(shader);

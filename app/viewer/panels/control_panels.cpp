@@ -33,8 +33,8 @@ void PromptPanel::Draw(AppState& state) {
   PromptState& p = state.prompt;
   ImGui::TextUnformatted("Prompt (one per line)");
   ImGui::InputTextMultiline("##prompt", &p.text, ImVec2(-1, ImGui::GetTextLineHeight() * 3.5f));
-  const bool ctrl_enter = ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl &&
-                          ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
+  const bool ctrl_enter =
+      ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
   ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
   ImGui::InputTextWithHint("Target", "target mesh (no CLIP)", &p.target);
   help_marker("Inverse-rendering guidance towards another mesh: works without CLIP weights.");
@@ -75,8 +75,7 @@ void MeshPanel::Draw(AppState& state) {
   const MeshStats& s = state.document->stats;
   ImGui::Text("%s", state.document->path.c_str());
   ImGui::Text("%zu vertices, %zu faces, %zu components", s.vertices, s.faces, s.components);
-  ImGui::Text("%s, genus %ld, %zu boundary loops", s.manifold ? "manifold" : "non-manifold", s.genus,
-              s.boundary_loops);
+  ImGui::Text("%s, genus %ld, %zu boundary loops", s.manifold ? "manifold" : "non-manifold", s.genus, s.boundary_loops);
   ImGui::Text("edge length %.4f .. %.4f (unit box)", s.edge_length.min, s.edge_length.max);
   if (!state.document->load_report.empty()) ImGui::TextWrapped("repaired: %s", state.document->load_report.c_str());
   if (button("Preview remesh pass", !state.run.has_session())) preview_remesh(state);

@@ -81,10 +81,9 @@ bool number_widget(const char* label, const std::string& name, json& value) {
   const ImGuiSliderFlags flags = it != ranges().end() && it->second.logarithmic ? ImGuiSliderFlags_Logarithmic : 0;
   if (value.is_number_float()) {
     double v = value.get<double>();
-    const bool changed = it != ranges().end()
-                             ? ImGui::SliderScalar(label, ImGuiDataType_Double, &v, &it->second.min, &it->second.max,
-                                                   "%.4g", flags)
-                             : ImGui::InputDouble(label, &v, 0, 0, "%.6g");
+    const bool changed = it != ranges().end() ? ImGui::SliderScalar(label, ImGuiDataType_Double, &v, &it->second.min,
+                                                                    &it->second.max, "%.4g", flags)
+                                              : ImGui::InputDouble(label, &v, 0, 0, "%.6g");
     if (changed) value = v;
     return changed;
   }

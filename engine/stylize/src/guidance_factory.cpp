@@ -17,7 +17,8 @@ bool ClipPaths::exist() const { return fs::is_regular_file(weights) && fs::is_re
 ClipPaths clip_paths(const StylizeConfig& config) {
   const fs::path cache = clip::default_cache_dir();
   ClipPaths paths;
-  paths.weights = config.model.empty() ? cache / clip::known_models().front().weights.file_name : fs::path(config.model);
+  paths.weights =
+      config.model.empty() ? cache / clip::known_models().front().weights.file_name : fs::path(config.model);
   paths.vocab = config.vocab.empty() ? cache / clip::vocab_file().file_name : fs::path(config.vocab);
   return paths;
 }
