@@ -16,7 +16,8 @@ packages=(
   zlib1g-dev libpcre2-dev
   libcurl4-openssl-dev
   googletest libgtest-dev libbenchmark-dev
-  xvfb xauth
+  # The viewer's window under Xvfb: GLX and Mesa's software (llvmpipe) driver.
+  xvfb xauth libglx-mesa0 libgl1-mesa-dri
 )
 
 missing=()

@@ -19,6 +19,17 @@ GlApi GlApi::load(GetGlProc get_proc) {
   return api;
 }
 
+unsigned new_linear_texture(const GlApi& gl) {
+  unsigned texture = 0;
+  gl.GenTextures(1, &texture);
+  gl.BindTexture(GL_TEXTURE_2D, texture);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return texture;
+}
+
 std::vector<std::uint8_t> read_pixels_rgb(const GlApi& gl, int width, int height) {
   if (width <= 0 || height <= 0)
     throw GlError("read_pixels_rgb needs a positive size, got " + std::to_string(width) + "x" + std::to_string(height));

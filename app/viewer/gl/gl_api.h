@@ -100,6 +100,10 @@ struct GlApi {
   static GlApi load(GetGlProc get_proc);
 };
 
+/// A new 2D texture, left bound, with linear filtering and clamped edges
+/// (what colormaps, the font atlas and thumbnails all want).
+unsigned new_linear_texture(const GlApi& gl);
+
 /// The bound read framebuffer's pixels as RGB8, rows top-down (GL's are
 /// bottom-up), width * height * 3 bytes.
 std::vector<std::uint8_t> read_pixels_rgb(const GlApi& gl, int width, int height);

@@ -13,16 +13,6 @@ namespace {
 unsigned texture_name(ImTextureID id) { return static_cast<unsigned>(reinterpret_cast<std::intptr_t>(id)); }
 ImTextureID texture_id(unsigned name) { return reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(name)); }
 
-unsigned new_texture(const GlApi& gl) {
-  unsigned texture = 0;
-  gl.GenTextures(1, &texture);
-  gl.BindTexture(GL_TEXTURE_2D, texture);
-  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  return texture;
-}
 
 // Pixel coordinates (origin top-left, y down) to clip space.
 void ortho_projection(const ImDrawData* d, float out[16]) {
@@ -97,7 +87,7 @@ void ImGuiRenderer::upload_fonts() {
   unsigned char* pixels = nullptr;
   int width = 0, height = 0;
   io.Fonts->GetTexDataAsRGBA32(&pixels, &width, &height);
-  if (font_texture_ == 0) font_texture_ = new_texture(gl_);
+  if (font_texture_ == 0) font_texture_ = new_linear_texture(gl_);
   gl_.BindTexture(GL_TEXTURE_2D, font_texture_);
   gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
   gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, pixels);
@@ -182,7 +172,7 @@ ImTextureID ImGuiRenderer::upload_rgb_texture(ImTextureID existing, int width, i
     gl_.GetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_WIDTH, &old_width);
     gl_.GetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_HEIGHT, &old_height);
   } else {
-    texture = new_texture(gl_);
+    texture = new_linear_texture(gl_);
   }
   gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);  // RGB rows are not 4-byte multiples
   // Row 0 of `rgb` is the top; ImGui's uv (0,0) is the top-left, so rows go in as they are.

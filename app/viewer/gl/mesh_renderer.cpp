@@ -42,6 +42,12 @@ void check_geometry(const MeshGeometry& mesh, const char* what) {
       throw InputError(name + " upload: face index " + std::to_string(i) + " >= vertex count " + std::to_string(n));
 }
 
+// Attribute `index` of the bound VAO reads tightly packed floats of `buffer`.
+void float_attribute(const GlApi& gl, unsigned buffer, GLuint index, GLint components) {
+  gl.BindBuffer(GL_ARRAY_BUFFER, buffer);
+  gl.VertexAttribPointer(index, components, GL_FLOAT, GL_FALSE, 0, nullptr);
+}
+
 template <typename T>
 void buffer_data(const GlApi& gl, GLenum target, unsigned buffer, const std::vector<T>& data) {
   gl.BindBuffer(target, buffer);
@@ -75,21 +81,17 @@ MeshRenderer::MeshRenderer(const GlApi& gl) : gl_(gl) {
   gl_.GenBuffers(1, &scalar_vbo_);
   gl_.GenBuffers(1, &index_ebo_);
   gl_.BindVertexArray(mesh_vao_);
-  gl_.BindBuffer(GL_ARRAY_BUFFER, position_vbo_);
-  gl_.VertexAttribPointer(kPosition, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  float_attribute(gl_, position_vbo_, kPosition, 3);
   gl_.EnableVertexAttribArray(kPosition);
-  gl_.BindBuffer(GL_ARRAY_BUFFER, color_vbo_);
-  gl_.VertexAttribPointer(kColor, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-  gl_.BindBuffer(GL_ARRAY_BUFFER, scalar_vbo_);
-  gl_.VertexAttribPointer(kScalar, 1, GL_FLOAT, GL_FALSE, 0, nullptr);
+  float_attribute(gl_, color_vbo_, kColor, 3);  // enabled at draw time when colors exist
+  float_attribute(gl_, scalar_vbo_, kScalar, 1);
   gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_ebo_);  // recorded in the VAO
 
   gl_.GenVertexArrays(1, &ghost_vao_);
   gl_.GenBuffers(1, &ghost_vbo_);
   gl_.GenBuffers(1, &ghost_ebo_);
   gl_.BindVertexArray(ghost_vao_);
-  gl_.BindBuffer(GL_ARRAY_BUFFER, ghost_vbo_);
-  gl_.VertexAttribPointer(kPosition, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  float_attribute(gl_, ghost_vbo_, kPosition, 3);
   gl_.EnableVertexAttribArray(kPosition);
   gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ghost_ebo_);
 
@@ -105,12 +107,7 @@ MeshRenderer::MeshRenderer(const GlApi& gl) : gl_(gl) {
   gl_.BindVertexArray(0);
   gl_.BindBuffer(GL_ARRAY_BUFFER, 0);
 
-  gl_.GenTextures(1, &colormap_texture_);
-  gl_.BindTexture(GL_TEXTURE_2D, colormap_texture_);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  colormap_texture_ = new_linear_texture(gl_);
   gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, 256, 1, 0, GL_RGB, GL_FLOAT, colormap_table(loaded_colormap_).data());
   gl_.BindTexture(GL_TEXTURE_2D, 0);
 }
