@@ -5,7 +5,9 @@
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 
+#include <chrono>
 #include <cstdio>
+#include <thread>
 
 #include "actions.h"
 #include "launch.h"
@@ -51,6 +53,14 @@ void remember_placement(GLFWwindow* window, AppSettings& s) {
   glfwGetWindowSize(window, &s.window_width, &s.window_height);
 }
 
+// At most 60 frames a second even where vsync is off (Xvfb, some drivers):
+// a spinning UI thread would take a core from the optimizer.
+void limit_frame_rate(std::chrono::steady_clock::time_point frame_start) {
+  constexpr auto kFrame = std::chrono::microseconds(16667);
+  const auto elapsed = std::chrono::steady_clock::now() - frame_start;
+  if (elapsed < kFrame) std::this_thread::sleep_for(kFrame - elapsed);
+}
+
 // On close, the window keeps drawing (and says why) until the worker has
 // finished its iteration, instead of freezing for it.
 void finish_iteration(GLFWwindow* window, Viewer& viewer, AppState& state) {
@@ -85,6 +95,7 @@ int run_window(AppState& state, const LaunchOptions& options) {
   {
     Viewer viewer(gl, state);
     const bool shooting = !options.window_screenshot.empty();
+    auto frame_start = std::chrono::steady_clock::now();
     while (!glfwWindowShouldClose(glfw.window) && !state.quit_requested) {
       glfwPollEvents();
       ImGui_ImplGlfw_NewFrame();
@@ -97,6 +108,8 @@ int run_window(AppState& state, const LaunchOptions& options) {
         break;
       }
       glfwSwapBuffers(glfw.window);
+      limit_frame_rate(frame_start);
+      frame_start = std::chrono::steady_clock::now();
     }
     remember_placement(glfw.window, state.settings);
     finish_iteration(glfw.window, viewer, state);

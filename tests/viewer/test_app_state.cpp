@@ -195,6 +195,33 @@ TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {
   EXPECT_NE(state.banner_error.find("give a guidance"), std::string::npos) << state.banner_error;
 }
 
+// Target-mesh guidance (no CLIP): run to the budget, raise it, resume.
+TEST(Actions, AFinishedRunContinuesWhenTheBudgetIsRaised) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(open_mesh(state, std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj"));
+  state.prompt.text.clear();
+  state.prompt.target = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
+  state.config.iterations = 3;
+  state.config.n_views = 2;
+  state.config.render_size = 64;
+  start_run(state);
+  auto wait_for = [&](RunPhase phase, int64_t iteration) {
+    for (int i = 0; i < 12000; ++i) {
+      if (const std::string e = state.run.poll(); !e.empty()) ADD_FAILURE() << e;
+      const auto snap = state.run.snapshot();
+      if (state.run.phase() == phase && snap && snap->iteration == iteration) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  };
+  ASSERT_TRUE(wait_for(RunPhase::Finished, 3));
+  edit_field(state, "iterations", "5");
+  state.run.resume();
+  ASSERT_TRUE(wait_for(RunPhase::Finished, 5)) << "the raised budget is used";
+  EXPECT_EQ(state.run.session()->config().iterations, 5);
+}
+
 TEST(Actions, RemeshPreviewGivesMarkersOnTheInput) {
   testing::TempDir dir;
   AppState state(test_options(dir));

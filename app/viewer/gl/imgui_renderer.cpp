@@ -13,7 +13,6 @@ namespace {
 unsigned texture_name(ImTextureID id) { return static_cast<unsigned>(reinterpret_cast<std::intptr_t>(id)); }
 ImTextureID texture_id(unsigned name) { return reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(name)); }
 
-
 // Pixel coordinates (origin top-left, y down) to clip space.
 void ortho_projection(const ImDrawData* d, float out[16]) {
   const float l = d->DisplayPos.x, r = d->DisplayPos.x + d->DisplaySize.x;

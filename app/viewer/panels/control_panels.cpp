@@ -103,6 +103,12 @@ void draw_progress(AppState& state) {
   if (snap && !snap->history.empty()) ImGui::Text("loss %.4f", snap->history.back().loss);
 }
 
+// A finished run continues once the iteration budget is raised.
+bool extendable(const AppState& state) {
+  const auto snap = state.run.snapshot();
+  return state.run.phase() == RunPhase::Finished && snap && state.config.iterations > snap->iteration;
+}
+
 }  // namespace
 
 void RunPanel::Draw(AppState& state) {
@@ -112,7 +118,7 @@ void RunPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (phase == RunPhase::Running) {
     if (ImGui::Button("Pause")) state.run.pause();
-  } else if (button("Resume", phase == RunPhase::Paused || phase == RunPhase::Stopped)) {
+  } else if (button("Resume", phase == RunPhase::Paused || phase == RunPhase::Stopped || extendable(state))) {
     state.run.resume();
   }
   ImGui::SameLine();
