@@ -110,10 +110,21 @@ std::string RunController::poll() {
     const std::string worker_error = session_->run_state().error;
     if (!worker_error.empty() && worker_error != reported_error_) error = worker_error;
     reported_error_ = worker_error;
+    if (const std::string skipped = newly_skipped(); !skipped.empty() && error.empty()) error = skipped;
     track_rate(session_->iteration());
   }
   if (!error.empty()) log_.error(error);
   return error;
+}
+
+std::string RunController::newly_skipped() {
+  const auto snap = session_->snapshot();
+  if (snap->history.empty() || !snap->history.back().skipped) return "";
+  const int64_t iteration = snap->history.back().iteration;
+  if (iteration <= reported_skip_) return "";
+  reported_skip_ = iteration;
+  return "iteration " + std::to_string(iteration) +
+         ": non-finite loss or gradient (NaN); the step was skipped and the learning rate halved";
 }
 
 void RunController::pause() {
@@ -144,6 +155,7 @@ void RunController::reset() {
   session_.reset();  // ~Session stops and joins the worker
   rate_samples_.clear();
   reported_error_.clear();
+  reported_skip_ = 0;
 }
 
 RunPhase RunController::phase() const {

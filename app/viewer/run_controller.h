@@ -69,6 +69,7 @@ class RunController {
   };
   const clip::Clip* clip_for(const StylizeConfig& config);  // job thread only
   void track_rate(int64_t iteration);
+  std::string newly_skipped();  // a line for a new non-finite iteration, else ""
 
   LogBuffer& log_;
   std::unique_ptr<Session> session_;
@@ -78,6 +79,7 @@ class RunController {
   std::string clip_key_;  // paths + precision of clip_
   bool starting_ = false;
   std::string reported_error_;
+  int64_t reported_skip_ = 0;  // latest skipped (non-finite) iteration already reported
   mutable std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>> rate_samples_;
 };
 

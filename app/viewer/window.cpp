@@ -5,7 +5,9 @@
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <thread>
 
@@ -53,6 +55,13 @@ void remember_placement(GLFWwindow* window, AppSettings& s) {
   glfwGetWindowSize(window, &s.window_width, &s.window_height);
 }
 
+// Ctrl+C in the terminal closes the window the normal way (the run's outputs
+// are written); the handler may only set a lock-free flag.
+std::atomic<bool>& interrupted() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
 // At most 60 frames a second even where vsync is off (Xvfb, some drivers):
 // a spinning UI thread would take a core from the optimizer.
 void limit_frame_rate(std::chrono::steady_clock::time_point frame_start) {
@@ -96,7 +105,9 @@ int run_window(AppState& state, const LaunchOptions& options) {
     Viewer viewer(gl, state);
     const bool shooting = !options.window_screenshot.empty();
     auto frame_start = std::chrono::steady_clock::now();
-    while (!glfwWindowShouldClose(glfw.window) && !state.quit_requested) {
+    std::signal(SIGINT, [](int) { interrupted() = true; });
+    std::signal(SIGTERM, [](int) { interrupted() = true; });
+    while (!glfwWindowShouldClose(glfw.window) && !state.quit_requested && !interrupted()) {
       glfwPollEvents();
       ImGui_ImplGlfw_NewFrame();
       int width = 0, height = 0;

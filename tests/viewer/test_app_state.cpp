@@ -222,6 +222,35 @@ TEST(Actions, AFinishedRunContinuesWhenTheBudgetIsRaised) {
   EXPECT_EQ(state.run.session()->config().iterations, 5);
 }
 
+// A guidance whose loss is NaN: the Session skips the step; the UI says so.
+class NanGuidance : public Guidance {
+ public:
+  at::Tensor loss(const RenderSet& set) override { return set.images.mean() * std::nanf(""); }
+  std::string describe() const override { return "NaN"; }
+};
+
+TEST(Actions, ANonFiniteIterationReachesTheBanner) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(open_mesh(state, std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj"));
+  state.prompt.text.clear();
+  state.prompt.target = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
+  state.config.iterations = 50;
+  state.config.n_views = 2;
+  state.config.render_size = 64;
+  start_run(state);
+  std::string error;
+  for (int i = 0; i < 12000 && error.empty(); ++i) {
+    if (state.run.session() && state.run.session()->iteration() >= 1) {
+      state.run.session()->set_guidance(std::make_unique<NanGuidance>());
+    }
+    error = state.run.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
+  state.run.reset();
+}
+
 TEST(Actions, RemeshPreviewGivesMarkersOnTheInput) {
   testing::TempDir dir;
   AppState state(test_options(dir));
