@@ -195,17 +195,23 @@ TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {
   EXPECT_NE(state.banner_error.find("give a guidance"), std::string::npos) << state.banner_error;
 }
 
+// A small run with target-mesh guidance (no CLIP): an icosphere towards the cube.
+bool start_target_run(AppState& state, int64_t iterations) {
+  if (!open_mesh(state, std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj")) return false;
+  state.prompt.text.clear();
+  state.prompt.target = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
+  state.config.iterations = iterations;
+  state.config.n_views = 2;
+  state.config.render_size = 64;
+  start_run(state);
+  return state.banner_error.empty();
+}
+
 // Target-mesh guidance (no CLIP): run to the budget, raise it, resume.
 TEST(Actions, AFinishedRunContinuesWhenTheBudgetIsRaised) {
   testing::TempDir dir;
   AppState state(test_options(dir));
-  ASSERT_TRUE(open_mesh(state, std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj"));
-  state.prompt.text.clear();
-  state.prompt.target = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
-  state.config.iterations = 3;
-  state.config.n_views = 2;
-  state.config.render_size = 64;
-  start_run(state);
+  ASSERT_TRUE(start_target_run(state, 3));
   auto wait_for = [&](RunPhase phase, int64_t iteration) {
     for (int i = 0; i < 12000; ++i) {
       if (const std::string e = state.run.poll(); !e.empty()) ADD_FAILURE() << e;
@@ -232,13 +238,7 @@ class NanGuidance : public Guidance {
 TEST(Actions, ANonFiniteIterationReachesTheBanner) {
   testing::TempDir dir;
   AppState state(test_options(dir));
-  ASSERT_TRUE(open_mesh(state, std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj"));
-  state.prompt.text.clear();
-  state.prompt.target = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
-  state.config.iterations = 50;
-  state.config.n_views = 2;
-  state.config.render_size = 64;
-  start_run(state);
+  ASSERT_TRUE(start_target_run(state, 50));
   std::string error;
   for (int i = 0; i < 12000 && error.empty(); ++i) {
     if (state.run.session() && state.run.session()->iteration() >= 1) {
