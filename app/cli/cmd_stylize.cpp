@@ -9,7 +9,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "cli_common.h"
 #include "r3m/core/errors.h"
@@ -39,14 +38,8 @@ std::string option_name(const std::string& field) {
   return name;
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw FileNotFoundError("cannot read config '" + path.string() + "'");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 StylizeConfig make_config(const StylizeArgs& a) {
-  StylizeConfig config = a.config_file.empty() ? StylizeConfig{} : config_from_json(read_text(a.config_file));
+  StylizeConfig config = a.config_file.empty() ? StylizeConfig{} : config_from_file(a.config_file);
   for (const auto& [field, value] : a.fields) set_config_field(config, field, value);
   for (const auto& p : a.prompts) config.prompts.push_back({p, 1.0});
   if (!a.image.empty()) config.image_prompt = a.image;

@@ -1,6 +1,6 @@
 #include "launch.h"
 
-#include <fstream>
+#include <initializer_list>
 
 #include "actions.h"
 #include "r3m/core/errors.h"
@@ -15,10 +15,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw FileNotFoundError("cannot read config '" + path.string() + "'; check the path");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+// The first of the given values that is set (command line, config, settings).
+std::string first_set(std::initializer_list<std::string> paths) {
+  for (const std::string& p : paths) {
+    if (!p.empty()) return p;
+  }
+  return "";
 }
 
 const char* const kModes[] = {"colors", "grey", "heatmap", "markers", "wireframe", "ghost"};
@@ -62,22 +64,21 @@ void prepare_state(AppState& state, const LaunchOptions& o) {
   if (!warning.empty()) state.log.warning(warning);
   const fs::path assets = R3M_ASSETS_DIR;
   const std::string config_file = o.config_file.empty() ? (assets / "default_config.json").string() : o.config_file;
-  state.config = config_from_json(read_text(config_file));
-  std::string prompt;
-  for (const auto& p : o.prompts.empty() ? state.config.prompts : std::vector<WeightedPrompt>{}) {
-    prompt += (prompt.empty() ? "" : "\n") + p.text;
+  state.config = config_from_file(config_file);
+  std::vector<std::string> lines = o.prompts;  // the command line's prompts, else the config's
+  if (lines.empty()) {
+    for (const auto& p : state.config.prompts) lines.push_back(p.text);
   }
-  for (const auto& p : o.prompts) prompt += (prompt.empty() ? "" : "\n") + p;
+  std::string prompt;
+  for (const std::string& line : lines) prompt += (prompt.empty() ? "" : "\n") + line;
   state.prompt.text = prompt;
   if (!state.settings.prompt.empty() && state.settings.prompt != prompt) {
     state.prompt.history.push_back(state.settings.prompt);
   }
-  state.prompt.image = o.image.empty() ? state.config.image_prompt : o.image;
-  state.prompt.target = o.target.empty() ? state.config.target_mesh : o.target;
-  if (!o.model.empty()) state.settings.model = o.model;
-  if (!o.vocab.empty()) state.settings.vocab = o.vocab;
-  if (!state.config.model.empty() && o.model.empty()) state.settings.model = state.config.model;
-  if (!state.config.vocab.empty() && o.vocab.empty()) state.settings.vocab = state.config.vocab;
+  state.prompt.image = first_set({o.image, state.config.image_prompt});
+  state.prompt.target = first_set({o.target, state.config.target_mesh});
+  state.settings.model = first_set({o.model, state.config.model, state.settings.model});
+  state.settings.vocab = first_set({o.vocab, state.config.vocab, state.settings.vocab});
   const std::string mesh = o.mesh.empty() ? (assets / "meshes" / "cylinder.obj").string() : o.mesh;
   if (!open_mesh(state, mesh)) throw InputError(state.banner_error);
   if (o.start) start_run(state);

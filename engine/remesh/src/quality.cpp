@@ -1,6 +1,7 @@
 #include "r3m/remesh/quality.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace r3m {
@@ -23,9 +24,15 @@ namespace {
 
 using Vec3d = OpenMesh::Vec3d;
 
-Vec3d point_d(const TriMesh& tri, TriMesh::VertexHandle v) {
-  const Vec3& p = tri.point(v);
-  return Vec3d(p[0], p[1], p[2]);
+// A triangle's corners in double precision.
+std::array<Vec3d, 3> corners_d(const TriMesh& tri, TriMesh::FaceHandle f) {
+  std::array<Vec3d, 3> p;
+  int k = 0;
+  for (auto v : tri.fv_range(f)) {
+    const Vec3& q = tri.point(v);
+    p[k++] = Vec3d(q[0], q[1], q[2]);
+  }
+  return p;
 }
 
 // Angle at corner a of triangle (a, b, c), in degrees.
@@ -42,9 +49,7 @@ double corner_angle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
 double min_angle_degrees(const TriMesh& tri) {
   double smallest = 180.0;
   for (auto f : tri.faces()) {
-    Vec3d p[3];
-    int k = 0;
-    for (auto v : f.vertices()) p[k++] = point_d(tri, v);
+    const std::array<Vec3d, 3> p = corners_d(tri, f);
     for (int i = 0; i < 3; ++i) smallest = std::min(smallest, corner_angle(p[i], p[(i + 1) % 3], p[(i + 2) % 3]));
   }
   return smallest;
@@ -53,9 +58,7 @@ double min_angle_degrees(const TriMesh& tri) {
 double surface_area(const TriMesh& tri) {
   double area = 0.0;
   for (auto f : tri.faces()) {
-    Vec3d p[3];
-    int k = 0;
-    for (auto v : f.vertices()) p[k++] = point_d(tri, v);
+    const std::array<Vec3d, 3> p = corners_d(tri, f);
     area += 0.5 * OpenMesh::cross(p[1] - p[0], p[2] - p[0]).norm();
   }
   return area;

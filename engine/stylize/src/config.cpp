@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "r3m/core/errors.h"
@@ -182,6 +184,12 @@ StylizeConfig config_from_json(const std::string& text) {
   return config;
 }
 
+StylizeConfig config_from_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw FileNotFoundError("cannot read config '" + path.string() + "'; check the path");
+  return config_from_json({std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
+}
+
 std::vector<std::string> config_field_names() {
   std::vector<std::string> names;
   StylizeConfig defaults;
@@ -208,8 +216,8 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const char* const restart_fields[] = {"nsf.", "seed", "model", "vocab", "bf16", "threads",
-                                               "image_prompt", "target_mesh"};
+  static const char* const restart_fields[] = {"nsf.", "seed",    "model",        "vocab",
+                                               "bf16", "threads", "image_prompt", "target_mesh"};
   for (const char* prefix : restart_fields) {
     if (field.rfind(prefix, 0) == 0) return true;
   }

@@ -3,6 +3,7 @@
 /// default, in one struct that round-trips through JSON.
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,9 @@ std::string config_to_json(const StylizeConfig& config);
 /// Parses JSON (a subset of fields is fine: the rest keep their defaults).
 /// Throws ConfigError naming an unknown or mistyped field, then validates.
 StylizeConfig config_from_json(const std::string& json);
+
+/// config_from_json of a file; throws FileNotFoundError when it cannot be read.
+StylizeConfig config_from_file(const std::filesystem::path& path);
 
 /// Dotted names of every field ("learning_rate", "nsf.sigma", ...).
 std::vector<std::string> config_field_names();
