@@ -94,8 +94,9 @@ bool clip_missing(const AppState& state) {
 void start_run(AppState& state) {
   if (!state.document) return report_error(state, "open a mesh first (Mesh panel, or drop a file on the window)");
   const StylizeConfig config = run_config(state);
-  if (needs_clip(config) && !clip_paths(config).exist() && config.target_mesh.empty()) {
-    return report_error(state, "CLIP weights '" + clip_paths(config).weights.string() +
+  const ClipPaths clip = clip_paths(config);
+  if (needs_clip(config) && !clip.exist() && config.target_mesh.empty()) {
+    return report_error(state, "CLIP weights '" + clip.weights.string() +
                                    "' not found: download them (banner above) or set a target mesh");
   }
   try {
@@ -104,7 +105,7 @@ void start_run(AppState& state) {
     return report_error(state, e.what());
   }
   StylizeConfig usable = config;
-  if (!clip_paths(config).exist()) {  // offline: the target mesh guides alone
+  if (!clip.exist()) {  // offline: the target mesh guides alone
     usable.prompts.clear();
     usable.image_prompt.clear();
   }
@@ -135,12 +136,27 @@ void apply_prompt(AppState& state, bool record_undo) {
   }
 }
 
-std::string field_value(const AppState& state, const std::string& field) {
+namespace {
+
+// "nsf.sigma" -> the value at /nsf/sigma of the config's JSON.
+std::string value_at(const json& config, const std::string& field) {
   std::string pointer = "/" + field;
   for (char& c : pointer) c = c == '.' ? '/' : c;
-  const json j = json::parse(config_to_json(state.config));
   const json::json_pointer p(pointer);
-  return j.contains(p) ? j.at(p).dump() : "null";
+  return config.contains(p) ? config.at(p).dump() : "null";
+}
+
+}  // namespace
+
+std::string field_value(const AppState& state, const std::string& field) {
+  return value_at(json::parse(config_to_json(state.config)), field);
+}
+
+std::map<std::string, std::string> field_values(const AppState& state) {
+  const json config = json::parse(config_to_json(state.config));
+  std::map<std::string, std::string> values;
+  for (const std::string& field : config_field_names()) values.emplace(field, value_at(config, field));
+  return values;
 }
 
 bool edit_field(AppState& state, const std::string& field, const std::string& json_value, bool record_undo) {

@@ -3,6 +3,7 @@
 /// the tests call them without a window. None blocks on the optimizer except
 /// where the name says so (writing a run folder, shutting down).
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "app_state.h"
@@ -30,6 +31,9 @@ void apply_prompt(AppState& state, bool record_undo = true);
 bool edit_field(AppState& state, const std::string& field, const std::string& json_value, bool record_undo = true);
 /// The field's current JSON value in state.config.
 std::string field_value(const AppState& state, const std::string& field);
+/// Every field's JSON value by dotted name, from one serialization of the
+/// config (what a panel drawing all fields each frame wants).
+std::map<std::string, std::string> field_values(const AppState& state);
 void undo(AppState& state);
 void redo(AppState& state);
 

@@ -66,8 +66,8 @@ struct AppState {
   LogBuffer log;
   RunController run;
   ModelDownload download;
-  std::unique_ptr<Document> document;
-  StylizeConfig config;  ///< the next run's config; live edits also go to the session
+  std::shared_ptr<Document> document;  ///< shared: the viewer holds what its GPU buffers show
+  StylizeConfig config;                ///< the next run's config; live edits also go to the session
   PromptState prompt;
   DisplaySettings display;
   OrbitCamera camera;

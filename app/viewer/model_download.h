@@ -19,7 +19,8 @@ class ModelDownload {
   /// Fraction in [0,1] of the current file (negative when the size is unknown).
   float progress() const;
   std::string status() const;  ///< "weights 120/338 MB", or the error
-  /// After the job ended: "" on success, else the error line. Clears the job.
+  /// True once, when a started job has ended; then `error` is "" on success,
+  /// else the error line, and the job is cleared.
   bool finished(std::string* error);
 
  private:

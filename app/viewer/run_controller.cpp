@@ -65,21 +65,16 @@ void RunController::start(const Mesh& input, const StylizeConfig& config) {
   reset();
   starting_ = true;
   start_job_ = std::async(std::launch::async, [this, input, config]() {
-    Started s;
-    s.session = std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
-    s.session->on_iteration(
+    auto session = std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
+    session->on_iteration(
         [this](const IterationLog& log) { log.skipped ? log_.warning(describe(log)) : log_.info(describe(log)); });
-    return s;
+    return session;
   });
 }
 
 void RunController::apply_guidance(const StylizeConfig& config) {
   if (!session_) return;
-  guidance_job_ = std::async(std::launch::async, [this, config]() {
-    Started s;
-    s.guidance = make_guidance(config, clip_for(config));
-    return s;
-  });
+  guidance_job_ = std::async(std::launch::async, [this, config]() { return make_guidance(config, clip_for(config)); });
 }
 
 std::string RunController::poll() {
@@ -87,7 +82,7 @@ std::string RunController::poll() {
   if (ready(start_job_)) {
     starting_ = false;
     try {
-      session_ = start_job_.get().session;
+      session_ = start_job_.get();
       session_->start();
       rate_samples_.clear();
       log_.info("run started");
@@ -97,7 +92,7 @@ std::string RunController::poll() {
   }
   if (ready(guidance_job_)) {
     try {
-      std::unique_ptr<Guidance> guidance = guidance_job_.get().guidance;
+      std::unique_ptr<Guidance> guidance = guidance_job_.get();
       if (session_) {
         log_.info("guidance: " + guidance->describe());
         session_->set_guidance(std::move(guidance));

@@ -63,17 +63,14 @@ class RunController {
   void write_outputs(const std::filesystem::path& dir);
 
  private:
-  struct Started {
-    std::unique_ptr<Session> session;
-    std::unique_ptr<Guidance> guidance;  // for apply_guidance jobs
-  };
   const clip::Clip* clip_for(const StylizeConfig& config);  // job thread only
   void track_rate(int64_t iteration);
   std::string newly_skipped();  // a line for a new non-finite iteration, else ""
 
   LogBuffer& log_;
   std::unique_ptr<Session> session_;
-  std::future<Started> start_job_, guidance_job_;
+  std::future<std::unique_ptr<Session>> start_job_;
+  std::future<std::unique_ptr<Guidance>> guidance_job_;
   std::mutex clip_mutex_;  // the cached model; jobs may overlap
   std::optional<clip::Clip> clip_;
   std::string clip_key_;  // paths + precision of clip_

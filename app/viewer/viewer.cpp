@@ -137,9 +137,9 @@ void Viewer::sync_gpu() {
     uploaded_base_ = d.base_mesh;
     uploaded_quantity_ = d.quantity;
   }
-  if (state_.document.get() != uploaded_ghost_) {
+  if (state_.document != uploaded_ghost_) {
     mesh_renderer_.upload_ghost(state_.document ? geometry_of(state_.document->normalized) : MeshGeometry{});
-    uploaded_ghost_ = state_.document.get();
+    uploaded_ghost_ = state_.document;
   }
   // Markers change with a new pass, a new snapshot (anchors) or a toggle.
   const MarkerKey key{state_.markers.passes.empty() ? -1 : state_.markers.passes.back().first,

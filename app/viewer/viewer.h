@@ -76,8 +76,8 @@ class Viewer {
 
   // What the GPU holds, to upload only when it changes.
   std::shared_ptr<const Snapshot> uploaded_;
-  MarkerAnchors anchors_;  // of uploaded_ (empty when the base mesh is shown)
-  const Document* uploaded_ghost_ = nullptr;
+  MarkerAnchors anchors_;                           // of uploaded_ (empty when the base mesh is shown)
+  std::shared_ptr<const Document> uploaded_ghost_;  // held, so a new document never shares its address
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
   // What the uploaded markers were built from.

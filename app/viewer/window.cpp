@@ -62,12 +62,28 @@ std::atomic<bool>& interrupted() {
   return flag;
 }
 
-// At most 60 frames a second even where vsync is off (Xvfb, some drivers):
-// a spinning UI thread would take a core from the optimizer.
-void limit_frame_rate(std::chrono::steady_clock::time_point frame_start) {
+struct FramebufferSize {
+  int width = 0, height = 0;
+};
+
+// One frame: the window's input into ImGui, then the viewer's frame.
+FramebufferSize draw_frame(GLFWwindow* window, Viewer& viewer) {
+  glfwPollEvents();
+  ImGui_ImplGlfw_NewFrame();
+  FramebufferSize size;
+  glfwGetFramebufferSize(window, &size.width, &size.height);
+  viewer.frame(size.width, size.height);
+  return size;
+}
+
+// Shows the frame, at most 60 a second even where vsync is off (Xvfb, some
+// drivers): a spinning UI thread would take a core from the optimizer.
+void present(GLFWwindow* window, std::chrono::steady_clock::time_point& frame_start) {
+  glfwSwapBuffers(window);
   constexpr auto kFrame = std::chrono::microseconds(16667);
   const auto elapsed = std::chrono::steady_clock::now() - frame_start;
   if (elapsed < kFrame) std::this_thread::sleep_for(kFrame - elapsed);
+  frame_start = std::chrono::steady_clock::now();
 }
 
 // On close, the window keeps drawing (and says why) until the worker has
@@ -77,13 +93,10 @@ void finish_iteration(GLFWwindow* window, Viewer& viewer, AppState& state) {
   if (phase != RunPhase::Running && phase != RunPhase::Paused) return;
   state.closing = true;
   state.run.stop();
+  auto frame_start = std::chrono::steady_clock::now();
   while (state.run.phase() == RunPhase::Running || state.run.phase() == RunPhase::Paused) {
-    glfwPollEvents();
-    ImGui_ImplGlfw_NewFrame();
-    int width = 0, height = 0;
-    glfwGetFramebufferSize(window, &width, &height);
-    viewer.frame(width, height);
-    glfwSwapBuffers(window);
+    draw_frame(window, viewer);
+    present(window, frame_start);
   }
 }
 
@@ -108,19 +121,13 @@ int run_window(AppState& state, const LaunchOptions& options) {
     std::signal(SIGINT, [](int) { interrupted() = true; });
     std::signal(SIGTERM, [](int) { interrupted() = true; });
     while (!glfwWindowShouldClose(glfw.window) && !state.quit_requested && !interrupted()) {
-      glfwPollEvents();
-      ImGui_ImplGlfw_NewFrame();
-      int width = 0, height = 0;
-      glfwGetFramebufferSize(glfw.window, &width, &height);
-      viewer.frame(width, height);
+      const FramebufferSize size = draw_frame(glfw.window, viewer);
       if (shooting && screenshot_ready(state, options, viewer.frames())) {
-        write_rgb_png(options.window_screenshot, read_pixels_rgb(gl, width, height), width, height);
+        write_rgb_png(options.window_screenshot, read_pixels_rgb(gl, size.width, size.height), size.width, size.height);
         if (!state.banner_error.empty()) status = 2;
         break;
       }
-      glfwSwapBuffers(glfw.window);
-      limit_frame_rate(frame_start);
-      frame_start = std::chrono::steady_clock::now();
+      present(glfw.window, frame_start);
     }
     remember_placement(glfw.window, state.settings);
     finish_iteration(glfw.window, viewer, state);

@@ -101,8 +101,8 @@ bool number_widget(const char* label, const std::string& name, json& value) {
 
 }  // namespace
 
-void HyperparametersPanel::field(AppState& state, const std::string& name) {
-  json value = json::parse(field_value(state, name));
+void HyperparametersPanel::field(AppState& state, const std::string& name, const std::string& current) {
+  json value = json::parse(current);
   const std::string label = name.substr(name.find('.') == std::string::npos ? 0 : name.find('.') + 1);
   bool changed = false, instant = false;  // instant widgets record their own undo step
   if (value.is_boolean()) {
@@ -123,7 +123,7 @@ void HyperparametersPanel::field(AppState& state, const std::string& name) {
   } else {
     ImGui::Text("%s = %s", label.c_str(), value.dump().c_str());
   }
-  if (ImGui::IsItemActivated()) before_ = field_value(state, name);
+  if (ImGui::IsItemActivated()) before_ = current;
   if (changed) edit_field(state, name, value.dump(), instant);
   if (!instant && ImGui::IsItemDeactivatedAfterEdit()) state.undo.record({name, before_, field_value(state, name)});
   if (field_needs_restart(name)) {
@@ -135,16 +135,21 @@ void HyperparametersPanel::field(AppState& state, const std::string& name) {
 
 void HyperparametersPanel::Draw(AppState& state) {
   ImGui::TextDisabled("applied live; Ctrl+Z undoes, Ctrl+Shift+Z redoes");
-  std::map<std::string, std::vector<std::string>> groups;
-  for (const std::string& name : config_field_names()) {
-    if (!edited_in_other_panels(name)) groups[group_of(name)].push_back(name);
-  }
+  // The field list never changes: grouped once.
+  static const std::map<std::string, std::vector<std::string>> groups = [] {
+    std::map<std::string, std::vector<std::string>> g;
+    for (const std::string& name : config_field_names()) {
+      if (!edited_in_other_panels(name)) g[group_of(name)].push_back(name);
+    }
+    return g;
+  }();
+  const std::map<std::string, std::string> values = field_values(state);
   for (const char* group : {"Optimization", "Neural style field", "Remeshing"}) {
     if (!ImGui::TreeNodeEx(group, group[0] == 'O' ? ImGuiTreeNodeFlags_DefaultOpen : 0)) continue;
     ImGui::PushItemWidth(-170);
-    for (const std::string& name : groups[group]) {
+    for (const std::string& name : groups.at(group)) {
       ImGui::PushID(name.c_str());
-      field(state, name);
+      field(state, name, values.at(name));
       ImGui::PopID();
     }
     ImGui::PopItemWidth();

@@ -39,7 +39,7 @@ struct HyperparametersPanel {
   void Draw(AppState& state);
 
  private:
-  void field(AppState& state, const std::string& name);
+  void field(AppState& state, const std::string& name, const std::string& current);
   std::string before_;  // JSON value when the active widget was grabbed (one undo step per drag)
 };
 
