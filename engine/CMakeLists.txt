@@ -1,6 +1,6 @@
 # r3m::engine: everything the CLI and the viewer share. No OpenGL, no UI.
 # Each module lists its own sources in <module>/sources.cmake (R3M_ENGINE_SOURCES).
-set(R3M_ENGINE_MODULES "core;mesh;render;clip;nsf;remesh;guidance;stylize" CACHE STRING
+set(R3M_ENGINE_MODULES "core;mesh;render;clip;nsf;remesh;guidance;eval;stylize" CACHE STRING
     "Engine modules to build (a module without sources.cmake is skipped)")
 set(R3M_ENGINE_SOURCES "")
 set(R3M_ENGINE_INCLUDE_DIRS "")
@@ -16,6 +16,6 @@ add_library(r3m::engine ALIAS r3m_engine)
 r3m_target_defaults(r3m_engine)
 target_include_directories(r3m_engine PUBLIC ${R3M_ENGINE_INCLUDE_DIRS})
 target_link_libraries(r3m_engine
-  PUBLIC OpenMeshCore ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
-  PRIVATE tinyobjloader::tinyobjloader ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 CURL::libcurl fmt::fmt)
+  PUBLIC OpenMeshCore OpenMeshTools ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
+  PRIVATE tinyobjloader::tinyobjloader ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 CURL::libcurl fmt::fmt nanoflann::nanoflann)
 set_target_properties(r3m_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -11,6 +11,8 @@ packages=(
   # OpenBLAS explicitly. The OpenMP flavour matches libtorch's own threading.
   libopenblas0-openmp
   libopenmesh-dev libtinyobjloader-dev
+  # KD-tree of the ablation's mesh metrics (header-only).
+  libnanoflann-dev
   libglfw3-dev libimgui-dev libglm-dev libosmesa6-dev libstb-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   zlib1g-dev libpcre2-dev

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "r3m/core/errors.h"
+#include "r3m/stylize/config.h"
 
 namespace r3m::cli {
 
@@ -23,6 +24,20 @@ int run_chosen(const std::vector<Command>& commands) {
   }
   std::fprintf(stderr, "textr3mesh-cli: no subcommand given; run textr3mesh-cli --help\n");
   return 2;
+}
+
+void add_config_field_options(CLI::App* sub, std::vector<std::pair<std::string, std::string>>& sink) {
+  for (const std::string& field : config_field_names()) {
+    if (field == "prompts" || field == "image_prompt" || field == "target_mesh" || field == "model" ||
+        field == "vocab") {
+      continue;  // the guidance has dedicated options where a command takes it
+    }
+    std::string name = "--" + field;
+    for (char& c : name) c = (c == '.' || c == '_') ? '-' : c;
+    sub->add_option_function<std::string>(
+           name, [&sink, field](const std::string& v) { sink.emplace_back(field, v); }, "config field " + field)
+        ->group("Config fields");
+  }
 }
 
 void print(const std::string& text) {

@@ -23,6 +23,11 @@ int run_chosen(const std::vector<Command>& commands);
 /// Writes `text` to stdout in one piece.
 void print(const std::string& text);
 
+/// Adds a `--<field>` option (dots and underscores as dashes) for every
+/// StylizeConfig field except the guidance ones (prompts, image, target,
+/// model, vocab), each appending (field, raw value) to `sink` when given.
+void add_config_field_options(CLI::App* sub, std::vector<std::pair<std::string, std::string>>& sink);
+
 // One registration function per subcommand (cmd_<name>.cpp).
 Command add_info_command(CLI::App& app);
 Command add_generate_command(CLI::App& app);
@@ -31,5 +36,6 @@ Command add_clip_command(CLI::App& app);
 Command add_fetch_model_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_stylize_command(CLI::App& app);
+Command add_ablate_command(CLI::App& app);
 
 }  // namespace r3m::cli

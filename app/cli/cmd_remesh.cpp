@@ -2,6 +2,7 @@
 // adaptive remesh passes on a static mesh (the stylized mesh is the mesh itself).
 #include <fmt/format.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
@@ -35,6 +36,8 @@ nlohmann::json report_json(const RemeshReport& r) {
           {"vertices_after", r.vertices_after},
           {"faces_before", r.faces_before},
           {"faces_after", r.faces_after},
+          {"target_vertices", r.target_vertices},
+          {"vertex_budget", r.vertex_budget},
           {"seconds", r.seconds}};
 }
 
@@ -70,9 +73,10 @@ int run_remesh(const RemeshArgs& args) {
     throw UnsupportedFormatError("--out " + args.out + ": remesh writes .obj or .ply, not '." + ext + "'");
   }
   Mesh mesh = load_mesh(args.mesh).mesh;
+  const std::size_t input_vertices = mesh.n_vertices();
   nlohmann::json passes = nlohmann::json::array();
   for (int pass = 0; pass < args.passes; ++pass) {
-    passes.push_back(report_json(remesh(mesh, to_tensors(mesh).vertices, args.options)));
+    passes.push_back(report_json(remesh(mesh, to_tensors(mesh).vertices, args.options, input_vertices)));
   }
   save_mesh(mesh, args.out);
   const nlohmann::json final_stats = final_json(mesh);
@@ -95,8 +99,15 @@ Command add_remesh_command(CLI::App& app) {
   sub->add_option("mesh", args->mesh, "Input mesh (.obj, .ply, .off, .stl)")->required();
   sub->add_option("--out", args->out, "Output mesh (.obj or .ply), written atomically")->required();
   sub->add_option("--passes", args->passes, "Number of passes (default 1)")->check(CLI::Range(0, 1000));
-  sub->add_option("--alpha", args->options.alpha, "Split where Kbar/K <= alpha, in (0,1) (default 0.5)");
-  sub->add_option("--beta", args->options.beta, "Collapse where Kbar/K >= beta, > 1 (default 2)");
+  sub->add_option("--rule", args->options.sizing_rule,
+                  "What selects splits and collapses: target_length (default) or paper (alpha/beta)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, SizingRule>{{"target_length", SizingRule::kTargetLength}, {"paper", SizingRule::kPaper}},
+          CLI::ignore_case));
+  sub->add_option("--budget", args->options.budget_factor,
+                  "target_length: vertex budget as a multiple of the input's vertices (default 3.5)");
+  sub->add_option("--alpha", args->options.alpha, "paper: split where Kbar/K <= alpha, in (0,1) (default 0.5)");
+  sub->add_option("--beta", args->options.beta, "paper: collapse where Kbar/K >= beta, > 1 (default 2)");
   sub->add_flag("--json", args->json, "Print the pass reports and final statistics as one JSON object");
   return {sub, [args] { return run_remesh(*args); }};
 }

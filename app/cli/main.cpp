@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
       r3m::cli::add_fetch_model_command(app),
       r3m::cli::add_render_command(app),
       r3m::cli::add_stylize_command(app),
+      r3m::cli::add_ablate_command(app),
   };
   try {
     app.parse(argc, argv);

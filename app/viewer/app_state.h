@@ -20,8 +20,10 @@
 namespace r3m::viewer {
 
 /// Which per-vertex density quantity the heatmap shows.
-enum class HeatQuantity { MeanLength, Complexity, Ratio };
-constexpr const char* kHeatQuantityNames[] = {"l (mean edge length)", "K (complexity)", "Kbar/K (ratio)"};
+enum class HeatQuantity { MeanLength, Complexity, Ratio, TargetLength, RelativeLength };
+constexpr const char* kHeatQuantityNames[] = {"l (mean edge length)", "K (complexity)", "Kbar/K (ratio)",
+                                              "target edge length", "l / target (>4/3 splits)"};
+constexpr int kHeatQuantityCount = 5;
 
 struct DisplaySettings {
   Surface surface = Surface::Colors;

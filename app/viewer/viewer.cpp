@@ -45,9 +45,11 @@ glm::vec3 to_glm(const Vec3& v) { return {v[0], v[1], v[2]}; }
 }  // namespace
 
 std::vector<float> heat_values(const Snapshot& snapshot, HeatQuantity quantity) {
-  const at::Tensor& t = quantity == HeatQuantity::MeanLength   ? snapshot.mean_length
-                        : quantity == HeatQuantity::Complexity ? snapshot.complexity
-                                                               : snapshot.ratio;
+  const at::Tensor& t = quantity == HeatQuantity::MeanLength       ? snapshot.mean_length
+                        : quantity == HeatQuantity::Complexity     ? snapshot.complexity
+                        : quantity == HeatQuantity::TargetLength   ? snapshot.target_length
+                        : quantity == HeatQuantity::RelativeLength ? snapshot.relative_length
+                                                                   : snapshot.ratio;
   return t.defined() ? floats_of(t) : std::vector<float>{};
 }
 

@@ -2,4 +2,5 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/session.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/outputs.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/guidance_factory.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/guidance_factory.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/ablation.cpp)

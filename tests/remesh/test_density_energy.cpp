@@ -52,7 +52,7 @@ TEST(DensityEnergy, OneRingLengthMatchesTheDensityField) {
   }
 }
 
-TEST(DensityEnergy, ValueIsTheNormOfTheMatchedDifferencesOverTheirCount) {
+TEST(DensityEnergy, ValueIsTheRootMeanSquareOfTheMatchedRelativeErrors) {
   const Mesh sphere = make_icosphere(2);
   const at::Tensor p = test::positions_of(sphere);
   const TargetLengths prior = partial_prior(sphere, 3.f);
@@ -65,10 +65,10 @@ TEST(DensityEnergy, ValueIsTheNormOfTheMatchedDifferencesOverTheirCount) {
   double sum_sq = 0.0;
   for (std::size_t i = 0; i < field.ids.size(); ++i) {
     const auto it = target_of.find(field.ids[i]);
-    if (it != target_of.end()) sum_sq += std::pow(field.mean_length[i] - it->second, 2);
+    if (it != target_of.end()) sum_sq += std::pow((field.mean_length[i] - it->second) / it->second, 2);
   }
-  const double expected = 150.0 * std::sqrt(sum_sq) / static_cast<double>(prior.ids.size());
-  const double got = adaptive_density_energy(p, edge_rows(sphere), matched).item<double>();
+  const double expected = 7.0 * std::sqrt(sum_sq / static_cast<double>(prior.ids.size()));
+  const double got = adaptive_density_energy(p, edge_rows(sphere), matched, 7.f).item<double>();
   EXPECT_GT(expected, 0.0);
   EXPECT_NEAR(got, expected, 1e-5 * expected);
 }
@@ -106,6 +106,43 @@ TEST(DensityEnergy, GradientMatchesCentralDifferences) {
       EXPECT_NEAR(acc[i][k], fd, 1e-7 + 1e-5 * std::abs(fd)) << "vertex " << i << " axis " << k;
     }
   }
+}
+
+TEST(DensityEnergy, DoesNotDependOnTheVertexCountOrTheScale) {
+  // The same relative error on a 162- and a 2562-vertex sphere, at two scales.
+  auto energy_of = [](int level, float scale) {
+    Mesh sphere = make_icosphere(level, 0.5f * scale);
+    const at::Tensor p = test::positions_of(sphere);
+    const DensityField field = compute_density(sphere, p);
+    TargetLengths shorter{field.ids, field.mean_length};
+    for (float& l : shorter.lengths) l *= 0.8f;
+    const MeshTensors t = to_tensors(sphere);
+    return adaptive_density_energy(p, edge_rows(sphere), match_targets(t.ids, shorter), 1.f).item<double>();
+  };
+  const double reference = energy_of(2, 1.f);
+  EXPECT_NEAR(reference, 0.25, 1e-4);  // |l - 0.8 l| / (0.8 l)
+  EXPECT_NEAR(energy_of(4, 1.f), reference, 1e-4);
+  EXPECT_NEAR(energy_of(2, 10.f), reference, 1e-4);
+}
+
+TEST(DensityEnergy, TangentialOnlyRemovesTheNormalPartOfTheGradient) {
+  const Mesh sphere = make_icosphere(2);
+  const at::Tensor p = test::positions_of(sphere).to(at::kDouble).requires_grad_(true);
+  const at::Tensor normals = p.detach() / p.detach().norm(2, 1, true);  // a sphere's exact normals
+  const at::Tensor projected = tangential_only(p, normals);
+  EXPECT_TRUE(at::equal(projected.detach(), p.detach()));
+  // A loss that only pushes outwards has no tangential part: zero gradient.
+  (projected * normals).sum().backward();
+  EXPECT_LT(p.grad().abs().max().item<double>(), 1e-12);
+  p.mutable_grad().zero_();
+  // A sideways push passes unchanged where it is tangent (the equator, pushed along y).
+  const at::Tensor up = at::zeros_like(normals);
+  up.select(1, 1).fill_(1.0);
+  (tangential_only(p, normals) * up).sum().backward();
+  const at::Tensor g = p.grad();
+  const at::Tensor expected = up - normals * (up * normals).sum(1, true);
+  EXPECT_TRUE(at::allclose(g, expected, 1e-12, 1e-12));
+  EXPECT_THROW(tangential_only(p, normals.slice(0, 0, 3)), InputError);
 }
 
 TEST(DensityEnergy, EmptySelectionGivesZeroAndZeroGradient) {

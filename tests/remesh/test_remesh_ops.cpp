@@ -17,8 +17,10 @@
 namespace r3m {
 namespace {
 
+// The section 3.4 rule's operations (the target-length rule has its own tests).
 RemeshOptions only(bool split, bool collapse, bool flip) {
   RemeshOptions o;
+  o.sizing_rule = SizingRule::kPaper;
   o.split = split;
   o.collapse = collapse;
   o.flip = flip;
@@ -204,6 +206,7 @@ TEST(Remesh, EmptySelectionIsANoOp) {
   Mesh sphere = make_icosphere(2);
   const Mesh copy = sphere;
   RemeshOptions o;
+  o.sizing_rule = SizingRule::kPaper;
   o.alpha = 0.01f;
   o.beta = 1e6f;
   o.flip = false;

@@ -77,11 +77,8 @@ TEST(Session, RemeshingDuringARunGrowsACube) {
   c.remesh = true;
   c.remesh_every = 5;
   c.learning_rate = 5e-3;
-  // All 8 corners of a cube have the same curvature (Kbar/K = 1): nothing is
-  // above average, so the default alpha = 0.5 never splits it. A threshold
-  // just below 1 splits as soon as the displacement makes corners differ
-  // (after 20 iterations here Kbar/K spreads over 0.990 .. 1.027).
-  c.remesh_options.alpha = 0.995f;
+  // All 8 corners of a cube have the same curvature, so the paper's Kbar/K
+  // rule never splits it; the target-length rule grows it towards the budget.
   Session session(make_cube(), c, std::make_unique<TargetMeshGuidance>(make_icosphere(2)));
   for (int i = 0; i < c.iterations; ++i) session.step();
   const Mesh out = session.base_mesh();

@@ -2,6 +2,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -101,6 +102,14 @@ void draw_progress(AppState& state) {
     ImGui::Text("%s  %zu vertices", phase_name(state.run.phase()), vertices);
   }
   if (snap && !snap->history.empty()) ImGui::Text("loss %.4f", snap->history.back().loss);
+  if (snap && snap->vertex_budget > 0) {
+    const float used = static_cast<float>(vertices) / static_cast<float>(snap->vertex_budget);
+    char budget[96];
+    std::snprintf(budget, sizeof budget, "%zu / %zu vertices (input %zu)", vertices, snap->vertex_budget,
+                  snap->input_vertices);
+    ImGui::ProgressBar(std::min(used, 1.0f), ImVec2(-1, 0), budget);
+    help_marker("Vertex budget: remesh_options.budget_factor x the input's vertices, capped by max_vertices.");
+  }
 }
 
 // A finished run continues once the iteration budget is raised.

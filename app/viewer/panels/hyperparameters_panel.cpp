@@ -2,6 +2,7 @@
 // sensible range; edits go to the config and the live session at once.
 #include <cstdint>
 #include <map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -39,7 +40,7 @@ const std::map<std::string, Range>& ranges() {
       {"weight_full", {0, 10}},
       {"weight_local", {0, 10}},
       {"weight_displ", {0, 10}},
-      {"density_weight", {0, 1000}},
+      {"density_weight", {0, 100}},
       {"remesh_every", {1, 100}},
       {"prior_every", {1, 100}},
       {"nsf.sigma", {0.5, 50, true}},
@@ -48,6 +49,15 @@ const std::map<std::string, Range>& ranges() {
       {"nsf.base_layers", {1, 10}},
       {"nsf.head_layers", {1, 10}},
       {"nsf.max_displacement", {0.005, 0.5, true}},
+      {"remesh_options.budget_factor", {1, 16}},
+      {"remesh_options.growth_per_pass", {0.05, 2}},
+      {"remesh_options.split_length_factor", {1.05, 3}},
+      {"remesh_options.collapse_short_factor", {0.1, 0.95}},
+      {"remesh_options.max_collapse_fraction", {0, 0.2}},
+      {"remesh_options.curvature_floor", {0.01, 10, true}},
+      {"remesh_options.sizing_sweeps", {0, 10}},
+      {"remesh_options.min_target_length", {1e-4, 0.05, true}},
+      {"remesh_options.min_angle_degrees", {0, 45}},
       {"remesh_options.alpha", {0.05, 0.95}},
       {"remesh_options.beta", {0.05, 10, true}},
       {"remesh_options.smoothing_sweeps", {0, 10}},
@@ -61,6 +71,15 @@ const std::map<std::string, Range>& ranges() {
       {"render_every", {0, 1000}},
       {"checkpoint_every", {0, 1000}},
       {"threads", {0, 64}},
+  };
+  return table;
+}
+
+// The names an enum field takes, as its JSON spells them.
+const std::map<std::string, std::vector<const char*>>& enum_choices() {
+  static const std::map<std::string, std::vector<const char*>> table{
+      {"remesh_options.collapse_rule", {"flat", "literal"}},
+      {"remesh_options.sizing_rule", {"target_length", "paper"}},
   };
   return table;
 }
@@ -115,11 +134,12 @@ void HyperparametersPanel::field(AppState& state, const std::string& name, const
     float rgb[3] = {value[0].get<float>(), value[1].get<float>(), value[2].get<float>()};
     changed = ImGui::ColorEdit3(label.c_str(), rgb, ImGuiColorEditFlags_NoInputs);
     value = json::array({rgb[0], rgb[1], rgb[2]});
-  } else if (value.is_string() && name == "remesh_options.collapse_rule") {
-    int rule = value.get<std::string>() == "literal" ? 1 : 0;
-    const char* rules[] = {"flat", "literal"};
-    changed = instant = ImGui::Combo(label.c_str(), &rule, rules, 2);
-    value = rules[rule];
+  } else if (const auto choices = enum_choices().find(name); value.is_string() && choices != enum_choices().end()) {
+    const std::vector<const char*>& names = choices->second;
+    int index = 0;
+    for (std::size_t i = 0; i < names.size(); ++i) index = value.get<std::string>() == names[i] ? static_cast<int>(i) : index;
+    changed = instant = ImGui::Combo(label.c_str(), &index, names.data(), static_cast<int>(names.size()));
+    value = names[static_cast<std::size_t>(index)];
   } else {
     ImGui::Text("%s = %s", label.c_str(), value.dump().c_str());
   }

@@ -44,7 +44,7 @@ void DisplayPanel::Draw(AppState& state) {
   ImGui::Checkbox("Ghost input", &d.ghost);
   if (d.surface == Surface::Heatmap) {
     int quantity = static_cast<int>(d.quantity);
-    ImGui::Combo("Quantity", &quantity, kHeatQuantityNames, 3);
+    ImGui::Combo("Quantity", &quantity, kHeatQuantityNames, kHeatQuantityCount);
     d.quantity = static_cast<HeatQuantity>(quantity);
     int map = static_cast<int>(d.colormap);
     const char* names[] = {kColormapNames[0].data(), kColormapNames[1].data(), kColormapNames[2].data()};

@@ -95,8 +95,20 @@ at::Tensor adaptive_density_energy(const at::Tensor& positions, const at::Tensor
                      " but positions has " + std::to_string(positions.size(0)) +
                      " rows; match the targets again after a remesh");
   }
-  const at::Tensor diff = l.index_select(0, matched.rows) - matched.targets.to(positions.scalar_type());
-  return diff.norm() * (static_cast<double>(weight) / static_cast<double>(matched.rows.numel()));
+  const at::Tensor target = matched.targets.to(positions.scalar_type()).clamp_min(1e-12);
+  const at::Tensor relative = (l.index_select(0, matched.rows) - target) / target;
+  // sqrt(mean + tiny): finite gradient even when every length is on target.
+  return (relative.pow(2).mean() + 1e-12).sqrt() * static_cast<double>(weight);
+}
+
+at::Tensor tangential_only(const at::Tensor& positions, const at::Tensor& normals) {
+  require_positions(positions);
+  if (!normals.defined() || !normals.sizes().equals(positions.sizes())) {
+    throw InputError("normals must match positions " + shape_of(positions) + ", got " + shape_of(normals));
+  }
+  const at::Tensor n = normals.detach().to(positions.scalar_type());
+  const at::Tensor moved = positions - positions.detach();  // zero in value, identity in gradient
+  return positions.detach() + moved - n * (moved * n).sum(1, true);
 }
 
 }  // namespace r3m

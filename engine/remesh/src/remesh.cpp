@@ -56,17 +56,48 @@ double min_angle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
 // splits are appended (NaN ratio: never selected again within the pass).
 class Remesher {
  public:
+  // kPaper: decisions from the density field.
   Remesher(Mesh& mesh, const DensityField& field, const RemeshOptions& options, double scale)
-      : mesh_(mesh), tri_(mesh.tri()), options_(options) {
+      : Remesher(mesh, options, scale) {
     const auto handles = remesh_detail::live_vertices(tri_);
-    ratio_.assign(tri_.n_vertices(), std::numeric_limits<float>::quiet_NaN());
-    limit_.assign(tri_.n_vertices(), 0.f);
     for (std::size_t row = 0; row < handles.size(); ++row) {
       const int v = handles[row].idx();
       ratio_[v] = field.ratio[row];
       const float clamped = std::clamp(field.ratio[row], options.density.kappa_min, options.kappa_max);
       limit_[v] = options.collapse_length_factor * field.mean_length[row] * clamped;
     }
+  }
+
+  // kTargetLength: decisions from the sizing field and M^S's edge lengths.
+  Remesher(Mesh& mesh, const SizingField& sizing, const std::vector<Vec3>& stylized, const RemeshOptions& options,
+           double scale)
+      : Remesher(mesh, options, scale) {
+    const auto handles = remesh_detail::live_vertices(tri_);
+    stylized_.assign(tri_.n_vertices(), Vec3d(0, 0, 0));
+    target_.assign(tri_.n_vertices(), 0.f);
+    for (std::size_t row = 0; row < handles.size(); ++row) {
+      const int v = handles[row].idx();
+      stylized_[v] = to_d(stylized[v]);
+      target_[v] = sizing.target_length[row];
+      // A collapse may not make an edge the next pass would split again.
+      limit_[v] = options.split_length_factor * sizing.target_length[row];
+    }
+  }
+
+  void split_pass(RemeshReport& report);
+  void collapse_pass(RemeshReport& report);
+  void flip_pass(RemeshReport& report);
+  // Tangential relaxation of the vertices the pass's splits added.
+  void relocate_new_vertices(RemeshReport& report);
+  // kTargetLength passes: at most `max_collapses` collapses; splits up to `max_splits`.
+  std::size_t collapse_short_edges(RemeshReport& report, std::size_t max_collapses);
+  void split_long_edges(RemeshReport& report, std::size_t max_splits);
+
+ private:
+  Remesher(Mesh& mesh, const RemeshOptions& options, double scale)
+      : mesh_(mesh), tri_(mesh.tri()), options_(options) {
+    ratio_.assign(tri_.n_vertices(), std::numeric_limits<float>::quiet_NaN());
+    limit_.assign(tri_.n_vertices(), 0.f);
     min_split_length_ = 2.0 * options.min_edge_length * scale;
     // Faces below a 2e-6 relative side are treated as zero-area (float
     // positions carry ~1e-7 relative error).
@@ -76,11 +107,6 @@ class Remesher {
     min_angle_ = options.min_angle_degrees * kDegrees;
   }
 
-  void split_pass(RemeshReport& report);
-  void collapse_pass(RemeshReport& report);
-  void flip_pass(RemeshReport& report);
-
- private:
   Vec3d point(VH v) const { return to_d(tri_.point(v)); }
   double length(EH e) const { return (point(tri_.to_vertex_handle(tri_.halfedge_handle(e, 0))) -
                                       point(tri_.from_vertex_handle(tri_.halfedge_handle(e, 0)))).norm(); }
@@ -89,6 +115,9 @@ class Remesher {
   bool split_ok(EH e, const Vec3d& mid) const;
   void split_edge(EH e, RemeshReport& report);
   bool try_collapse_vertex(VH v, RemeshReport& report);
+  bool try_collapse_edge(EH e, RemeshReport& report);
+  double stylized_length(EH e) const;
+  double relative_length(EH e) const;
   bool collapse_ok(HH h) const;
   bool flip_ok(EH e) const;
   std::array<VH, 4> flip_quad(EH e) const;
@@ -98,6 +127,8 @@ class Remesher {
   const RemeshOptions& options_;
   std::vector<float> ratio_;  // Kbar/K of M^S by base handle index
   std::vector<float> limit_;  // longest edge a collapse may create around a vertex
+  std::vector<Vec3d> stylized_;  // kTargetLength: M^S positions by handle (new vertices: midpoints)
+  std::vector<float> target_;    // kTargetLength: target edge length by handle
   double min_split_length_ = 0.0;
   double min_area2_ = 0.0;
   double normal_cos_ = 0.5;
@@ -151,6 +182,10 @@ void Remesher::split_edge(EH e, RemeshReport& report) {
   tri_.split(e, v);
   ratio_.push_back(std::numeric_limits<float>::quiet_NaN());
   limit_.push_back(0.5f * (limit_[a.idx()] + limit_[b.idx()]));
+  if (!target_.empty()) {
+    stylized_.push_back(0.5 * (stylized_[a.idx()] + stylized_[b.idx()]));
+    target_.push_back(0.5f * (target_[a.idx()] + target_[b.idx()]));
+  }
   report.splits.push_back({mesh_.id(v), {mesh_.id(a), mesh_.id(b)}, mid});
 }
 
@@ -234,6 +269,116 @@ void Remesher::collapse_pass(RemeshReport& report) {
   }
 }
 
+// ---- target-length passes (SizingRule::kTargetLength) ----------------------
+
+double Remesher::stylized_length(EH e) const {
+  const HH h = tri_.halfedge_handle(e, 0);
+  return (stylized_[tri_.to_vertex_handle(h).idx()] - stylized_[tri_.from_vertex_handle(h).idx()]).norm();
+}
+
+// An edge's M^S length over the smaller target of its ends.
+double Remesher::relative_length(EH e) const {
+  const HH h = tri_.halfedge_handle(e, 0);
+  const double target = std::min(target_[tri_.to_vertex_handle(h).idx()], target_[tri_.from_vertex_handle(h).idx()]);
+  return target > 0 ? stylized_length(e) / target : 0.0;
+}
+
+// Either direction that passes the checks; the shorter-target end survives
+// (it sits where the surface bends more).
+bool Remesher::try_collapse_edge(EH e, RemeshReport& report) {
+  HH h = tri_.halfedge_handle(e, 0);
+  if (target_[tri_.to_vertex_handle(h).idx()] > target_[tri_.from_vertex_handle(h).idx()]) {
+    h = tri_.opposite_halfedge_handle(h);
+  }
+  for (HH candidate : {h, tri_.opposite_halfedge_handle(h)}) {
+    if (!collapse_ok(candidate)) continue;
+    const VH u = tri_.from_vertex_handle(candidate), w = tri_.to_vertex_handle(candidate);
+    report.collapses.push_back({mesh_.id(u), mesh_.id(w), tri_.point(w)});
+    tri_.collapse(candidate);
+    return true;
+  }
+  return false;
+}
+
+std::size_t Remesher::collapse_short_edges(RemeshReport& report, std::size_t max_collapses) {
+  std::vector<std::pair<double, EH>> candidates;
+  for (auto e : tri_.edges()) {
+    const double r = relative_length(e);
+    if (r < options_.collapse_short_factor) candidates.emplace_back(r, e);
+  }
+  report.collapse_candidates = candidates.size();
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first || (a.first == b.first && a.second.idx() < b.second.idx());
+  });
+  std::size_t done = 0;
+  for (const auto& [r, e] : candidates) {
+    if (done >= max_collapses) break;
+    if (tri_.status(e).deleted()) continue;
+    if (try_collapse_edge(e, report)) ++done;
+  }
+  return done;
+}
+
+void Remesher::split_long_edges(RemeshReport& report, std::size_t max_splits) {
+  std::vector<std::pair<double, EH>> candidates;
+  for (auto e : tri_.edges()) {
+    if (tri_.status(e).deleted()) continue;
+    const double r = relative_length(e);
+    if (r > options_.split_length_factor && length(e) >= min_split_length_) candidates.emplace_back(r, e);
+  }
+  report.split_candidates = candidates.size();
+  // Longest relative to its target first: the budget goes where it is most short.
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a.first > b.first || (a.first == b.first && a.second.idx() < b.second.idx());
+  });
+  for (const auto& [r, e] : candidates) {
+    if (report.splits.size() >= max_splits || tri_.n_vertices() >= options_.max_vertices) break;
+    split_edge(e, report);
+  }
+}
+
+// Each new interior vertex moves to its one-ring centroid's projection on
+// its tangent plane, unless a face around it would turn by more than the
+// normal limit or get a smaller angle than it has.
+void Remesher::relocate_new_vertices(RemeshReport& report) {
+  std::unordered_map<VertexId, VH> handle_of;
+  for (auto v : tri_.vertices()) handle_of.emplace(mesh_.id(v), v);
+  for (SplitRecord& split : report.splits) {
+    const auto found = handle_of.find(split.id);
+    if (found == handle_of.end() || tri_.is_boundary(found->second)) continue;
+    const VH v = found->second;
+    Vec3d centroid(0, 0, 0), normal(0, 0, 0);
+    int degree = 0;
+    for (auto x : tri_.vv_range(v)) centroid += point(x), ++degree;
+    std::vector<std::array<VH, 3>> faces;
+    for (auto f : tri_.vf_range(v)) {
+      std::array<VH, 3> c;
+      int k = 0;
+      for (auto x : tri_.fv_range(f)) c[k++] = x;
+      faces.push_back(c);
+      normal += area_normal(point(c[0]), point(c[1]), point(c[2]));
+    }
+    if (degree == 0 || normal.norm() <= 0) continue;
+    normal /= normal.norm();
+    const Vec3d p = point(v), step = centroid / degree - p;
+    const Vec3d moved = p + step - normal * OpenMesh::dot(step, normal);
+    auto corner = [&](VH x) { return x == v ? moved : point(x); };
+    bool ok = true;
+    double angle_before = M_PI, angle_after = M_PI;
+    for (const auto& c : faces) {
+      const Vec3d before = area_normal(point(c[0]), point(c[1]), point(c[2]));
+      const Vec3d after = area_normal(corner(c[0]), corner(c[1]), corner(c[2]));
+      ok = ok && normal_kept(before, after, min_area2_, normal_cos_);
+      angle_before = std::min(angle_before, min_angle(point(c[0]), point(c[1]), point(c[2])));
+      angle_after = std::min(angle_after, min_angle(corner(c[0]), corner(c[1]), corner(c[2])));
+    }
+    if (ok && angle_after >= angle_before) {
+      split.position = Vec3(static_cast<float>(moved[0]), static_cast<float>(moved[1]), static_cast<float>(moved[2]));
+      tri_.set_point(v, split.position);
+    }
+  }
+}
+
 // ---- flip ----------------------------------------------------------------
 
 // {v0, v1, c, d}: the edge v1->v0 (halfedge 0), and the opposite corners of
@@ -307,6 +452,18 @@ void require_range(bool ok, const std::string& what) {
 
 void validate(const RemeshOptions& o) {
   validate(o.density);
+  validate(o.sizing);
+  require_range(o.budget_factor >= 1.f && o.budget_factor <= 64.f,
+                "budget_factor must be in [1, 64] (a multiple of the input's vertex count), got " +
+                    std::to_string(o.budget_factor));
+  require_range(o.growth_per_pass > 0.f && o.growth_per_pass <= 4.f,
+                "growth_per_pass must be in (0, 4], got " + std::to_string(o.growth_per_pass));
+  require_range(o.split_length_factor > 1.f && o.split_length_factor <= 10.f,
+                "split_length_factor must be in (1, 10], got " + std::to_string(o.split_length_factor));
+  require_range(o.collapse_short_factor > 0.f && o.collapse_short_factor < 1.f,
+                "collapse_short_factor must be in (0, 1), got " + std::to_string(o.collapse_short_factor));
+  require_range(o.max_collapse_fraction >= 0.f && o.max_collapse_fraction <= 1.f,
+                "max_collapse_fraction must be in [0, 1], got " + std::to_string(o.max_collapse_fraction));
   require_range(o.alpha > 0.f && o.alpha < 1.f, "alpha must be in (0, 1), got " + std::to_string(o.alpha));
   if (o.collapse_rule == CollapseRule::kFlat) {
     require_range(o.beta > 1.f, "beta must be > 1 with the flat collapse rule (Kbar/K >= beta selects flat regions), got " +
@@ -330,19 +487,66 @@ void validate(const RemeshOptions& o) {
                 "max_flip_dihedral_degrees must be in [0, 180], got " + std::to_string(o.max_flip_dihedral_degrees));
 }
 
-RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options) {
+std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options) {
+  const double budget = std::ceil(static_cast<double>(options.budget_factor) * static_cast<double>(input_vertices));
+  return std::min(options.max_vertices, static_cast<std::size_t>(budget));
+}
+
+std::size_t pass_target_vertices(std::size_t current_vertices, std::size_t input_vertices,
+                                 const RemeshOptions& options) {
+  const double grown = std::ceil(static_cast<double>(current_vertices) * (1.0 + options.growth_per_pass));
+  return std::min(vertex_budget(input_vertices, options), static_cast<std::size_t>(grown));
+}
+
+namespace {
+
+// kTargetLength: collapses first (they free budget), then splits up to the
+// pass's target count, then flips.
+void target_length_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
+                        std::size_t input_vertices, RemeshReport& report) {
+  const std::size_t n = base.n_vertices();
+  report.vertex_budget = vertex_budget(input_vertices, options);
+  report.target_vertices = pass_target_vertices(n, input_vertices, options);
+  const SizingField sizing = compute_sizing(base, stylized_positions, report.target_vertices, options.sizing);
+  const std::vector<Vec3> stylized =
+      remesh_detail::positions_by_handle(base.tri(), stylized_positions, "stylized positions");
+  Remesher remesher(base, sizing, stylized, options, largest_side(base));
+  std::size_t collapsed = 0;
+  if (options.collapse) {
+    collapsed = remesher.collapse_short_edges(
+        report, static_cast<std::size_t>(options.max_collapse_fraction * static_cast<float>(n)));
+  }
+  const std::size_t after_collapses = n - collapsed;
+  if (options.split && report.target_vertices > after_collapses) {
+    remesher.split_long_edges(report, report.target_vertices - after_collapses);
+  }
+  if (options.flip) remesher.flip_pass(report);
+  if (options.relocate) remesher.relocate_new_vertices(report);
+}
+
+void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options, RemeshReport& report) {
+  const DensityField field = compute_density(base, stylized_positions, options.density);
+  Remesher remesher(base, field, options, largest_side(base));
+  if (options.split) remesher.split_pass(report);
+  if (options.collapse) remesher.collapse_pass(report);
+  if (options.flip) remesher.flip_pass(report);
+}
+
+}  // namespace
+
+RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
+                    std::size_t input_vertices) {
   const auto start = std::chrono::steady_clock::now();
   validate(options);
   remesh_detail::require_finite_points(base.tri(), "base mesh");
-  const DensityField field = compute_density(base, stylized_positions, options.density);
   RemeshReport report;
   report.vertices_before = base.n_vertices();
   report.faces_before = base.n_faces();
-  {
-    Remesher remesher(base, field, options, largest_side(base));
-    if (options.split) remesher.split_pass(report);
-    if (options.collapse) remesher.collapse_pass(report);
-    if (options.flip) remesher.flip_pass(report);
+  if (input_vertices == 0) input_vertices = base.n_vertices();
+  if (options.sizing_rule == SizingRule::kTargetLength) {
+    target_length_pass(base, stylized_positions, options, input_vertices, report);
+  } else {
+    paper_pass(base, stylized_positions, options, report);
   }
   if (!report.collapses.empty()) base.garbage_collection();
   report.vertices_after = base.n_vertices();

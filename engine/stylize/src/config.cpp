@@ -23,6 +23,7 @@ void from_json(const json& j, WeightedPrompt& p) {
 }
 
 NLOHMANN_JSON_SERIALIZE_ENUM(CollapseRule, {{CollapseRule::kFlat, "flat"}, {CollapseRule::kLiteral, "literal"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(SizingRule, {{SizingRule::kTargetLength, "target_length"}, {SizingRule::kPaper, "paper"}})
 
 namespace {
 
@@ -67,6 +68,15 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit("nsf.head_layers", c.nsf.head_layers);
   visit("nsf.progressive_encoding", c.nsf.progressive_encoding);
   visit("nsf.max_displacement", c.nsf.max_displacement);
+  visit("remesh_options.sizing_rule", c.remesh_options.sizing_rule);
+  visit("remesh_options.budget_factor", c.remesh_options.budget_factor);
+  visit("remesh_options.growth_per_pass", c.remesh_options.growth_per_pass);
+  visit("remesh_options.split_length_factor", c.remesh_options.split_length_factor);
+  visit("remesh_options.collapse_short_factor", c.remesh_options.collapse_short_factor);
+  visit("remesh_options.max_collapse_fraction", c.remesh_options.max_collapse_fraction);
+  visit("remesh_options.curvature_floor", c.remesh_options.sizing.curvature_floor);
+  visit("remesh_options.sizing_sweeps", c.remesh_options.sizing.smoothing_sweeps);
+  visit("remesh_options.min_target_length", c.remesh_options.sizing.min_length);
   visit("remesh_options.alpha", c.remesh_options.alpha);
   visit("remesh_options.beta", c.remesh_options.beta);
   visit("remesh_options.collapse_rule", c.remesh_options.collapse_rule);
@@ -78,9 +88,12 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit("remesh_options.min_edge_length", c.remesh_options.min_edge_length);
   visit("remesh_options.max_normal_change_degrees", c.remesh_options.max_normal_change_degrees);
   visit("remesh_options.max_flip_dihedral_degrees", c.remesh_options.max_flip_dihedral_degrees);
+  visit("remesh_options.min_angle_degrees", c.remesh_options.min_angle_degrees);
+  visit("remesh_options.normal_component", c.remesh_options.density.normal_component);
   visit("remesh_options.split", c.remesh_options.split);
   visit("remesh_options.collapse", c.remesh_options.collapse);
   visit("remesh_options.flip", c.remesh_options.flip);
+  visit("remesh_options.relocate", c.remesh_options.relocate);
   visit("render_every", c.render_every);
   visit("checkpoint_every", c.checkpoint_every);
   visit("threads", c.threads);

@@ -12,6 +12,7 @@
 #include "r3m/nsf/style_field.h"
 #include "r3m/remesh/density.h"
 #include "r3m/remesh/density_energy.h"
+#include "r3m/remesh/sizing.h"
 #include "r3m/render/views.h"
 #include "r3m/stylize/outputs.h"
 
@@ -108,6 +109,7 @@ struct Session::Optimizer {
   std::vector<IterationLog> history;
   at::Tensor stylized, colors;  // of the latest iteration, detached
   EdgeTopology topology;        // of the base mesh's faces; rebuilt after each remesh
+  std::size_t input_vertices;   // of the run's input: the base of the vertex budget
 
   void refresh_topology() {
     const MeshTensors t = to_tensors(base);
@@ -118,7 +120,8 @@ struct Session::Optimizer {
       : base(std::move(mesh)),
         nsf(nsf_options(config)),
         adam(nsf.parameters(), torch::optim::AdamOptions(config.learning_rate)),
-        guidance(std::move(g)) {
+        guidance(std::move(g)),
+        input_vertices(base.n_vertices()) {
     refresh_topology();
   }
 
@@ -197,8 +200,12 @@ IterationLog Session::step() {
   log.seconds["guidance"] = guidance_seconds;
 
   t0 = Clock::now();
-  if (c.density_weight > 0 && o.has_prior) {
-    const at::Tensor energy = adaptive_density_energy(stylized, edge_rows(o.base), match_targets(mesh.ids, o.prior),
+  // Paper 3.3: the prior and the energy every n_iter iterations, against
+  // the prior of n_iter iterations ago; the pull is along the surface only.
+  if (c.density_weight > 0 && o.has_prior && log.iteration % c.prior_every == 0) {
+    const at::Tensor along_surface = tangential_only(stylized, vertex_normals(stylized.detach(), mesh.faces));
+    const at::Tensor energy = adaptive_density_energy(along_surface, edge_rows(o.base),
+                                                      match_targets(mesh.ids, o.prior),
                                                       static_cast<float>(c.density_weight));
     log.terms["density"] = energy.item<double>();
     total = total + energy;
@@ -236,7 +243,7 @@ IterationLog Session::step() {
     o.has_prior = true;
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
-    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options);
+    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices);
     o.last_remesh_iteration = log.iteration;
     carry_over(o.prior, o.last_remesh);
     if (o.last_remesh.changed()) {
@@ -273,6 +280,14 @@ void Session::publish(const IterationLog* log, const at::Tensor& views) {
   snap->mean_length = at::tensor(field.mean_length, at::kFloat);
   snap->complexity = at::tensor(field.complexity, at::kFloat);
   snap->ratio = at::tensor(field.ratio, at::kFloat);
+  const RemeshOptions& remesh_options = config_.remesh_options;
+  const SizingField sizing = compute_sizing(
+      o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options),
+      remesh_options.sizing);
+  snap->target_length = at::tensor(sizing.target_length, at::kFloat);
+  snap->relative_length = snap->mean_length / snap->target_length.clamp_min(1e-12);
+  snap->vertex_budget = vertex_budget(o.input_vertices, remesh_options);
+  snap->input_vertices = o.input_vertices;
   snap->last_remesh = o.last_remesh;
   snap->last_remesh_iteration = o.last_remesh_iteration;
   snap->history = o.history;
@@ -437,7 +452,8 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   archive.write("adam", adam);
   archive.write("prior.ids", ids_tensor(o.prior.ids));
   archive.write("prior.lengths", at::tensor(o.prior.lengths, at::kFloat));
-  archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0},
+  archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0,
+                                     static_cast<double>(o.input_vertices)},
                                     at::kDouble));
   write_file_atomically(path, [&archive](std::ostream& out) { archive.save_to(out); });
 }
@@ -502,6 +518,8 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   o.iteration = static_cast<int64_t>(state[0].item<double>());
   o.lr_scale = state[1].item<double>();
   o.has_prior = state[2].item<double>() != 0.0;
+  // Checkpoints before the vertex budget existed: the budget counts from now.
+  if (state.numel() > 3) o.input_vertices = static_cast<std::size_t>(state[3].item<double>());
   o.history = parse_log_jsonl(history.toStringRef());
   {
     // The snapshot of the checkpointed iteration, as the interrupted run published it.

@@ -8,8 +8,11 @@
 
 namespace r3m {
 
-/// Paper's weight w_E of E_a in the total loss.
-inline constexpr float kDefaultDensityWeight = 150.f;
+/// Default weight w_E of E_a in the total loss. The paper's 150 multiplies
+/// (1/n')||l - l'||, which shrinks like 1/sqrt(n) times the edge length; on
+/// the relative, count-independent form below the same pull at the paper's
+/// mesh sizes is far smaller (docs/method.md gives the measured choice).
+inline constexpr float kDefaultDensityWeight = 1.f;
 
 /// Unique undirected edges of `mesh` as row pairs: [E,2] int64 indices into
 /// to_tensors(mesh) rows (deleted elements skipped).
@@ -30,11 +33,19 @@ struct MatchedTargets {
 /// Matches `prior` to `ids` ([n] int64, to_tensors(mesh).ids). Ids only one side has are skipped.
 MatchedTargets match_targets(const at::Tensor& ids, const TargetLengths& prior);
 
-/// weight * E_a with E_a = (1/n') || l(M^S) - l'(M') ||_2 over the matched rows
-/// (Eq. 15, n' = number of matched rows). Returns a 0-dim tensor of `positions`'
-/// dtype, differentiable in `positions`; with no matched row it is 0 and its
-/// gradient is zero (an empty selection is not an error).
+/// weight * E_a with E_a = (1/sqrt(n')) || (l(M^S) - l'(M')) / l'(M') ||_2 over
+/// the matched rows: Eq. 15's norm of relative errors, i.e. their root mean
+/// square, so that it neither shrinks with the vertex count nor depends on
+/// the mesh's scale (n' = number of matched rows). Returns a 0-dim tensor of
+/// `positions`' dtype, differentiable in `positions`; with no matched row it
+/// is 0 and its gradient is zero (an empty selection is not an error).
 at::Tensor adaptive_density_energy(const at::Tensor& positions, const at::Tensor& edges,
                                    const MatchedTargets& matched, float weight = kDefaultDensityWeight);
+
+/// `positions` unchanged in value, but its gradient keeps only the part
+/// tangent to the surface: g - (g . n) n per row, `normals` [n,3] unit
+/// (detached). The paper's density energy pulls vertices along the surface;
+/// through this it cannot push them off it.
+at::Tensor tangential_only(const at::Tensor& positions, const at::Tensor& normals);
 
 }  // namespace r3m

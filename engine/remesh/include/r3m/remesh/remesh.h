@@ -10,6 +10,7 @@
 
 #include "r3m/mesh/mesh.h"
 #include "r3m/remesh/density.h"
+#include "r3m/remesh/sizing.h"
 
 namespace r3m {
 
@@ -21,8 +22,40 @@ enum class CollapseRule {
   kLiteral,
 };
 
+/// What selects the edges to split and collapse.
+enum class SizingRule {
+  /// Edge-length targets from the curvature of M^S scaled to a vertex budget
+  /// (split above split_length_factor x target, collapse below
+  /// collapse_short_factor x target): the default, see docs/method.md.
+  kTargetLength,
+  /// Section 3.4's Kbar/K thresholds alpha and beta.
+  kPaper,
+};
+
 struct RemeshOptions {
-  /// Split every edge adjacent to a vertex with Kbar/K <= alpha, in (0,1)
+  /// Which rule selects splits and collapses (default kTargetLength).
+  SizingRule sizing_rule = SizingRule::kTargetLength;
+  /// Curvature floor, smoothing and shortest target of the sizing field.
+  SizingOptions sizing;
+  /// Vertex budget as a multiple of the input mesh's vertex count (default
+  /// 3.5, in [1, 64]), capped by max_vertices: adaptive remeshing spends at
+  /// most what a uniform 1:4 subdivision (about 4x) would.
+  float budget_factor = 3.5f;
+  /// Largest growth of the vertex count in one pass, as a fraction of the
+  /// current count (default 0.25, in (0, 4]): detail is added as it develops
+  /// instead of all in the first pass.
+  float growth_per_pass = 0.25f;
+  /// kTargetLength: split edges of M^S longer than this times their target
+  /// (default 4/3, Botsch-Kobbelt's isotropic remeshing bound).
+  float split_length_factor = 4.f / 3.f;
+  /// kTargetLength: collapse edges of M^S shorter than this times their
+  /// target (default 4/5, in (0, 1)); a collapse that makes an edge above
+  /// split_length_factor x target is rejected, so the two never oscillate.
+  float collapse_short_factor = 0.8f;
+  /// kTargetLength: most collapses in one pass as a fraction of the vertex
+  /// count (default 0.02, in [0, 1]): collapses redistribute, never eat, the budget.
+  float max_collapse_fraction = 0.02f;
+  /// kPaper: split every edge adjacent to a vertex with Kbar/K <= alpha, in (0,1)
   /// (default 0.5: curvature at least twice the mean is "abnormally high").
   float alpha = 0.5f;
   /// Collapse threshold on Kbar/K (default 2: with kFlat, curvature at most half
@@ -63,6 +96,12 @@ struct RemeshOptions {
   bool split = true;     ///< run the split operation
   bool collapse = true;  ///< run the collapse operation
   bool flip = true;      ///< run the flip operation
+  /// kTargetLength: move the pass's new vertices towards the centroid of
+  /// their one-ring within the tangent plane, after the flips (default true):
+  /// a midpoint split halves the opposite angles; this restores them
+  /// (Palfinger's tangential relocation, on the new vertices only so that
+  /// the NSF's inputs elsewhere stay where it learned them).
+  bool relocate = true;
 };
 
 /// A vertex added by a split, at the midpoint of its parents' base positions.
@@ -95,6 +134,8 @@ struct RemeshReport {
   std::size_t collapse_candidates = 0;  ///< vertices selected for collapsing
   std::size_t flip_candidates = 0;      ///< edges whose flip would lower Phi
   std::size_t vertices_before = 0, faces_before = 0;
+  std::size_t target_vertices = 0;  ///< the count this pass aimed at (kTargetLength)
+  std::size_t vertex_budget = 0;    ///< the run's budget (budget_factor x input, capped)
   std::size_t vertices_after = 0, faces_after = 0;
   double seconds = 0.0;  ///< wall time of the pass
 
@@ -113,7 +154,19 @@ void validate(const RemeshOptions& options);
 /// handles change; ids stay with their vertices. Throws InputError (shape,
 /// dtype, row count), NonFiniteError (NaN in either mesh) or ConfigError; an
 /// empty mesh or an empty selection gives a report with no operation.
-RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {});
+/// `input_vertices` is the vertex count of the run's input (the budget's
+/// base; 0 = the current count).
+RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {},
+                    std::size_t input_vertices = 0);
+
+/// The run's vertex budget: budget_factor x input_vertices, capped by max_vertices.
+std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options);
+
+/// The count the next kTargetLength pass aims at: the current count grown by
+/// growth_per_pass, capped by the budget (never below the current count's
+/// share of it).
+std::size_t pass_target_vertices(std::size_t current_vertices, std::size_t input_vertices,
+                                 const RemeshOptions& options);
 
 /// Carries per-vertex target lengths across a pass: each split vertex gets the
 /// mean of its parents' targets (when both have one). Collapsed ids simply

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "r3m/nsf/style_field.h"
+#include "r3m/remesh/density_energy.h"
 #include "r3m/remesh/remesh.h"
 
 namespace r3m {
@@ -52,7 +53,7 @@ struct StylizeConfig {
   double weight_full = 1.0;     ///< w_s of the full set
   double weight_local = 1.0;    ///< w_s of the local set
   double weight_displ = 1.0;    ///< w_s of the grey displ set
-  double density_weight = 150;  ///< w_E of the adaptive density energy (0 disables it)
+  double density_weight = kDefaultDensityWeight;  ///< w_E of the adaptive density energy (0 disables it)
 
   // Remeshing (section 3.4).
   bool remesh = true;          ///< run remesh passes during optimization

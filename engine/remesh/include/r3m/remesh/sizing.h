@@ -1,0 +1,49 @@
+#pragma once
+/// The edge-length target field of adaptive remeshing: how long an edge of
+/// the stylized mesh M^S should be around each vertex so that a vertex
+/// budget is spent where the surface bends. The linear interpolation error of
+/// an edge of length h on curvature kappa is about kappa h^2 / 8; equal error
+/// everywhere gives h = c / sqrt(kappa), with c set by the vertex count.
+#include <ATen/core/Tensor.h>
+
+#include <cstddef>
+#include <vector>
+
+#include "r3m/mesh/mesh.h"
+
+namespace r3m {
+
+/// How the sizing field is built.
+struct SizingOptions {
+  /// Curvature floor as a fraction of the mean curvature (default 0.25): flat
+  /// regions still get edges at most 1/sqrt(0.25) = 2x the length of average
+  /// ones, so a budget never starves them.
+  float curvature_floor = 0.25f;
+  /// Neighbour-averaging half steps over the curvature (default 2): a single
+  /// edge's normal change is noisy on a coarse mesh.
+  int smoothing_sweeps = 2;
+  /// Shortest target, as a fraction of the largest bounding-box side
+  /// (default 0.004: below it the NSF's Fourier features resolve no detail).
+  float min_length = 0.004f;
+};
+
+/// Per-vertex sizing field, one entry per live vertex in to_tensors(mesh) row order.
+struct SizingField {
+  std::vector<VertexId> ids;         ///< stable vertex ids
+  std::vector<float> curvature;      ///< kappa_p: normal change per unit length along the edges, smoothed
+  std::vector<float> target_length;  ///< h_p = c / sqrt(kappa_p + floor), clamped below by min_length
+  std::size_t target_vertices = 0;   ///< the vertex count c was solved for
+};
+
+/// The sizing field of `mesh`'s topology at `positions` ([n,3] float32 rows
+/// in to_tensors order; the stylized M^S), scaled so that an isotropic mesh
+/// following it has about `target_vertices` vertices. Throws InputError /
+/// NonFiniteError for bad positions, ConfigError for bad options. An empty
+/// mesh gives an empty field.
+SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
+                           const SizingOptions& options = {});
+
+/// Throws ConfigError when an option is outside its valid range.
+void validate(const SizingOptions& options);
+
+}  // namespace r3m

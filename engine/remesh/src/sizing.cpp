@@ -1,0 +1,140 @@
+#include "r3m/remesh/sizing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "detail.h"
+#include "r3m/core/errors.h"
+
+namespace r3m {
+
+namespace {
+
+using Vec3d = OpenMesh::Vec3d;
+
+Vec3d to_d(const Vec3& p) { return Vec3d(p[0], p[1], p[2]); }
+
+// Area-weighted vertex normals (unit, zero where undefined) and face areas.
+struct Geometry {
+  std::vector<Vec3d> normal;  // by handle index
+  std::vector<double> area;   // by face handle index
+};
+
+Geometry geometry(const TriMesh& tri, const std::vector<Vec3>& points) {
+  Geometry g{std::vector<Vec3d>(tri.n_vertices(), Vec3d(0, 0, 0)), std::vector<double>(tri.n_faces(), 0.0)};
+  for (auto f : tri.faces()) {
+    int c[3], k = 0;
+    for (auto v : f.vertices()) c[k++] = v.idx();
+    const Vec3d a = to_d(points[c[0]]);
+    const Vec3d n = OpenMesh::cross(to_d(points[c[1]]) - a, to_d(points[c[2]]) - a);
+    g.area[f.idx()] = 0.5 * n.norm();
+    for (int i : c) g.normal[i] += n;
+  }
+  for (Vec3d& n : g.normal) {
+    const double len = n.norm();
+    n = len > 0 ? n / len : Vec3d(0, 0, 0);
+  }
+  return g;
+}
+
+// kappa_p: mean over the incident edges of |n_a - n_b| / |p_a - p_b| (exact
+// 1/R on a sampled sphere of radius R), then half-step smoothing sweeps.
+std::vector<double> edge_curvature(const TriMesh& tri, const std::vector<Vec3>& points, const Geometry& g,
+                                   int sweeps) {
+  const std::size_t n = tri.n_vertices();
+  std::vector<double> sum(n, 0.0);
+  std::vector<int> degree(n, 0);
+  for (auto e : tri.edges()) {
+    const int a = e.v0().idx(), b = e.v1().idx();
+    const double len = (to_d(points[a]) - to_d(points[b])).norm();
+    const double k = len > 0 ? (g.normal[a] - g.normal[b]).norm() / len : 0.0;
+    sum[a] += k;
+    sum[b] += k;
+    ++degree[a];
+    ++degree[b];
+  }
+  std::vector<double> kappa(n, 0.0);
+  for (std::size_t v = 0; v < n; ++v) kappa[v] = degree[v] > 0 ? sum[v] / degree[v] : 0.0;
+  for (int s = 0; s < sweeps; ++s) {
+    std::vector<double> ring(n, 0.0);
+    for (auto e : tri.edges()) {
+      ring[e.v0().idx()] += kappa[e.v1().idx()];
+      ring[e.v1().idx()] += kappa[e.v0().idx()];
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+      if (degree[v] > 0) kappa[v] = 0.5 * (kappa[v] + ring[v] / degree[v]);
+    }
+  }
+  return kappa;
+}
+
+double largest_side(const std::vector<Vec3>& points, const TriMesh& tri) {
+  Vec3d lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+  for (auto v : tri.vertices()) {
+    lo.minimize(to_d(points[v.idx()]));
+    hi.maximize(to_d(points[v.idx()]));
+  }
+  const Vec3d size = hi - lo;
+  const double side = std::max({size[0], size[1], size[2]});
+  return side > 0 ? side : 1.0;
+}
+
+}  // namespace
+
+void validate(const SizingOptions& o) {
+  if (!(o.curvature_floor > 0.f && o.curvature_floor <= 100.f)) {
+    throw ConfigError("sizing curvature_floor must be in (0, 100], got " + std::to_string(o.curvature_floor));
+  }
+  if (o.smoothing_sweeps < 0 || o.smoothing_sweeps > 100) {
+    throw ConfigError("sizing smoothing_sweeps must be in [0, 100], got " + std::to_string(o.smoothing_sweeps));
+  }
+  if (!(o.min_length >= 0.f && o.min_length < 1.f)) {
+    throw ConfigError("sizing min_length must be in [0, 1) (a fraction of the bounding box), got " +
+                      std::to_string(o.min_length));
+  }
+}
+
+SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
+                           const SizingOptions& options) {
+  validate(options);
+  const TriMesh& tri = mesh.tri();
+  const std::vector<Vec3> points = remesh_detail::positions_by_handle(tri, positions, "sizing positions");
+  SizingField field;
+  field.target_vertices = target_vertices;
+  const auto handles = remesh_detail::live_vertices(tri);
+  if (handles.empty()) return field;
+  const Geometry g = geometry(tri, points);
+  const std::vector<double> kappa = edge_curvature(tri, points, g, options.smoothing_sweeps);
+
+  // Area-weighted mean curvature sets the floor; a face's curvature is its corners' mean.
+  double area_sum = 0, kappa_area = 0;
+  std::vector<double> face_kappa(tri.n_faces(), 0.0);
+  for (auto f : tri.faces()) {
+    double k = 0;
+    for (auto v : f.vertices()) k += kappa[v.idx()] / 3.0;
+    face_kappa[f.idx()] = k;
+    area_sum += g.area[f.idx()];
+    kappa_area += g.area[f.idx()] * k;
+  }
+  const double mean_kappa = area_sum > 0 ? kappa_area / area_sum : 0.0;
+  const double side = largest_side(points, tri);
+  // No curvature anywhere (a plane): a floor of one over the box side.
+  const double floor = mean_kappa > 0 ? options.curvature_floor * mean_kappa : 1.0 / side;
+
+  // An isotropic mesh with edge length h has 2 / (sqrt(3) h^2) vertices per
+  // unit area; with h = c / sqrt(kappa + floor) the count is
+  // (2 / sqrt(3)) sum_f A_f (kappa_f + floor) / c^2: solve for c.
+  double weighted = 0;
+  for (auto f : tri.faces()) weighted += g.area[f.idx()] * (face_kappa[f.idx()] + floor);
+  const double c = std::sqrt(2.0 / std::sqrt(3.0) * weighted / static_cast<double>(std::max<std::size_t>(1, target_vertices)));
+  const double min_length = options.min_length * side;
+  for (auto v : handles) {
+    field.ids.push_back(mesh.id(v));
+    field.curvature.push_back(static_cast<float>(kappa[v.idx()]));
+    field.target_length.push_back(static_cast<float>(std::max(min_length, c / std::sqrt(kappa[v.idx()] + floor))));
+  }
+  return field;
+}
+
+}  // namespace r3m

@@ -1,0 +1,62 @@
+#pragma once
+/// The remeshing ablation (issue 11's protocol): decimate a detailed mesh to
+/// a coarse input, stylize the coarse copy with the detailed mesh as target
+/// guidance, and measure how close each variant ends to the detailed mesh.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "r3m/eval/mesh_compare.h"
+#include "r3m/mesh/mesh.h"
+#include "r3m/stylize/config.h"
+
+namespace r3m {
+
+/// What a row of the ablation ran.
+enum class AblationVariant {
+  kInput,       ///< the coarse input itself, no optimization
+  kRemeshOff,   ///< stylized with remeshing off
+  kRemeshOn,    ///< stylized with remeshing on (the config's remesh options)
+  kSubdivided,  ///< the coarse input subdivided 1:4, stylized with remeshing off
+};
+
+/// "input", "off", "on", "subdiv".
+std::string variant_name(AblationVariant variant);
+/// Inverse of variant_name; throws ConfigError naming the valid names.
+AblationVariant parse_variant(const std::string& name);
+
+struct AblationOptions {
+  /// Vertices of the decimated input (default 300).
+  std::size_t coarse_vertices = 300;
+  /// Everything else of a run (iterations, seed, remesh options, ...); the
+  /// variants override only `remesh`, and the guidance is the detailed mesh.
+  StylizeConfig config;
+  /// Variants to run, in table order.
+  std::vector<AblationVariant> variants = {AblationVariant::kInput, AblationVariant::kRemeshOff,
+                                           AblationVariant::kRemeshOn, AblationVariant::kSubdivided};
+  /// Sampling of the two metrics.
+  CompareOptions compare;
+};
+
+/// One row: a variant of one mesh, measured against the detailed mesh.
+struct AblationRow {
+  std::string mesh;  ///< the mesh's name
+  AblationVariant variant = AblationVariant::kInput;
+  std::size_t vertices_start = 0, vertices_end = 0;
+  MeshComparison metrics;
+  double seconds = 0;  ///< wall time of the run (0 for the input row)
+};
+
+/// Called after each row (progress output).
+using AblationProgress = std::function<void(const AblationRow&)>;
+
+/// Runs every variant of `options` on `detailed` (named `name`). Throws
+/// InputError when the mesh cannot be decimated or sampled.
+std::vector<AblationRow> run_ablation(const std::string& name, const Mesh& detailed, const AblationOptions& options,
+                                      const AblationProgress& progress = {});
+
+/// The rows as a Markdown table (Chamfer in units of 1e-5).
+std::string ablation_table(const std::vector<AblationRow>& rows);
+
+}  // namespace r3m

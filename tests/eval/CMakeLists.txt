@@ -1,0 +1,2 @@
+# Eval module: decimation, 1:4 subdivision, surface sampling, mesh metrics.
+r3m_add_test_suite(r3m_test_eval test_eval.cpp)

@@ -1,0 +1,166 @@
+// The target-length rule: the sizing field, the vertex budget and the passes
+// that follow it.
+#include <ATen/ATen.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "r3m/core/errors.h"
+#include "r3m/mesh/mesh_tensors.h"
+#include "r3m/mesh/primitives.h"
+#include "r3m/mesh/stats.h"
+#include "r3m/remesh/quality.h"
+#include "r3m/remesh/remesh.h"
+#include "r3m/remesh/sizing.h"
+#include "remesh_test_util.h"
+
+namespace r3m {
+namespace {
+
+double mean(const std::vector<float>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / v.size(); }
+
+double mean_edge_length(const Mesh& mesh) {
+  double sum = 0;
+  for (auto e : mesh.tri().edges()) sum += mesh.tri().calc_edge_length(e);
+  return sum / static_cast<double>(mesh.n_edges());
+}
+
+TEST(Sizing, SphereCurvatureIsOneOverTheRadiusAndTargetsAreUniform) {
+  const Mesh sphere = make_icosphere(4, 2.f);
+  const SizingField field = compute_sizing(sphere, test::positions_of(sphere), sphere.n_vertices());
+  ASSERT_EQ(field.curvature.size(), sphere.n_vertices());
+  for (float k : field.curvature) EXPECT_NEAR(k, 0.5f, 0.05f);
+  const auto [lo, hi] = std::minmax_element(field.target_length.begin(), field.target_length.end());
+  EXPECT_LT(*hi / *lo, 1.1f);
+  // Asked for the count it has, a uniform mesh's targets are its own edges.
+  EXPECT_NEAR(mean(field.target_length), mean_edge_length(sphere), 0.15 * mean_edge_length(sphere));
+  // Four times the vertices: half the length.
+  const SizingField finer = compute_sizing(sphere, test::positions_of(sphere), 4 * sphere.n_vertices());
+  EXPECT_NEAR(mean(finer.target_length), 0.5 * mean(field.target_length), 1e-3 * mean(field.target_length));
+}
+
+TEST(Sizing, BentRegionsGetShorterTargets) {
+  const Mesh sphere = make_icosphere(3);
+  const at::Tensor bumpy = test::bumpy_positions(sphere, 0.05f, 0.25f);  // bumps on the cap y > 0.25 only
+  const SizingField field = compute_sizing(sphere, bumpy, sphere.n_vertices());
+  const at::Tensor p = test::positions_of(sphere);
+  double cap = 0, rest = 0, cap_kappa = 0, rest_kappa = 0;
+  int n_cap = 0, n_rest = 0;
+  for (int64_t i = 0; i < p.size(0); ++i) {
+    const bool on_cap = p[i][1].item<float>() > 0.3f;
+    (on_cap ? cap : rest) += field.target_length[i];
+    (on_cap ? cap_kappa : rest_kappa) += field.curvature[i];
+    (on_cap ? n_cap : n_rest) += 1;
+  }
+  // Measured: curvature 2.9 on the cap vs the sphere's 1/R = 2, targets 11 % shorter.
+  EXPECT_GT(cap_kappa / n_cap, 1.3 * rest_kappa / n_rest);
+  EXPECT_LT(cap / n_cap, 0.95 * rest / n_rest);
+}
+
+TEST(Sizing, BadOptionsAreConfigErrors) {
+  const Mesh sphere = make_icosphere(1);
+  SizingOptions o;
+  o.curvature_floor = 0.f;
+  EXPECT_THROW(compute_sizing(sphere, test::positions_of(sphere), 10, o), ConfigError);
+  o = {};
+  o.min_length = 1.f;
+  EXPECT_THROW(validate(o), ConfigError);
+  EXPECT_NO_THROW(validate(SizingOptions{}));
+}
+
+TEST(VertexBudget, IsAMultipleOfTheInputCappedByMaxVertices) {
+  RemeshOptions o;
+  o.budget_factor = 3.5f;
+  EXPECT_EQ(vertex_budget(300, o), 1050u);
+  o.max_vertices = 1000;
+  EXPECT_EQ(vertex_budget(300, o), 1000u);
+  o = {};
+  o.growth_per_pass = 0.25f;
+  EXPECT_EQ(pass_target_vertices(300, 300, o), 375u);   // grows by a quarter
+  EXPECT_EQ(pass_target_vertices(1000, 300, o), 1050u); // then stops at the budget
+  EXPECT_EQ(pass_target_vertices(1100, 300, o), 1050u); // over it: only collapses
+}
+
+TEST(VertexBudget, OptionsOutOfRangeAreConfigErrorsNamingTheField) {
+  auto message = [](RemeshOptions o) {
+    try {
+      validate(o);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  RemeshOptions o;
+  o.budget_factor = 0.5f;
+  EXPECT_NE(message(o).find("budget_factor"), std::string::npos);
+  o = {};
+  o.growth_per_pass = 0.f;
+  EXPECT_NE(message(o).find("growth_per_pass"), std::string::npos);
+  o = {};
+  o.split_length_factor = 1.f;
+  EXPECT_NE(message(o).find("split_length_factor"), std::string::npos);
+  o = {};
+  o.collapse_short_factor = 1.f;
+  EXPECT_NE(message(o).find("collapse_short_factor"), std::string::npos);
+  o = {};
+  o.max_collapse_fraction = 2.f;
+  EXPECT_NE(message(o).find("max_collapse_fraction"), std::string::npos);
+  o = {};
+  o.sizing.curvature_floor = -1.f;
+  EXPECT_NE(message(o).find("curvature_floor"), std::string::npos);
+}
+
+// Passes on a static bumpy sphere: growth per pass, the budget, and where
+// the new vertices go.
+TEST(TargetLengthPass, SplitsWhereTheSurfaceBendsAndStopsAtTheBudget) {
+  Mesh sphere = make_icosphere(2);  // 162 vertices
+  const std::size_t input = sphere.n_vertices();
+  RemeshOptions o;
+  std::size_t cap_splits = 0, all_splits = 0;
+  for (int pass = 0; pass < 12; ++pass) {
+    SCOPED_TRACE("pass " + std::to_string(pass));
+    const std::size_t before = sphere.n_vertices();
+    const RemeshReport r = remesh(sphere, test::bumpy_positions(sphere, 0.05f, 0.25f), o, input);
+    EXPECT_LE(r.vertices_after, r.target_vertices);
+    EXPECT_LE(r.target_vertices, vertex_budget(input, o));
+    EXPECT_LE(r.collapses.size(), static_cast<std::size_t>(o.max_collapse_fraction * before));
+    for (const SplitRecord& s : r.splits) cap_splits += s.position[1] > 0.2f;
+    all_splits += r.splits.size();
+    const MeshStats stats = compute_stats(sphere);
+    ASSERT_TRUE(stats.manifold);
+    ASSERT_EQ(stats.euler, 2);
+  }
+  // The budget fills (within one pass's rounding) and no further.
+  EXPECT_LE(sphere.n_vertices(), vertex_budget(input, o));
+  EXPECT_GE(sphere.n_vertices(), vertex_budget(input, o) * 9 / 10);
+  // The cap (y > 0.25, about a third of the sphere's area) gets most splits.
+  EXPECT_GT(cap_splits, all_splits / 2);
+}
+
+TEST(TargetLengthPass, RelocationKeepsAnglesAtLeastAsLargeAsMidpointSplits) {
+  auto smallest_angle_after_passes = [](bool relocate) {
+    Mesh sphere = make_icosphere(2);
+    const std::size_t input = sphere.n_vertices();
+    RemeshOptions o;
+    o.relocate = relocate;
+    for (int pass = 0; pass < 6; ++pass) remesh(sphere, test::bumpy_positions(sphere, 0.05f, 0.25f), o, input);
+    return min_angle_degrees(sphere.tri());
+  };
+  const double midpoint = smallest_angle_after_passes(false), relocated = smallest_angle_after_passes(true);
+  EXPECT_GE(relocated, midpoint) << "smallest angle " << midpoint << " -> " << relocated;
+}
+
+TEST(TargetLengthPass, AUniformStaticMeshAtItsBudgetIsLeftAlone) {
+  Mesh sphere = make_icosphere(3);
+  RemeshOptions o;
+  o.budget_factor = 1.f;  // budget = the input: nothing to add
+  o.flip = false;
+  const RemeshReport r = remesh(sphere, test::positions_of(sphere), o);
+  EXPECT_TRUE(r.splits.empty());
+  EXPECT_LE(r.collapses.size(), 1u);
+}
+
+}  // namespace
+}  // namespace r3m
