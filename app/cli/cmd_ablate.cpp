@@ -20,7 +20,7 @@ namespace {
 
 struct AblateArgs {
   std::vector<std::string> meshes;
-  std::string config_file, out;
+  std::string config_file, out, meshes_out;
   std::vector<std::string> variants;
   std::vector<std::pair<std::string, std::string>> fields;  // dotted name, raw value
   std::size_t coarse = 300;
@@ -37,6 +37,10 @@ AblationOptions make_options(const AblateArgs& a) {
   validate(options.config);
   options.coarse_vertices = a.coarse;
   options.compare.samples = a.samples;
+  if (!a.meshes_out.empty()) {
+    std::filesystem::create_directories(a.meshes_out);
+    options.save_dir = a.meshes_out;
+  }
   if (!a.variants.empty()) {
     options.variants.clear();
     for (const std::string& v : a.variants) options.variants.push_back(parse_variant(v));
@@ -92,6 +96,7 @@ Command add_ablate_command(CLI::App& app) {
   sub->add_option("--variants", args->variants, "Variants to run: input off on subdiv (default all)");
   sub->add_option("--config", args->config_file, "JSON config of the runs; --<field> options override it");
   sub->add_option("--out", args->out, "Also write the table (or JSON) to this file, atomically");
+  sub->add_option("--meshes-out", args->meshes_out, "Write each row's mesh here as <mesh>_<variant>.ply");
   sub->add_flag("--json", args->json, "Print the rows as JSON instead of a Markdown table");
   add_config_field_options(sub, args->fields);
   return {sub, [args] { return run_ablate(*args); }};

@@ -146,7 +146,9 @@ void expect_growth_where_it_bends(const Mesh& start, int64_t iterations) {
 
 TEST(RemeshingUnderClip, CubeGrowsWhereItBends) { expect_growth_where_it_bends(make_cube(), 30); }
 
-TEST(RemeshingUnderClip, IcosphereGrowsWhereItBends) { expect_growth_where_it_bends(make_icosphere(2), 30); }
+// The sphere is uniformly curved until the style bends it (measured here:
+// curvature spreads from 1.9-2.0 to 1.8-5.1 around iteration 50), so 60.
+TEST(RemeshingUnderClip, IcosphereGrowsWhereItBends) { expect_growth_where_it_bends(make_icosphere(2), 60); }
 
 }  // namespace
 }  // namespace r3m

@@ -8,6 +8,7 @@
 #include "r3m/core/errors.h"
 #include "r3m/eval/coarsen.h"
 #include "r3m/guidance/target_guidance.h"
+#include "r3m/mesh/io.h"
 #include "r3m/stylize/session.h"
 
 namespace r3m {
@@ -70,6 +71,7 @@ std::vector<AblationRow> run_ablation(const std::string& name, const Mesh& detai
       row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
     }
     row.vertices_end = result.n_vertices();
+    if (!options.save_dir.empty()) save_mesh(result, options.save_dir / (name + "_" + variant_name(variant) + ".ply"));
     row.metrics = compare_meshes(result, detailed, options.compare);
     rows.push_back(row);
     if (progress) progress(row);

@@ -94,6 +94,7 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit("remesh_options.collapse", c.remesh_options.collapse);
   visit("remesh_options.flip", c.remesh_options.flip);
   visit("remesh_options.relocate", c.remesh_options.relocate);
+  visit("remesh_options.continue_surface", c.remesh_options.continue_surface);
   visit("render_every", c.render_every);
   visit("checkpoint_every", c.checkpoint_every);
   visit("threads", c.threads);

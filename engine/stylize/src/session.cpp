@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <unordered_map>
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
@@ -90,6 +91,56 @@ Stylized stylize(const NeuralStyleField& nsf, const MeshTensors& mesh, int64_t i
   const StyleSample style = nsf.forward(mesh.vertices, iteration, total);
   const at::Tensor normals = vertex_normals(mesh.vertices, mesh.faces);
   return {mesh.vertices + blend_displacement(style.displacements, normals, lambda), style.colors};
+}
+
+// Base and stylized position of every vertex, by id (what a remesh pass started from).
+struct PositionsById {
+  std::unordered_map<VertexId, std::pair<Vec3, Vec3>> of;
+};
+
+PositionsById positions_by_id(const Mesh& base, const at::Tensor& stylized) {
+  PositionsById out;
+  const at::Tensor s = stylized.contiguous();
+  const float* p = s.data_ptr<float>();
+  int64_t row = 0;
+  for (auto v : base.tri().vertices()) {
+    out.of.emplace(base.id(v), std::make_pair(base.tri().point(v), Vec3(p[3 * row], p[3 * row + 1], p[3 * row + 2])));
+    ++row;
+  }
+  return out;
+}
+
+// A split vertex sits at its parents' base midpoint (plus the pass's
+// tangential relocation), but the style field between two vertices was never
+// trained there: on a coarse mesh its displacement can land anywhere, and the
+// stylized surface grows a spike where it should gain a vertex. Three
+// fixed-point steps move the new base vertex so that it lands where the
+// surface already was: the parents' stylized midpoint plus the same offset.
+void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const RemeshReport& report,
+                               const PositionsById& before, int64_t iteration, int64_t total, double lambda) {
+  std::unordered_map<VertexId, int64_t> row_of;
+  int64_t row = 0;
+  for (auto v : base.tri().vertices()) row_of.emplace(base.id(v), row++);
+  std::vector<int64_t> rows;
+  std::vector<float> goal;
+  for (const SplitRecord& split : report.splits) {
+    const auto a = before.of.find(split.parents[0]), b = before.of.find(split.parents[1]);
+    const auto r = row_of.find(split.id);
+    if (a == before.of.end() || b == before.of.end() || r == row_of.end()) continue;
+    const Vec3 offset = split.position - (a->second.first + b->second.first) * 0.5f;
+    const Vec3 g = (a->second.second + b->second.second) * 0.5f + offset;
+    rows.push_back(r->second);
+    goal.insert(goal.end(), {g[0], g[1], g[2]});
+  }
+  if (rows.empty()) return;
+  const at::Tensor index = at::tensor(rows, at::kLong);
+  const at::Tensor target = at::tensor(goal, at::kFloat).view({-1, 3});
+  MeshTensors t = to_tensors(base);
+  for (int step = 0; step < 3; ++step) {
+    const at::Tensor styled = stylize(nsf, t, iteration, total, lambda).vertices.index_select(0, index);
+    t.vertices.index_add_(0, index, target - styled);
+  }
+  set_positions(base, t.vertices);
 }
 
 }  // namespace
@@ -243,6 +294,7 @@ IterationLog Session::step() {
     o.has_prior = true;
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
+    const PositionsById before = positions_by_id(o.base, o.stylized);
     o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices);
     o.last_remesh_iteration = log.iteration;
     carry_over(o.prior, o.last_remesh);
@@ -251,6 +303,9 @@ IterationLog Session::step() {
       o.refresh_topology();
       // Topology changed: re-query the NSF so the snapshot matches the new mesh.
       torch::NoGradGuard no_grad;
+      if (c.remesh_options.continue_surface) {
+        continue_stylized_surface(o.base, o.nsf, o.last_remesh, before, o.iteration, c.iterations, log.lambda);
+      }
       const Stylized now = stylize(o.nsf, to_tensors(o.base), o.iteration, c.iterations, log.lambda);
       o.stylized = now.vertices;
       o.colors = now.colors;

@@ -102,6 +102,10 @@ struct RemeshOptions {
   /// (Palfinger's tangential relocation, on the new vertices only so that
   /// the NSF's inputs elsewhere stay where it learned them).
   bool relocate = true;
+  /// During a run: place each split vertex's base position so that the
+  /// style field puts it on the stylized surface its parents spanned
+  /// (default true; the Session applies it, a static pass ignores it).
+  bool continue_surface = true;
 };
 
 /// A vertex added by a split, at the midpoint of its parents' base positions.

@@ -3,6 +3,7 @@
 /// a coarse input, stylize the coarse copy with the detailed mesh as target
 /// guidance, and measure how close each variant ends to the detailed mesh.
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -37,6 +38,8 @@ struct AblationOptions {
                                            AblationVariant::kRemeshOn, AblationVariant::kSubdivided};
   /// Sampling of the two metrics.
   CompareOptions compare;
+  /// When set, each row's mesh is written here as <mesh>_<variant>.ply, to look at.
+  std::filesystem::path save_dir;
 };
 
 /// One row: a variant of one mesh, measured against the detailed mesh.

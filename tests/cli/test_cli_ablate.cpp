@@ -1,0 +1,62 @@
+// textr3mesh-cli ablate, run as a subprocess on a tiny budget.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "../common/temp_dir.h"
+#include "cli_runner.h"
+
+namespace r3m {
+namespace {
+
+using testing::run_cli;
+using testing::TempDir;
+
+const std::string kSuzanne = std::string(R3M_SHARED_DATA) + "/meshes/suzanne.obj";
+const std::string kTiny =
+    " --coarse 120 --iters 3 --samples 2000 --render-size 32 --n-views 2 --nsf-width 32 --nsf-fourier-features 16";
+
+TEST(CliAblate, JsonRowsPerVariantWithTheirMeasurements) {
+  TempDir dir;
+  const std::string out = (dir / "rows.json").string();
+  const auto r = run_cli("ablate '" + kSuzanne + "' --json --out '" + out + "'" + kTiny);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rows = nlohmann::json::parse(r.out);
+  ASSERT_EQ(rows.size(), 4u);
+  const char* variants[] = {"input", "off", "on", "subdiv"};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i]["mesh"], "suzanne");
+    EXPECT_EQ(rows[i]["variant"], variants[i]);
+    EXPECT_GT(rows[i]["chamfer"].get<double>(), 0.0);
+    EXPECT_GT(rows[i]["normal_consistency"].get<double>(), 0.5);
+    EXPECT_LE(rows[i]["normal_consistency"].get<double>(), 1.0);
+  }
+  EXPECT_LE(rows[0]["vertices_start"].get<int>(), 120);
+  // The subdivided input has V + E vertices: about four times as many.
+  EXPECT_GT(rows[3]["vertices_start"].get<int>(), 3 * rows[0]["vertices_start"].get<int>());
+  std::ifstream written(out);
+  std::stringstream text;
+  text << written.rdbuf();
+  EXPECT_EQ(text.str(), r.out);
+}
+
+TEST(CliAblate, MarkdownTableAndBadInputs) {
+  auto r = run_cli("ablate '" + kSuzanne + "' --variants input" + kTiny);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("| suzanne | input |"), std::string::npos) << r.out;
+  for (const std::string args : {"ablate '" + kSuzanne + "' --variants bogus" + kTiny,
+                                 "ablate /nonexistent.obj" + kTiny,
+                                 "ablate '" + kSuzanne + "' --coarse 2",
+                                 "ablate '" + kSuzanne + "' --remesh-options-budget-factor 0.5" + kTiny}) {
+    r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace r3m
