@@ -1,4 +1,4 @@
-// textr3mesh-cli info MESH [--json]: statistics and validation findings.
+// textr3mesh-cli info MESH [--json] [--lenient]: statistics and validation findings.
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +14,7 @@ namespace {
 struct InfoArgs {
   std::string mesh;
   bool json = false;
+  LoadOptions load;
 };
 
 nlohmann::json vec_json(const Vec3& v) { return {v[0], v[1], v[2]}; }
@@ -62,8 +63,11 @@ Command add_info_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("info", "Mesh statistics and validation findings");
   sub->add_option("mesh", args->mesh, "Mesh file (.obj, .ply, .off, .stl)")->required();
   sub->add_flag("--json", args->json, "Print one JSON object");
+  sub->add_flag("--lenient", args->load.lenient,
+                "Accept recoverable file defects (lone CR line endings, missing endsolid, unknown OBJ "
+                "directives, short faces, trailing data), each listed as a warning");
   return {sub, [args] {
-            const BuiltMesh built = load_mesh(args->mesh);
+            const BuiltMesh built = load_mesh(args->mesh, args->load);
             const nlohmann::json j = info_json(args->mesh, compute_stats(built.mesh), built);
             print(args->json ? j.dump() + "\n" : info_text(j));
             return 0;

@@ -53,12 +53,12 @@ TEST(BadInput, BinaryGarbageObj) {
 
 TEST(BadInput, BinaryGarbagePly) {
   TempDir dir;
-  expect_load_error<ParseError>(dir.write("garbage.ply", std::string(2000, '\x9c')), "could not be parsed");
+  expect_load_error<ParseError>(dir.write("garbage.ply", std::string(2000, '\x9c')), "first line must be 'ply'");
 }
 
 TEST(BadInput, TextThatIsNotObj) {
   TempDir dir;
-  expect_load_error<ParseError>(dir.write("letter.obj", "Dear user,\nthis is not a mesh.\n"), "not an OBJ mesh");
+  expect_load_error<ParseError>(dir.write("letter.obj", "Dear user,\nthis is not a mesh.\n"), "unknown OBJ directive");
 }
 
 TEST(BadInput, TruncatedBinaryPly) {

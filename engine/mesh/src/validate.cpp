@@ -371,6 +371,7 @@ BuiltMesh build_mesh(const MeshSoup& soup, const std::string& source) {
   check_soup(soup, source);
   BuiltMesh out;
   ValidationReport& report = out.report;
+  report.warnings = soup.warnings;
   std::vector<Tri> tris = drop_bad_faces(triangulate(soup, source, report), soup.positions, report);
   if (tris.empty()) {
     throw EmptyMeshError("'" + source + "' has no usable faces: all " + std::to_string(soup.polygon_sizes.size()) +

@@ -1,6 +1,7 @@
 #pragma once
-/// Mesh files: OBJ (tinyobjloader), PLY, OFF and STL (OpenMesh IO) in; OBJ
-/// with per-vertex colors and binary PLY out, written atomically.
+/// Mesh files: OBJ, PLY (ascii/binary), OFF and STL (ascii/binary) in, each
+/// read by the engine's own strict reader (docs/mesh.md); OBJ with per-vertex
+/// colors and binary PLY out, written atomically.
 #include <filesystem>
 #include <iosfwd>
 
@@ -9,13 +10,25 @@
 
 namespace r3m {
 
-/// Reads a mesh file as raw data, unvalidated. Throws FileNotFoundError,
-/// NotAFileError, FileAccessError, UnsupportedFormatError, EmptyMeshError (an
-/// empty file) or ParseError (garbage, truncated, malformed).
-MeshSoup read_mesh_soup(const std::filesystem::path& path);
+/// How strictly a mesh file is read.
+struct LoadOptions {
+  /// Accept recoverable defects (lone CR line endings, a missing `endsolid`,
+  /// unknown OBJ directives, faces with fewer than 3 corners, data after the
+  /// last element) and list each kind as a warning, instead of refusing the file.
+  bool lenient = false;
+};
 
-/// Reads, validates and repairs a mesh file (see build_mesh).
-BuiltMesh load_mesh(const std::filesystem::path& path);
+/// Reads a mesh file as raw data, unvalidated: exactly what the file holds,
+/// or an error naming the file and the line/column (text) or element (binary).
+/// Throws FileNotFoundError, NotAFileError, FileAccessError,
+/// UnsupportedFormatError, EmptyMeshError (an empty file), ParseError
+/// (garbage, truncated, malformed, a number that is not a whole token of its
+/// type or overflows it), NonFiniteError, IndexRangeError.
+MeshSoup read_mesh_soup(const std::filesystem::path& path, const LoadOptions& options = {});
+
+/// Reads, validates and repairs a mesh file (see build_mesh). Defects a
+/// lenient read accepted come first in the report's warnings.
+BuiltMesh load_mesh(const std::filesystem::path& path, const LoadOptions& options = {});
 
 /// Writes `mesh` as OBJ (`v x y z r g b` when it has colors) or binary PLY
 /// (uchar colors), chosen by the extension, atomically (temp file + rename).

@@ -20,9 +20,10 @@ namespace r3m {
 /// Raw mesh data as read from a file, before any validation.
 struct MeshSoup {
   std::vector<Vec3> positions;
-  std::vector<Vec3> colors;            ///< empty, or one per position
-  std::vector<std::int64_t> indices;   ///< polygon corners, 0-based, concatenated
+  std::vector<Vec3> colors;                  ///< empty, or one per position
+  std::vector<std::int64_t> indices;         ///< polygon corners, 0-based, concatenated
   std::vector<std::uint32_t> polygon_sizes;  ///< corners per polygon
+  std::vector<std::string> warnings;         ///< what the reader accepted but the file did not say exactly
 };
 
 /// What validation found and repaired.

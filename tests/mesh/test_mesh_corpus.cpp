@@ -1,0 +1,220 @@
+// The differential corpus of tests/data (written by generate_mesh_corpus.py):
+// every malformed file is refused with one line naming the file and the
+// problem (strict), and gets what expected.tsv says under --lenient; every
+// well-formed file reads to the counts this test finds on its own.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "r3m/core/errors.h"
+#include "r3m/mesh/io.h"
+
+namespace r3m {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = fs::path(R3M_SOURCE_DIR) / "tests" / "data";
+
+struct Expectation {
+  std::string file, strict, lenient;  // lenient: "accept" or a phrase of the error
+};
+
+std::vector<Expectation> expectations() {
+  std::vector<Expectation> rows;
+  std::ifstream in(kData / "mesh_malformed" / "expected.tsv");
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    Expectation e;
+    std::getline(fields, e.file, '\t');
+    std::getline(fields, e.strict, '\t');
+    std::getline(fields, e.lenient, '\t');
+    rows.push_back(e);
+  }
+  return rows;
+}
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The error message of loading `path`, or "" when it loads.
+std::string load_error(const fs::path& path, bool lenient) {
+  try {
+    load_mesh(path, LoadOptions{lenient});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MeshCorpus, EveryMalformedFileIsListed) {
+  std::set<std::string> listed;
+  for (const auto& e : expectations()) listed.insert(e.file);
+  EXPECT_GE(listed.size(), 90u);
+  for (const auto& entry : fs::directory_iterator(kData / "mesh_malformed")) {
+    const std::string name = entry.path().filename().string();
+    if (name == "expected.tsv") continue;
+    EXPECT_TRUE(listed.count(name)) << name << " has no row in expected.tsv";
+  }
+}
+
+TEST(MeshCorpus, MalformedFilesAreRefusedWithOneLineNamingTheProblem) {
+  for (const auto& e : expectations()) {
+    const fs::path path = kData / "mesh_malformed" / e.file;
+    const std::string message = load_error(path, false);
+    ASSERT_FALSE(message.empty()) << e.file << " was accepted";
+    EXPECT_NE(message.find(e.strict), std::string::npos) << e.file << ": " << message;
+    EXPECT_NE(message.find(e.file), std::string::npos) << e.file << ": the message names the file: " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << e.file << ": " << message;
+    EXPECT_EQ(message.find('\r'), std::string::npos) << e.file << ": " << message;
+  }
+}
+
+TEST(MeshCorpus, LenientAcceptsOnlyRecoverableDefectsAndSaysSo) {
+  for (const auto& e : expectations()) {
+    const fs::path path = kData / "mesh_malformed" / e.file;
+    if (e.lenient != "accept") {
+      const std::string message = load_error(path, true);
+      EXPECT_NE(message.find(e.lenient), std::string::npos) << e.file << " (lenient): " << message;
+      continue;
+    }
+    const BuiltMesh built = load_mesh(path, LoadOptions{true});
+    ASSERT_FALSE(built.report.warnings.empty()) << e.file;
+    EXPECT_EQ(built.report.warnings.front().rfind("lenient read: ", 0), 0u) << built.report.warnings.front();
+    EXPECT_GT(built.mesh.n_faces(), 0u);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Independent counts of the well-formed files
+// ---------------------------------------------------------------------------
+
+struct Counts {
+  std::size_t vertices = 0, faces = 0;
+};
+
+std::vector<std::string> words(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+Counts count_obj(const std::string& text) {
+  Counts c;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto w = words(line);
+    if (w.empty()) continue;
+    c.vertices += w[0] == "v";
+    c.faces += w[0] == "f";
+  }
+  return c;
+}
+
+Counts count_ply(const std::string& text) {
+  Counts c;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line) && line != "end_header";) {
+    const auto w = words(line);
+    if (w.size() == 3 && w[0] == "element" && w[1] == "vertex") c.vertices = std::stoul(w[2]);
+    if (w.size() == 3 && w[0] == "element" && w[1] == "face") c.faces = std::stoul(w[2]);
+  }
+  return c;
+}
+
+Counts count_off(const std::string& text) {
+  std::string no_comments;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind('#', 0) != 0) no_comments += line + "\n";
+  }
+  const auto w = words(no_comments);
+  return {std::stoul(w.at(1)), std::stoul(w.at(2))};
+}
+
+Counts count_stl(const std::string& bytes) {
+  Counts c;
+  std::set<std::string> corners;
+  if (bytes.find('\0') == std::string::npos) {
+    auto w = words(bytes);
+    for (auto& word : w) std::transform(word.begin(), word.end(), word.begin(), ::tolower);
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      c.faces += w[i] == "facet";
+      if (w[i] == "vertex") corners.insert(w.at(i + 1) + " " + w.at(i + 2) + " " + w.at(i + 3));
+    }
+  } else {
+    std::uint32_t n = 0;
+    std::memcpy(&n, bytes.data() + 80, 4);
+    c.faces = n;
+    for (std::uint32_t t = 0; t < n; ++t) {
+      for (int k = 0; k < 3; ++k) corners.insert(bytes.substr(84 + 50 * t + 12 + 12 * k, 12));
+    }
+  }
+  c.vertices = corners.size();
+  return c;
+}
+
+TEST(MeshCorpus, WellFormedFilesReadToIndependentCounts) {
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(kData / "mesh_wellformed")) {
+    const fs::path& path = entry.path();
+    const std::string bytes = slurp(path), ext = mesh_extension(path);
+    const Counts expected = ext == "obj"   ? count_obj(bytes)
+                            : ext == "ply" ? count_ply(bytes)
+                            : ext == "off" ? count_off(bytes)
+                                           : count_stl(bytes);
+    const MeshSoup soup = read_mesh_soup(path);
+    EXPECT_EQ(soup.positions.size(), expected.vertices) << path;
+    EXPECT_EQ(soup.polygon_sizes.size(), expected.faces) << path;
+    EXPECT_TRUE(soup.warnings.empty()) << path << ": " << soup.warnings.front();
+    EXPECT_NO_THROW(load_mesh(path)) << path;
+    ++files;
+  }
+  EXPECT_GE(files, 12u);
+}
+
+TEST(MeshCorpus, ColorsAndNegativeIndicesAreReadExactly) {
+  const MeshSoup obj = read_mesh_soup(kData / "mesh_wellformed" / "tetra.obj");
+  ASSERT_EQ(obj.colors.size(), 4u);
+  EXPECT_EQ(obj.colors[1], Vec3(0, 1, 0));
+  ASSERT_EQ(obj.indices.size(), 12u);
+  EXPECT_EQ(std::vector<std::int64_t>(obj.indices.begin() + 3, obj.indices.begin() + 6),
+            (std::vector<std::int64_t>{0, 1, 3}));
+  EXPECT_EQ(obj.positions[2], Vec3(0, 1, 0));
+
+  const MeshSoup ply = read_mesh_soup(kData / "mesh_wellformed" / "tetra_ascii.ply");
+  ASSERT_EQ(ply.colors.size(), 4u);
+  EXPECT_FLOAT_EQ(ply.colors[2][1], 120.f / 255.f);
+  const MeshSoup big = read_mesh_soup(kData / "mesh_wellformed" / "tetra_binary_be.ply");
+  const MeshSoup little = read_mesh_soup(kData / "mesh_wellformed" / "tetra_binary_le.ply");
+  EXPECT_EQ(big.positions, little.positions);
+  EXPECT_EQ(big.indices, little.indices);
+  const MeshSoup coff = read_mesh_soup(kData / "mesh_wellformed" / "tetra_coff.off");
+  ASSERT_EQ(coff.colors.size(), 4u);
+  EXPECT_EQ(coff.colors[0], Vec3(1, 0, 0));
+}
+
+TEST(MeshCorpus, MaterialLibrariesAreNeverOpened) {
+  // tetra.obj names /dev/zero as its mtllib; reading it would never end.
+  EXPECT_NO_THROW(load_mesh(kData / "mesh_wellformed" / "tetra.obj"));
+}
+
+TEST(MeshCorpus, DeviceFilesAreRefusedBeforeOpening) {
+  const fs::path link = fs::temp_directory_path() / ("r3m-zero-" + std::to_string(::getpid()) + ".obj");
+  fs::create_symlink("/dev/zero", link);
+  const std::string message = load_error(link, false);
+  fs::remove(link);
+  EXPECT_NE(message.find("not a regular file"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace r3m
