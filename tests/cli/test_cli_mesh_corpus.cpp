@@ -4,42 +4,23 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <future>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "../common/mesh_corpus.h"
 #include "cli_runner.h"
 
 namespace r3m {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::MalformedMesh;
 using testing::run_cli;
-const fs::path kData = fs::path(R3M_SOURCE_DIR) / "tests" / "data";
-
-struct Row {
-  std::string file, strict, lenient;
-};
-
-std::vector<Row> rows() {
-  std::vector<Row> out;
-  std::ifstream in(kData / "mesh_malformed" / "expected.tsv");
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    Row r;
-    std::getline(fields, r.file, '\t');
-    std::getline(fields, r.strict, '\t');
-    std::getline(fields, r.lenient, '\t');
-    out.push_back(r);
-  }
-  return out;
-}
+const fs::path kData = testing::kMeshCorpus;
 
 // Runs `info` on every row, a few processes at a time (each start loads libtorch).
-std::vector<testing::CliResult> info_of_all(const std::vector<Row>& all) {
+std::vector<testing::CliResult> info_of_all(const std::vector<MalformedMesh>& all) {
   std::vector<testing::CliResult> results(all.size());
   constexpr std::size_t kParallel = 4;
   for (std::size_t start = 0; start < all.size(); start += kParallel) {
@@ -55,11 +36,11 @@ std::vector<testing::CliResult> info_of_all(const std::vector<Row>& all) {
 }
 
 TEST(CliMeshCorpus, MalformedFilesExit2WithOneLine) {
-  const auto all = rows();
+  const auto all = testing::malformed_meshes();
   ASSERT_GE(all.size(), 90u);
   const auto results = info_of_all(all);
   for (std::size_t i = 0; i < all.size(); ++i) {
-    const Row& r = all[i];
+    const MalformedMesh& r = all[i];
     const auto& result = results[i];
     EXPECT_EQ(result.exit_code, 2) << r.file << ": " << result.err;
     EXPECT_EQ(result.err_lines(), 1) << r.file << ": " << result.err;
@@ -70,7 +51,7 @@ TEST(CliMeshCorpus, MalformedFilesExit2WithOneLine) {
 
 TEST(CliMeshCorpus, LenientListsEachAcceptedDefect) {
   int accepted = 0;
-  for (const Row& r : rows()) {
+  for (const MalformedMesh& r : testing::malformed_meshes()) {
     if (r.lenient != "accept") continue;
     const auto result = run_cli("info --json --lenient '" + (kData / "mesh_malformed" / r.file).string() + "'");
     ASSERT_EQ(result.exit_code, 0) << r.file << ": " << result.err;

@@ -7,6 +7,10 @@ r3m_add_test_suite(r3m_tests_mesh
   test_tensors.cpp
   test_mesh_corpus.cpp)
 r3m_add_benchmark(r3m_bench_mesh bench_mesh.cpp)
+if(TARGET r3m_bench_mesh)
+  find_package(tinyobjloader REQUIRED)  # the same-run baseline of the OBJ reader
+  target_link_libraries(r3m_bench_mesh PRIVATE tinyobjloader::tinyobjloader)
+endif()
 
 # libFuzzer harness over the strict readers alone (no libtorch): configure
 # with CMAKE_CXX_COMPILER=clang++ and -DR3M_BUILD_FUZZERS=ON, then run e.g.

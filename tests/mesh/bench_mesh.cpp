@@ -1,10 +1,13 @@
 // Mesh core hot paths: loading + validation, tensor conversion, export, and
 // reading time per MB of every format from 100 KB to 50 MB (linear time).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
+#include <tiny_obj_loader.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -38,7 +41,20 @@ BENCHMARK(BM_LoadCandleObj)->Unit(benchmark::kMillisecond);
 // Read time per MB by format and size: a wavy n x n grid written in each
 // format (generated here, never committed); bytes_per_second should not
 // fall as the file grows.
+//
+// glibc hands buffers over 32 MB back to the kernel on free, so without
+// this every 50 MB iteration would touch fresh pages while smaller sizes
+// reuse the heap; on this sandboxed machine a fresh page costs ~24 us
+// (about 6 ms per MB), which would measure the kernel, not the reader.
+// Set R3M_BENCH_FRESH_PAGES=1 to measure with the default allocator.
 // ---------------------------------------------------------------------------
+
+const bool kHeapKept = [] {
+  if (std::getenv("R3M_BENCH_FRESH_PAGES")) return false;
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  return true;
+}();
 
 enum Format { kObj, kPlyAscii, kPlyBinary, kOff, kStlAscii, kStlBinary };
 const char* const kFormatExt[] = {"obj", "ply", "ply", "off", "stl", "stl"};
@@ -133,17 +149,40 @@ std::string grid_file_of_size(Format f, double bytes) {
   return grid_text(f, Grid{static_cast<int>(std::sqrt(bytes / per_vertex)) + 2});
 }
 
-void BM_ReadFormat(benchmark::State& state) {
+// Times `read` on a generated file of the benchmark's format and size.
+template <typename Read>
+void time_read(benchmark::State& state, Read&& read) {
   const auto format = static_cast<Format>(state.range(0));
   const std::string text = grid_file_of_size(format, static_cast<double>(state.range(1)) * 1024.0);
   const auto path =
       std::filesystem::temp_directory_path() / ("r3m-bench-" + std::to_string(::getpid()) + "." + kFormatExt[format]);
   std::ofstream(path, std::ios::binary) << text;
-  for (auto _ : state) benchmark::DoNotOptimize(r3m::read_mesh_soup(path).indices.size());
+  for (auto _ : state) benchmark::DoNotOptimize(read(path));
   std::filesystem::remove(path);
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
   state.counters["MB"] = static_cast<double>(text.size()) / 1e6;
+  state.counters["heap_kept"] = kHeapKept;
 }
+
+void BM_ReadFormat(benchmark::State& state) {
+  time_read(state, [](const std::filesystem::path& path) { return r3m::read_mesh_soup(path).indices.size(); });
+}
+
+// Baseline in the same run: tinyobjloader (the OBJ reader before the strict one).
+void BM_TinyObjLoader(benchmark::State& state) {
+  time_read(state, [](const std::filesystem::path& path) {
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warnings, errors;
+    tinyobj::LoadObj(&attrib, &shapes, &materials, &warnings, &errors, path.c_str(), nullptr, false);
+    return shapes.empty() ? 0 : shapes[0].mesh.indices.size();
+  });
+}
+BENCHMARK(BM_TinyObjLoader)
+    ->ArgsProduct({{kObj}, {100, 1024, 10 * 1024, 50 * 1024}})
+    ->ArgNames({"format", "KB"})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReadFormat)
     ->ArgsProduct({{kObj, kPlyAscii, kPlyBinary, kOff, kStlAscii, kStlBinary}, {100, 1024, 10 * 1024, 50 * 1024}})
     ->ArgNames({"format", "KB"})

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "../common/mesh_corpus.h"
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
 
@@ -19,26 +20,8 @@ namespace r3m {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(R3M_SOURCE_DIR) / "tests" / "data";
-
-struct Expectation {
-  std::string file, strict, lenient;  // lenient: "accept" or a phrase of the error
-};
-
-std::vector<Expectation> expectations() {
-  std::vector<Expectation> rows;
-  std::ifstream in(kData / "mesh_malformed" / "expected.tsv");
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    Expectation e;
-    std::getline(fields, e.file, '\t');
-    std::getline(fields, e.strict, '\t');
-    std::getline(fields, e.lenient, '\t');
-    rows.push_back(e);
-  }
-  return rows;
-}
+using testing::malformed_meshes;
+const fs::path kData = testing::kMeshCorpus;
 
 std::string slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -57,7 +40,7 @@ std::string load_error(const fs::path& path, bool lenient) {
 
 TEST(MeshCorpus, EveryMalformedFileIsListed) {
   std::set<std::string> listed;
-  for (const auto& e : expectations()) listed.insert(e.file);
+  for (const auto& e : malformed_meshes()) listed.insert(e.file);
   EXPECT_GE(listed.size(), 90u);
   for (const auto& entry : fs::directory_iterator(kData / "mesh_malformed")) {
     const std::string name = entry.path().filename().string();
@@ -67,7 +50,7 @@ TEST(MeshCorpus, EveryMalformedFileIsListed) {
 }
 
 TEST(MeshCorpus, MalformedFilesAreRefusedWithOneLineNamingTheProblem) {
-  for (const auto& e : expectations()) {
+  for (const auto& e : malformed_meshes()) {
     const fs::path path = kData / "mesh_malformed" / e.file;
     const std::string message = load_error(path, false);
     ASSERT_FALSE(message.empty()) << e.file << " was accepted";
@@ -79,7 +62,7 @@ TEST(MeshCorpus, MalformedFilesAreRefusedWithOneLineNamingTheProblem) {
 }
 
 TEST(MeshCorpus, LenientAcceptsOnlyRecoverableDefectsAndSaysSo) {
-  for (const auto& e : expectations()) {
+  for (const auto& e : malformed_meshes()) {
     const fs::path path = kData / "mesh_malformed" / e.file;
     if (e.lenient != "accept") {
       const std::string message = load_error(path, true);

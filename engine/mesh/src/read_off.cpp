@@ -56,6 +56,7 @@ class OffReader {
     check_size();
     soup_.positions.reserve(static_cast<std::size_t>(n_vertices_));
     soup_.polygon_sizes.reserve(static_cast<std::size_t>(n_faces_));
+    soup_.indices.reserve(3 * static_cast<std::size_t>(n_faces_));
     for (std::int64_t i = 0; i < n_vertices_; ++i) vertex(i);
     for (std::int64_t i = 0; i < n_faces_; ++i) face(i);
     if (scan_.next_line()) ctx_.defect(scan_.line(), "data after the last OFF face", "", "ignored");

@@ -364,7 +364,11 @@ class BodyReader {
     const PlyElement& v = h_.elements[l_.vertex];
     soup_.positions.reserve(static_cast<std::size_t>(v.count));
     if (l_.rgb[0] != kNone) soup_.colors.reserve(static_cast<std::size_t>(v.count));
-    if (l_.face != kNone) soup_.polygon_sizes.reserve(static_cast<std::size_t>(h_.elements[l_.face].count));
+    if (l_.face != kNone) {
+      const auto faces = static_cast<std::size_t>(h_.elements[l_.face].count);
+      soup_.polygon_sizes.reserve(faces);
+      soup_.indices.reserve(3 * faces);  // triangles are the common case; polygons grow it
+    }
     for (std::size_t e = 0; e < h_.elements.size(); ++e) {
       const PlyElement& el = h_.elements[e];
       for (std::int64_t i = 0; i < el.count; ++i) {

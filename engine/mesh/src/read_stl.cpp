@@ -21,7 +21,10 @@ namespace {
 class VertexMerger {
  public:
   explicit VertexMerger(MeshSoup& soup) : soup_(soup) {}
-  void reserve(std::size_t corners) { ids_.reserve(corners); }
+  void reserve(std::size_t corners) {
+    ids_.reserve(corners);
+    soup_.indices.reserve(corners);
+  }
 
   void add(const Vec3& p) {
     std::array<std::uint32_t, 3> key{};
