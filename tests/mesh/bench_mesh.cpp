@@ -157,6 +157,7 @@ void time_read(benchmark::State& state, Read&& read) {
   const auto path =
       std::filesystem::temp_directory_path() / ("r3m-bench-" + std::to_string(::getpid()) + "." + kFormatExt[format]);
   std::ofstream(path, std::ios::binary) << text;
+  benchmark::DoNotOptimize(read(path));  // warms the heap: a single timed iteration must not pay first-touch pages
   for (auto _ : state) benchmark::DoNotOptimize(read(path));
   std::filesystem::remove(path);
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
