@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/stats.h"
 
@@ -17,6 +18,16 @@ struct InfoArgs {
 };
 
 nlohmann::json vec_json(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
+// nlohmann::json::dump throws on invalid UTF-8; find out before any work.
+bool valid_utf8(const std::string& text) {
+  try {
+    (void)nlohmann::json(text).dump();
+    return true;
+  } catch (const nlohmann::json::type_error&) {
+    return false;
+  }
+}
 
 nlohmann::json info_json(const std::string& path, const MeshStats& s, const BuiltMesh& built) {
   return {{"file", path},
@@ -63,6 +74,9 @@ Command add_info_command(CLI::App& app) {
   sub->add_option("mesh", args->mesh, "Mesh file (.obj, .ply, .off, .stl)")->required();
   sub->add_flag("--json", args->json, "Print one JSON object");
   return {sub, [args] {
+            if (args->json && !valid_utf8(args->mesh))
+              throw InputError("the file name is not valid UTF-8, which JSON output cannot carry; rename the file "
+                               "or run info without --json");
             const BuiltMesh built = load_mesh(args->mesh);
             const nlohmann::json j = info_json(args->mesh, compute_stats(built.mesh), built);
             print(args->json ? j.dump() + "\n" : info_text(j));

@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
 #include "r3m/stylize/guidance_factory.h"
@@ -56,12 +57,38 @@ std::unique_ptr<Guidance> guidance_of_checkpoint(const fs::path& checkpoint) {
   return make_guidance(saved);
 }
 
-void prepare_out_dir(const fs::path& out, bool overwrite) {
-  if (fs::exists(out) && !fs::is_directory(out)) throw NotAFileError("--out '" + out.string() + "' is a file");
-  if (fs::exists(out) && !fs::is_empty(out) && !overwrite) {
+// Refuses an --out the run could not write to, before any work: the nearest
+// existing folder on its path must take a file (a probe, removed again).
+void check_out_writable(const fs::path& out) {
+  std::error_code ec;
+  fs::path existing = out.empty() ? fs::path(".") : out;
+  while (!fs::exists(existing, ec) && existing.has_parent_path() && existing.parent_path() != existing)
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec))
+    throw NotAFileError("--out '" + out.string() + "': '" + existing.string() + "' is not a folder");
+  const fs::path probe = existing / ".textr3mesh-write-test";
+  try {
+    write_file_atomically(probe, "");
+  } catch (const FileAccessError&) {
+    throw FileAccessError("--out '" + out.string() + "' is not writable ('" + existing.string() +
+                          "' takes no files); choose another folder");
+  }
+  fs::remove(probe, ec);
+}
+
+void create_out_dirs(const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out / "renders", ec);
+  if (ec) throw FileAccessError("cannot create --out '" + out.string() + "': " + ec.message());
+}
+
+void check_out_dir(const fs::path& out, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw NotAFileError("--out '" + out.string() + "' is a file");
+  if (fs::exists(out, ec) && !fs::is_empty(out, ec) && !overwrite) {
     throw InputError("--out '" + out.string() + "' is not empty; pass --overwrite to replace its files");
   }
-  fs::create_directories(out / "renders");
+  check_out_writable(out);
 }
 
 void report_progress(const IterationLog& log, int64_t total, double elapsed, bool terminal) {
@@ -87,13 +114,17 @@ bool gives_iterations(const StylizeArgs& args) {
 // its own config apart from the iteration budget.
 std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& config) {
   if (args.resume.empty()) {
+    check_out_dir(args.out, args.overwrite);
     BuiltMesh input = load_mesh(args.mesh);
     std::unique_ptr<Guidance> guidance = make_guidance(config);
-    prepare_out_dir(args.out, args.overwrite);
+    create_out_dirs(args.out);
     return std::make_unique<Session>(std::move(input.mesh), config, std::move(guidance));
   }
+  if (!args.mesh.empty())
+    throw ConfigError("--mesh is not used with --resume: the checkpoint holds its own mesh; drop --mesh");
   const fs::path checkpoint = fs::path(args.resume) / "checkpoint.pt";
   if (!fs::exists(checkpoint)) throw FileNotFoundError("no checkpoint.pt in --resume '" + args.resume + "'");
+  check_out_writable(args.out);
   const int64_t iterations = config.iterations;
   auto session = Session::resume(checkpoint, guidance_of_checkpoint(checkpoint));
   config = session->config();
@@ -101,7 +132,9 @@ std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& co
     session->set_field("iterations", std::to_string(iterations));
     config.iterations = iterations;
   }
-  fs::create_directories(fs::path(args.out) / "renders");
+  create_out_dirs(args.out);
+  remove_stale_temporaries(args.out);  // left by a killed run; the checkpoint's folder is cleaned by resume
+  remove_stale_temporaries(fs::path(args.out) / "renders");
   return session;
 }
 

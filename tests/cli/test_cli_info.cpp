@@ -52,6 +52,20 @@ TEST(CliInfo, BadInputsExit2WithOneLine) {
   }
 }
 
+TEST(CliInfo, NonUtf8FileNameExits2WithJsonAndWorksWithout) {
+  TempDir dir;
+  const std::string name = "caf\xe9.obj";  // Latin-1, not UTF-8
+  dir.write(name, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const std::string path = (dir / name).string();
+  auto r = run_cli("info --json '" + path + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err_lines(), 1) << r.err;
+  EXPECT_NE(r.err.find("not valid UTF-8"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  r = run_cli("info '" + path + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
 TEST(CliUsage, MissingArgumentsAndUnknownOptions) {
   for (const std::string args : {"", "info", "info --bogus x.obj", "nonsense", "generate sphere --out x.obj"}) {
     const auto r = run_cli(args);

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdlib>
+#include <vector>
 
 #include "../common/temp_dir.h"
 #include "cli_runner.h"
@@ -65,6 +67,87 @@ TEST(CliStylize, BadUsageExits2WithOneLineAndWritesNothing) {
   const auto r = run_cli("stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + dir.path().string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+}
+
+// Issue 18: values that used to be coerced or fail late; each is refused
+// before any work, with one line and exit 2, and nothing is created.
+TEST(CliStylize, CoercedValuesAndBadPathsExit2BeforeAnyWork) {
+  TempDir dir;
+  const std::string out = (dir / "out").string();
+  const std::string base = "stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + out + "'";
+  dir.write("file.txt", "x");
+  const std::pair<std::string, std::string> cases[] = {
+      {base + " --seed -1", "seed must be an integer in [0, 18446744073709551615]"},
+      {base + " --seed 18446744073709551616", "seed must be an integer"},
+      {base + " --iters 2.5", "iterations must be an integer"},
+      {base + " --n-views 1.5", "n_views must be an integer"},
+      {base + " --render-size 64.9", "render_size must be an integer"},
+      {base + " --remesh-options-collapse-rule bogus", "must be \"flat\" or \"literal\""},
+      {base + " --radius 1e300", "radius must be in (0, 9]"},
+      {base + " --radius 1e400", "radius must be a number a double can hold"},
+      {base + " --center-elev-deg 400", "center_elev_deg must be in [-90, 90]"},
+      {base + " --config '" + dir.path().string() + "'", "is not a regular file"},
+      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out /proc/r3m-no-such/run", "is not writable"},
+      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + (dir / "file.txt").string() + "/run'",
+       "is not a folder"},
+      {"stylize --resume '" + out + "' --mesh '" + kCube + "' --out '" + out + "'", "--mesh is not used with --resume"},
+  };
+  for (const auto& [args, part] : cases) {
+    const auto r = run_cli(args + kSmall);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(r.err_lines(), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(part), std::string::npos) << args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << args;
+  }
+}
+
+std::vector<std::string> temporaries_in(const std::filesystem::path& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp-") != std::string::npos) names.push_back(name);
+  }
+  return names;
+}
+
+// The resumed run's checkpoint write fails; the one before must survive.
+void expect_failed_checkpoint_keeps_the_previous(const std::string& limit_prefix, const std::filesystem::path& run) {
+  const std::string before = testing::slurp(run / "checkpoint.pt");
+  const auto r = testing::run_command(limit_prefix + "'" + R3M_CLI + "' stylize --resume '" + run.string() +
+                                      "' --iters 5 --out '" + run.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err_lines(), 1) << r.err;
+  EXPECT_NE(r.err.find("checkpoint.pt"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::slurp(run / "checkpoint.pt"), before) << "the previous checkpoint is intact";
+  EXPECT_TRUE(temporaries_in(run).empty()) << "no temporary left";
+}
+
+TEST(CliStylize, FileSizeLimitDuringACheckpointExits2AndKeepsThePrevious) {
+  TempDir dir;
+  const auto run = dir / "run";
+  ASSERT_EQ(run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + run.string() +
+                    "'" + kSmall)
+                .exit_code,
+            0);
+  // write() fails with EFBIG past 4 KiB, as it fails with ENOSPC on a full disk.
+  expect_failed_checkpoint_keeps_the_previous("trap '' XFSZ; ulimit -f 4; ", run);
+}
+
+TEST(CliStylize, FullDiskDuringACheckpointExits2AndKeepsThePrevious) {
+  // A real ENOSPC on a small tmpfs; needs mount rights (root), skipped without.
+  TempDir dir;
+  const auto mnt = dir / "mnt";
+  std::filesystem::create_directory(mnt);
+  if (std::system(("mount -t tmpfs -o size=4m tmpfs '" + mnt.string() + "' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here";
+  const auto run = mnt / "run";
+  const auto first = run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" +
+                             run.string() + "'" + kSmall);
+  EXPECT_EQ(first.exit_code, 0) << first.err;
+  // Fill the file system to the last block.
+  std::system(("dd if=/dev/zero of='" + (mnt / "filler").string() + "' bs=4k 2>/dev/null").c_str());
+  if (first.exit_code == 0) expect_failed_checkpoint_keeps_the_previous("", run);
+  std::system(("umount '" + mnt.string() + "'").c_str());
 }
 
 }  // namespace

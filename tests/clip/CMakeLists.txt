@@ -3,6 +3,7 @@ r3m_add_test_suite(r3m_tests_clip
   test_golden.cpp
   test_formats.cpp
   test_bad_files.cpp
+  test_hostile_files.cpp
   test_gradient.cpp
   test_preprocess.cpp
   test_fetch.cpp

@@ -1,6 +1,8 @@
 // StylizeConfig: defaults, JSON round trip, field errors.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "r3m/core/errors.h"
 #include "r3m/stylize/config.h"
 
@@ -58,7 +60,7 @@ TEST(Config, BadValuesNameTheField) {
   expect_config_error(R"({"learning_rate": -1})", "learning_rate must be > 0");
   expect_config_error(R"({"n_views": 0})", "n_views");
   expect_config_error(R"({"nsf": {"sigma": 0}})", "nsf.sigma");
-  expect_config_error(R"({"iterations": "many"})", "iterations has the wrong type");
+  expect_config_error(R"({"iterations": "many"})", "iterations must be an integer");
   expect_config_error(R"({"learnig_rate": 0.1})", "unknown config field 'learnig_rate'");
   expect_config_error(R"({"remesh_options": {"alpha": 2}})", "remesh_options");
   expect_config_error("{not json", "not valid JSON");
@@ -73,6 +75,56 @@ TEST(Config, SetFieldSaysWhenARestartIsNeeded) {
   EXPECT_DOUBLE_EQ(c.background[2], 0.0);
   EXPECT_THROW(set_config_field(c, "radius", "-3"), ConfigError);
   EXPECT_DOUBLE_EQ(c.radius, 1.5) << "a rejected change leaves the config as it was";
+}
+
+// Issue 18: values JSON's own conversions used to coerce silently.
+TEST(Config, CoercedValuesAreRefused) {
+  expect_config_error(R"({"seed": -1})", "seed must be an integer in [0, 18446744073709551615], got -1");
+  expect_config_error(R"({"seed": 18446744073709551616})", "config field seed must be an integer");
+  expect_config_error(R"({"iterations": 2.5})", "iterations must be an integer");
+  expect_config_error(R"({"n_views": 1.5})", "n_views must be an integer");
+  expect_config_error(R"({"render_size": 64.9})", "render_size must be an integer");
+  expect_config_error(R"({"iterations": 9223372036854775808})", "iterations must be an integer");
+  expect_config_error(R"({"threads": 4294967297})", "threads must be an integer");
+  expect_config_error(R"({"remesh_options": {"collapse_rule": "bogus"}})",
+                      R"(collapse_rule must be "flat" or "literal", got "bogus")");
+  expect_config_error(R"({"radius": 1e300})", "radius must be in (0, 9]");
+  expect_config_error(R"({"radius": 1e400})", "too large for a double");
+  expect_config_error(R"({"radius": true})", "radius must be a number");
+  expect_config_error(R"({"antialias": 1})", "antialias must be true or false");
+  expect_config_error(R"({"center_elev_deg": 91})", "center_elev_deg must be in [-90, 90]");
+  expect_config_error(R"({"center_azim_deg": -1e9})", "center_azim_deg must be in [-360, 360]");
+  expect_config_error(R"({"remesh_options": {"alpha": 1e300}})", "single precision");
+  expect_config_error(R"({"nsf": {"width": 100000000}})", "nsf.width must be in [1, 4096]");
+  expect_config_error(R"({"background": [0, 0]})", "background must be an array of 3 numbers");
+  expect_config_error(R"({"prompts": [{"text": "a", "weight": "heavy"}]})", "prompts[].weight must be a number");
+  // Integral floats and the full uint64 range stay accepted.
+  EXPECT_EQ(config_from_json(R"({"iterations": 1e3})").iterations, 1000);
+  EXPECT_EQ(config_from_json(R"({"seed": 18446744073709551615})").seed, 18446744073709551615ull);
+}
+
+TEST(Config, SetFieldRefusesCoercionsAndKeepsTheConfig) {
+  StylizeConfig c;
+  for (const auto& [field, value] : std::vector<std::pair<std::string, std::string>>{
+           {"seed", "-1"},
+           {"seed", "18446744073709551616"},
+           {"iterations", "2.5"},
+           {"n_views", "1.5"},
+           {"render_size", "64.9"},
+           {"remesh_options.collapse_rule", "bogus"},
+           {"radius", "1e300"},
+           {"radius", "1e400"}}) {
+    EXPECT_THROW(set_config_field(c, field, value), ConfigError) << field << " " << value;
+  }
+  EXPECT_EQ(config_to_json(c), config_to_json(StylizeConfig{}));
+  EXPECT_NO_THROW(set_config_field(c, "remesh_options.collapse_rule", "literal"));
+  EXPECT_EQ(c.remesh_options.collapse_rule, CollapseRule::kLiteral);
+}
+
+TEST(Config, FileThatIsADirectoryIsRefused) {
+  const auto dir = std::filesystem::temp_directory_path();
+  EXPECT_THROW(config_from_file(dir), NotAFileError);
+  EXPECT_THROW(config_from_file(dir / "no-such-config-r3m.json"), FileNotFoundError);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <set>
 #include <unordered_map>
 #include <variant>
 #include <vector>
@@ -45,7 +46,21 @@ struct Value {
   std::variant<None, bool, int64_t, double, std::string, Global, Tuple, List, Dict, Storage, at::Tensor, Mark> v;
 };
 
-ValuePtr make(decltype(Value::v) v) { return std::make_shared<Value>(Value{std::move(v)}); }
+// Bounds far above any state dict (ViT-L/14 needs ~20k objects and a nesting
+// depth of 4) that stop hostile pickles before they exhaust memory or stack.
+constexpr size_t kMaxObjects = size_t{1} << 22;
+constexpr size_t kMaxMemo = size_t{1} << 20;
+constexpr int kMaxDepth = 64;
+
+// The only globals a torch.save file of tensors names; REDUCE calls are
+// further limited to the callables among them.
+bool allowed_global(const std::string& module, const std::string& name) {
+  static const std::set<std::string> callables = {
+      "collections.OrderedDict", "torch._utils._rebuild_tensor_v2", "torch._utils._rebuild_tensor",
+      "torch._utils._rebuild_parameter", "torch._utils._rebuild_parameter_with_state"};
+  const bool storage_type = module == "torch" && name.size() > 7 && name.rfind("Storage") == name.size() - 7;
+  return storage_type || callables.count(module + "." + name) > 0;
+}
 
 at::ScalarType storage_dtype(const std::string& name, const std::string& where) {
   static const std::map<std::string, at::ScalarType> types = {
@@ -62,8 +77,24 @@ class Machine {
  public:
   Machine(const std::string& data, const RecordLoader& records, const std::string& where)
       : data_(data), records_(records), where_(where) {}
+  Machine(const Machine&) = delete;
+  Machine& operator=(const Machine&) = delete;
+  // Containers may nest 10^6 deep or contain themselves: empty each one while
+  // `objects_` still owns them all, so no destructor recurses or leaks a cycle.
+  ~Machine() {
+    stack_.clear();
+    memo_.clear();
+    for (const ValuePtr& v : objects_) {
+      if (auto* t = std::get_if<Tuple>(&v->v)) t->items.clear();
+      if (auto* l = std::get_if<List>(&v->v)) l->items.clear();
+      if (auto* d = std::get_if<Dict>(&v->v)) d->items.clear();
+    }
+  }
 
   ValuePtr run();
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ModelError(where_ + ": " + what + " at byte " + std::to_string(pos_) + " of data.pkl");
+  }
 
  private:
   const std::string& data_;
@@ -73,9 +104,28 @@ class Machine {
   std::vector<ValuePtr> stack_;
   std::unordered_map<int64_t, ValuePtr> memo_;
   std::map<std::string, at::Tensor> storages_;
+  std::vector<ValuePtr> objects_;  // every value made, for the bounded, non-recursive teardown
+  size_t links_ = 0;               // items put into dicts and lists so far
 
-  [[noreturn]] void fail(const std::string& what) const {
-    throw ModelError(where_ + ": " + what + " at byte " + std::to_string(pos_) + " of data.pkl");
+  void count_links(size_t n);
+
+  ValuePtr make(decltype(Value::v) v) {
+    if (objects_.size() >= kMaxObjects)
+      fail("pickle builds more than " + std::to_string(kMaxObjects) + " objects (not a state dict)");
+    objects_.push_back(std::make_shared<Value>(Value{std::move(v)}));
+    return objects_.back();
+  }
+  void push(decltype(Value::v) v) { stack_.push_back(make(std::move(v))); }
+  void memoize(int64_t key) {
+    if (memo_.size() >= kMaxMemo && !memo_.count(key))
+      fail("pickle memo grows past " + std::to_string(kMaxMemo) + " entries (not a state dict)");
+    memo_[key] = top();
+  }
+  Global global(std::string module, std::string name) const {
+    if (!allowed_global(module, name))
+      throw ModelError(where_ + ": data.pkl refers to " + module + "." + name +
+                       ", which a weights file of tensors does not contain (refused; is this a CLIP state dict?)");
+    return Global{std::move(module), std::move(name)};
   }
   void need(size_t n) const {
     if (pos_ + n > data_.size()) fail("pickle stream ends early (truncated file?)");
@@ -139,7 +189,13 @@ class Machine {
   }
 };
 
+void Machine::count_links(size_t n) {
+  links_ += n;
+  if (links_ > kMaxObjects) fail("pickle fills containers with more than " + std::to_string(kMaxObjects) + " items");
+}
+
 void Machine::set_items(const std::vector<ValuePtr>& kv) {
+  count_links(kv.size());
   auto* dict = std::get_if<Dict>(&top()->v);
   if (!dict) fail("SETITEMS on something that is not a dict");
   if (kv.size() % 2 != 0) fail("odd number of items in SETITEMS");
@@ -147,6 +203,7 @@ void Machine::set_items(const std::vector<ValuePtr>& kv) {
 }
 
 void Machine::append_items(const std::vector<ValuePtr>& items) {
+  count_links(items.size());
   auto* list = std::get_if<List>(&top()->v);
   if (!list) fail("APPENDS on something that is not a list");
   list->items.insert(list->items.end(), items.begin(), items.end());
@@ -158,17 +215,23 @@ ValuePtr Machine::persistent_load(const ValuePtr& pid) {
   const auto* type = std::get_if<Global>(&t->items[1]->v);
   const auto* key = std::get_if<std::string>(&t->items[2]->v);
   if (!type || !key) fail("unexpected persistent id (not a torch storage)");
+  // torch.save names storages 0, 1, ...; a key is never a path to follow.
+  if (key->empty() || key->find('/') != std::string::npos || key->find('\\') != std::string::npos ||
+      key->find("..") != std::string::npos)
+    fail("storage key '" + *key + "' is not a plain record name (refused)");
   const at::ScalarType dtype = storage_dtype(type->name, where_);
   const int64_t numel = as_int(t->items[4]);
+  if (numel < 0) fail("negative storage size " + std::to_string(numel));
   auto found = storages_.find(*key);
   if (found == storages_.end()) {
     const std::string bytes = records_(*key);
-    const size_t expected = static_cast<size_t>(numel) * at::elementSize(dtype);
-    if (bytes.size() < expected)
+    // Compared by division: numel * element size can overflow.
+    if (static_cast<uint64_t>(numel) > bytes.size() / at::elementSize(dtype))
       throw ModelError(where_ + ": storage data/" + *key + " holds " + std::to_string(bytes.size()) +
-                       " bytes, expected " + std::to_string(expected) + " (truncated file?)");
+                       " bytes, too few for the " + std::to_string(numel) + " elements data.pkl declares" +
+                       " (truncated or damaged file?)");
     at::Tensor flat = at::empty({numel}, at::TensorOptions().dtype(dtype));
-    std::memcpy(flat.data_ptr(), bytes.data(), expected);
+    std::memcpy(flat.data_ptr(), bytes.data(), static_cast<size_t>(numel) * at::elementSize(dtype));
     found = storages_.emplace(*key, flat).first;
   }
   return make(Storage{found->second});
@@ -182,14 +245,19 @@ ValuePtr Machine::rebuild_tensor(const Tuple& args) {
   const std::vector<int64_t> size = as_ints(args.items[2]);
   const std::vector<int64_t> stride = as_ints(args.items[3]);
   if (size.size() != stride.size()) fail("tensor size and stride disagree in rank");
-  int64_t last = offset;
-  bool empty = false;
+  if (offset < 0) fail("negative tensor storage offset");
+  // The view's last element and its element count, overflow-checked: a weight
+  // tensor never holds more elements than its storage.
+  int64_t last = offset, numel = 1;
   for (size_t d = 0; d < size.size(); ++d) {
     if (size[d] < 0 || stride[d] < 0) fail("negative tensor size or stride");
-    empty = empty || size[d] == 0;
-    if (size[d] > 0) last += (size[d] - 1) * stride[d];
+    int64_t reach = 0;
+    if (__builtin_mul_overflow(size[d], stride[d], &reach) || __builtin_mul_overflow(numel, size[d], &numel))
+      fail("tensor size or stride too large");
+    if (size[d] > 0 && __builtin_add_overflow(last, reach - stride[d], &last)) fail("tensor size or stride too large");
   }
-  if (offset < 0 || (!empty && last >= storage->flat.numel())) fail("tensor view reaches past its storage");
+  if (numel > 0 && (last >= storage->flat.numel() || numel > storage->flat.numel()))
+    fail("tensor view reaches past its storage");
   return make(storage->flat.as_strided(size, stride, offset).contiguous());
 }
 
@@ -198,7 +266,7 @@ ValuePtr Machine::reduce(const ValuePtr& callable, const ValuePtr& args) {
   const auto* a = std::get_if<Tuple>(&args->v);
   if (!g || !a) fail("REDUCE of something that is not a known global");
   const std::string name = g->full();
-  if (name == "collections.OrderedDict" || name == "builtins.dict") return make(Dict{});
+  if (name == "collections.OrderedDict") return make(Dict{});
   if (name == "torch._utils._rebuild_tensor_v2" || name == "torch._utils._rebuild_tensor") return rebuild_tensor(*a);
   if (name == "torch._utils._rebuild_parameter" || name == "torch._utils._rebuild_parameter_with_state") {
     if (a->items.empty() || !std::holds_alternative<at::Tensor>(a->items[0]->v)) fail("malformed parameter");
@@ -214,16 +282,16 @@ bool Machine::step(unsigned char op) {
     case 0x80: read_uint(1); break;                     // PROTO
     case 0x95: read_uint(8); break;                     // FRAME
     case '.': return false;                             // STOP
-    case '}': stack_.push_back(make(Dict{})); break;    // EMPTY_DICT
-    case ']': stack_.push_back(make(List{})); break;    // EMPTY_LIST
-    case ')': stack_.push_back(make(Tuple{})); break;   // EMPTY_TUPLE
-    case '(': stack_.push_back(make(Mark{})); break;    // MARK
-    case 'N': stack_.push_back(make(None{})); break;
-    case 0x88: stack_.push_back(make(true)); break;     // NEWTRUE
-    case 0x89: stack_.push_back(make(false)); break;    // NEWFALSE
-    case 'K': stack_.push_back(make(static_cast<int64_t>(read_uint(1)))); break;
-    case 'M': stack_.push_back(make(static_cast<int64_t>(read_uint(2)))); break;
-    case 'J': stack_.push_back(make(static_cast<int64_t>(static_cast<int32_t>(read_uint(4))))); break;
+    case '}': push(Dict{}); break;    // EMPTY_DICT
+    case ']': push(List{}); break;    // EMPTY_LIST
+    case ')': push(Tuple{}); break;   // EMPTY_TUPLE
+    case '(': push(Mark{}); break;    // MARK
+    case 'N': push(None{}); break;
+    case 0x88: push(true); break;     // NEWTRUE
+    case 0x89: push(false); break;    // NEWFALSE
+    case 'K': push(static_cast<int64_t>(read_uint(1))); break;
+    case 'M': push(static_cast<int64_t>(read_uint(2))); break;
+    case 'J': push(static_cast<int64_t>(static_cast<int32_t>(read_uint(4)))); break;
     case 0x8a: {                                        // LONG1
       const size_t n = read_uint(1);
       if (n > 8) fail("integer too large");
@@ -242,16 +310,16 @@ bool Machine::step(unsigned char op) {
       stack_.push_back(make(d));
       break;
     }
-    case 'X': stack_.push_back(make(read_bytes(read_uint(4)))); break;      // BINUNICODE
-    case 0x8c: stack_.push_back(make(read_bytes(read_uint(1)))); break;     // SHORT_BINUNICODE
-    case 'T': stack_.push_back(make(read_bytes(read_uint(4)))); break;      // BINSTRING
-    case 'U': stack_.push_back(make(read_bytes(read_uint(1)))); break;      // SHORT_BINSTRING
-    case 'C': stack_.push_back(make(read_bytes(read_uint(1)))); break;      // SHORT_BINBYTES
-    case 'B': stack_.push_back(make(read_bytes(read_uint(4)))); break;      // BINBYTES
+    case 'X': push(read_bytes(read_uint(4))); break;      // BINUNICODE
+    case 0x8c: push(read_bytes(read_uint(1))); break;     // SHORT_BINUNICODE
+    case 'T': push(read_bytes(read_uint(4))); break;      // BINSTRING
+    case 'U': push(read_bytes(read_uint(1))); break;      // SHORT_BINSTRING
+    case 'C': push(read_bytes(read_uint(1))); break;      // SHORT_BINBYTES
+    case 'B': push(read_bytes(read_uint(4))); break;      // BINBYTES
     case 'c': {                                                             // GLOBAL
       std::string module = read_line();
       std::string name = read_line();
-      stack_.push_back(make(Global{module, name}));
+      push(global(std::move(module), std::move(name)));
       break;
     }
     case 0x93: {                                                            // STACK_GLOBAL
@@ -259,24 +327,25 @@ bool Machine::step(unsigned char op) {
       const auto* n = std::get_if<std::string>(&name->v);
       const auto* m = std::get_if<std::string>(&module->v);
       if (!n || !m) fail("STACK_GLOBAL without names");
-      stack_.push_back(make(Global{*m, *n}));
+      push(global(*m, *n));
       break;
     }
-    case 'q': memo_[read_uint(1)] = top(); break;                           // BINPUT
-    case 'r': memo_[read_uint(4)] = top(); break;                           // LONG_BINPUT
-    case 0x94: memo_[static_cast<int64_t>(memo_.size())] = top(); break;    // MEMOIZE
+    case 'q': memoize(static_cast<int64_t>(read_uint(1))); break;           // BINPUT
+    case 'r': memoize(static_cast<int64_t>(read_uint(4))); break;           // LONG_BINPUT
+    case 0x94: memoize(static_cast<int64_t>(memo_.size())); break;          // MEMOIZE
     case 'h':
     case 'j': {                                                             // BINGET / LONG_BINGET
       const auto it = memo_.find(static_cast<int64_t>(read_uint(op == 'h' ? 1 : 4)));
       if (it == memo_.end()) fail("reference to an unknown memo entry");
+      if (stack_.size() >= kMaxObjects) fail("pickle stack grows past " + std::to_string(kMaxObjects) + " entries");
       stack_.push_back(it->second);
       break;
     }
-    case 't': stack_.push_back(make(Tuple{pop_to_mark()})); break;          // TUPLE
-    case 0x85: { auto a = pop(); stack_.push_back(make(Tuple{{a}})); break; }
-    case 0x86: { auto b = pop(), a = pop(); stack_.push_back(make(Tuple{{a, b}})); break; }
-    case 0x87: { auto c = pop(), b = pop(), a = pop(); stack_.push_back(make(Tuple{{a, b, c}})); break; }
-    case 'l': stack_.push_back(make(List{pop_to_mark()})); break;           // LIST
+    case 't': push(Tuple{pop_to_mark()}); break;          // TUPLE
+    case 0x85: { auto a = pop(); push(Tuple{{a}}); break; }
+    case 0x86: { auto b = pop(), a = pop(); push(Tuple{{a, b}}); break; }
+    case 0x87: { auto c = pop(), b = pop(), a = pop(); push(Tuple{{a, b, c}}); break; }
+    case 'l': push(List{pop_to_mark()}); break;           // LIST
     case 'a': { auto v = pop(); append_items({v}); break; }                 // APPEND
     case 'e': append_items(pop_to_mark()); break;                           // APPENDS
     case 's': { auto v = pop(), k = pop(); set_items({k, v}); break; }      // SETITEM
@@ -302,19 +371,37 @@ ValuePtr Machine::run() {
   return pop();
 }
 
-void collect(const ValuePtr& value, const std::string& prefix, StateDict& out) {
-  if (const auto* t = std::get_if<at::Tensor>(&value->v)) {
-    out[prefix] = *t;
-    return;
+// Walks dicts down to tensors. Depth, cycles and the number of visits are
+// bounded: memo references can make a dict contain itself, or make a small
+// pickle describe exponentially many paths.
+class Collector {
+ public:
+  Collector(const Machine& machine, StateDict& out) : machine_(machine), out_(out) {}
+
+  void collect(const ValuePtr& value, const std::string& prefix, int depth) {
+    if (++visits_ > kMaxObjects) machine_.fail("data.pkl reaches too many values (not a state dict)");
+    if (const auto* t = std::get_if<at::Tensor>(&value->v)) {
+      out_[prefix] = *t;
+      return;
+    }
+    const auto* dict = std::get_if<Dict>(&value->v);
+    if (!dict) return;  // ints, strings, hyperparameters stored beside the weights
+    if (depth > kMaxDepth) machine_.fail("dicts nest deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (!on_path_.insert(value.get()).second) machine_.fail("a dict contains itself");
+    for (const auto& [key, item] : dict->items) {
+      const auto* name = std::get_if<std::string>(&key->v);
+      if (!name) continue;
+      collect(item, prefix.empty() ? *name : prefix + "." + *name, depth + 1);
+    }
+    on_path_.erase(value.get());
   }
-  const auto* dict = std::get_if<Dict>(&value->v);
-  if (!dict) return;  // ints, strings, hyperparameters stored beside the weights
-  for (const auto& [key, item] : dict->items) {
-    const auto* name = std::get_if<std::string>(&key->v);
-    if (!name) continue;
-    collect(item, prefix.empty() ? *name : prefix + "." + *name, out);
-  }
-}
+
+ private:
+  const Machine& machine_;
+  StateDict& out_;
+  std::set<const Value*> on_path_;
+  size_t visits_ = 0;
+};
 
 }  // namespace
 
@@ -324,7 +411,7 @@ StateDict unpickle_state_dict(const std::string& pickle, const RecordLoader& rec
   if (!std::holds_alternative<Dict>(root->v))
     throw ModelError(where + ": data.pkl holds no dict of tensors; save the weights with torch.save(model.state_dict())");
   StateDict out;
-  collect(root, "", out);
+  Collector(machine, out).collect(root, "", 0);
   return out;
 }
 

@@ -11,6 +11,7 @@
 
 #include "pickle_reader.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/zip_check.h"
 
 namespace r3m::clip {
 
@@ -38,6 +39,28 @@ bool looks_like_safetensors(const std::string& head) {
   uint64_t n = 0;
   for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(static_cast<unsigned char>(head[i])) << (8 * i);
   return n > 1 && n < (uint64_t{1} << 31) && head[8] == '{';
+}
+
+// libtorch's zip reader checks no CRCs: verify every record first, so that
+// flipped bits are refused instead of loaded.
+void verify_zip(const std::filesystem::path& path) {
+  try {
+    verify_zip_archive(path);
+  } catch (const ParseError& e) {
+    throw ModelError(std::string("weights file ") + e.what());
+  }
+}
+
+// Reads a verified torch.save archive.
+StateDict read_verified_torch_save(const std::filesystem::path& path);
+
+// Damaged weights show up as NaN embeddings much later; name the tensor now.
+void require_finite(const StateDict& tensors, const std::filesystem::path& path) {
+  for (const auto& [name, t] : tensors) {
+    if (at::isFloatingType(t.scalar_type()) && !at::isfinite(t).all().item<bool>())
+      throw ModelError("weights file " + path.string() + ": tensor " + name +
+                       " holds NaN or infinite values; the file is damaged, fetch or export it again");
+  }
 }
 
 // Opens the zip with libtorch's reader and turns its errors into ours.
@@ -133,6 +156,13 @@ std::string format_name(WeightFormat format) {
 
 StateDict read_torch_save(const std::filesystem::path& path) {
   check_is_file(path);
+  verify_zip(path);
+  return read_verified_torch_save(path);
+}
+
+namespace {
+
+StateDict read_verified_torch_save(const std::filesystem::path& path) {
   auto zip = open_zip(path);
   const std::string pickle = record(*zip, "data.pkl", path);
   const auto loader = [&](const std::string& key) { return record(*zip, "data/" + key, path); };
@@ -141,6 +171,27 @@ StateDict read_torch_save(const std::filesystem::path& path) {
   for (auto& [name, tensor] : stored) out[strip_prefixes(name)] = tensor;
   return out;
 }
+
+LoadedWeights read_any(const std::filesystem::path& path, const std::string& head) {
+  if (head.rfind("PK\x03\x04", 0) == 0) {
+    verify_zip(path);
+    auto zip = open_zip(path);
+    if (zip->hasRecord("constants.pkl") || zip->hasRecord("code/__torch__.py"))
+      return {read_torchscript(path), WeightFormat::TorchScript};
+    if (!zip->hasRecord("data.pkl"))
+      throw ModelError("weights file " + path.string() + " is a zip archive but neither a torch.save file nor a TorchScript model");
+    zip.reset();
+    return {read_verified_torch_save(path), WeightFormat::TorchSave};
+  }
+  if (looks_like_safetensors(head)) return {from_hf_clip(read_safetensors(path)), WeightFormat::Safetensors};
+  if (head.size() >= 2 && static_cast<unsigned char>(head[0]) == 0x80)
+    throw ModelError("weights file " + path.string() +
+                     " uses the legacy (pre-1.6) torch.save format; re-save it with a current PyTorch");
+  throw ModelError("weights file " + path.string() +
+                   " is not a model file (expected a TorchScript/torch.save .pt archive or .safetensors)");
+}
+
+}  // namespace
 
 StateDict from_hf_clip(const StateDict& hf) {
   static const std::regex block(R"(^(text_model|vision_model)\.encoder\.layers\.(\d+)\.(.*)$)");
@@ -171,22 +222,9 @@ StateDict from_hf_clip(const StateDict& hf) {
 
 LoadedWeights load_weights(const std::filesystem::path& path) {
   check_is_file(path);
-  const std::string head = read_head(path, 16);
-  if (head.rfind("PK\x03\x04", 0) == 0) {
-    auto zip = open_zip(path);
-    if (zip->hasRecord("constants.pkl") || zip->hasRecord("code/__torch__.py"))
-      return {read_torchscript(path), WeightFormat::TorchScript};
-    if (!zip->hasRecord("data.pkl"))
-      throw ModelError("weights file " + path.string() + " is a zip archive but neither a torch.save file nor a TorchScript model");
-    zip.reset();
-    return {read_torch_save(path), WeightFormat::TorchSave};
-  }
-  if (looks_like_safetensors(head)) return {from_hf_clip(read_safetensors(path)), WeightFormat::Safetensors};
-  if (head.size() >= 2 && static_cast<unsigned char>(head[0]) == 0x80)
-    throw ModelError("weights file " + path.string() +
-                     " uses the legacy (pre-1.6) torch.save format; re-save it with a current PyTorch");
-  throw ModelError("weights file " + path.string() +
-                   " is not a model file (expected a TorchScript/torch.save .pt archive or .safetensors)");
+  LoadedWeights weights = read_any(path, read_head(path, 16));
+  require_finite(weights.tensors, path);
+  return weights;
 }
 
 }  // namespace r3m::clip

@@ -3,6 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <random>
 
@@ -13,18 +16,32 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr const char* kTempMarker = ".tmp-";
+
 fs::path temporary_sibling(const fs::path& path) {
   std::random_device entropy;
   const auto tag = std::to_string(entropy()) + std::to_string(::getpid());
-  return path.parent_path() / ("." + path.filename().string() + ".tmp-" + tag);
+  return path.parent_path() / ("." + path.filename().string() + kTempMarker + tag);
 }
 
-// The rename is only durable once the data is on disk.
-void sync_file(const fs::path& path) {
+// ".<name>.tmp-<digits>", exactly what temporary_sibling makes.
+bool is_our_temporary(const std::string& name) {
+  const std::size_t marker = name.rfind(kTempMarker);
+  if (name.size() < 2 || name[0] != '.' || marker == std::string::npos || marker < 2) return false;
+  const std::string tag = name.substr(marker + std::strlen(kTempMarker));
+  return !tag.empty() && std::all_of(tag.begin(), tag.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// The rename is only durable once the data is on disk; on file systems that
+// allocate late (ext4, xfs, NFS) a full disk is reported here, not by write().
+void sync_file(const fs::path& path, const fs::path& target) {
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) return;
-  ::fsync(fd);
+  const int synced = ::fsync(fd);
+  const int err = errno;
   ::close(fd);
+  if (synced != 0 && err != EINVAL)  // EINVAL: a file system without fsync
+    throw FileAccessError("writing '" + target.string() + "' failed: " + std::strerror(err));
 }
 
 }  // namespace
@@ -47,10 +64,10 @@ void write_file_atomically(const fs::path& path, const std::function<void(std::o
         throw FileAccessError("cannot write '" + path.string() + "': permission denied or disk full");
       }
       write(out);
-      out.flush();
-      if (!out) throw FileAccessError("writing '" + path.string() + "' failed (disk full?)");
+      out.close();  // close() flushes; a full disk can show up only here
+      if (!out) throw FileAccessError("writing '" + path.string() + "' failed (disk full?); the previous file is intact");
     }
-    sync_file(temp);
+    sync_file(temp, path);
     fs::rename(temp, path);
   } catch (const fs::filesystem_error& e) {
     fs::remove(temp, ec);
@@ -59,6 +76,16 @@ void write_file_atomically(const fs::path& path, const std::function<void(std::o
     fs::remove(temp, ec);
     throw;
   }
+}
+
+std::size_t remove_stale_temporaries(const fs::path& folder) {
+  std::error_code ec;
+  std::size_t removed = 0;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (is_our_temporary(entry.path().filename().string()) && entry.is_regular_file(ec) && fs::remove(entry.path(), ec))
+      ++removed;
+  }
+  return removed;
 }
 
 void write_file_atomically(const fs::path& path, std::string_view content) {

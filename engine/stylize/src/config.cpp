@@ -2,9 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
+#include <type_traits>
 
 #include "r3m/core/errors.h"
 
@@ -13,16 +16,20 @@ namespace r3m {
 using nlohmann::json;
 
 void to_json(json& j, const WeightedPrompt& p) { j = {{"text", p.text}, {"weight", p.weight}}; }
-void from_json(const json& j, WeightedPrompt& p) {
-  if (j.is_string()) {  // "prompts": ["a candle"] is accepted too
-    p = {j.get<std::string>(), 1.0};
-    return;
-  }
-  p.text = j.at("text").get<std::string>();
-  p.weight = j.value("weight", 1.0);
-}
 
-NLOHMANN_JSON_SERIALIZE_ENUM(CollapseRule, {{CollapseRule::kFlat, "flat"}, {CollapseRule::kLiteral, "literal"}})
+namespace {
+
+// CollapseRule by name; NLOHMANN_JSON_SERIALIZE_ENUM would turn an unknown
+// name into the first value silently.
+constexpr std::pair<CollapseRule, const char*> kCollapseRules[] = {{CollapseRule::kFlat, "flat"},
+                                                                   {CollapseRule::kLiteral, "literal"}};
+
+}  // namespace
+
+void to_json(json& j, const CollapseRule& rule) {
+  for (const auto& [value, name] : kCollapseRules)
+    if (value == rule) j = name;
+}
 
 namespace {
 
@@ -107,6 +114,94 @@ void require(bool ok, const std::string& field, const std::string& rule, double 
   if (!ok) throw ConfigError(field + " must be " + rule + ", got " + std::to_string(value));
 }
 
+// Strict readers, one per field type: JSON's own conversions would wrap -1
+// into a uint64, truncate 2.5 into an int and turn true into 1.0.
+[[noreturn]] void wrong_value(const std::string& field, const std::string& rule, const json& j) {
+  throw ConfigError("config field " + field + " must be " + rule + ", got " + j.dump());
+}
+
+void read_field(const std::string& field, const json& j, bool& out) {
+  if (!j.is_boolean()) wrong_value(field, "true or false", j);
+  out = j.get<bool>();
+}
+
+void read_field(const std::string& field, const json& j, std::string& out) {
+  if (!j.is_string()) wrong_value(field, "a string", j);
+  out = j.get<std::string>();
+}
+
+void read_field(const std::string& field, const json& j, double& out) {
+  if (!j.is_number()) wrong_value(field, "a number", j);
+  out = j.get<double>();
+}
+
+void read_field(const std::string& field, const json& j, float& out) {
+  if (!j.is_number() || std::fabs(j.get<double>()) > std::numeric_limits<float>::max())
+    wrong_value(field, "a number of single precision", j);
+  out = j.get<float>();
+}
+
+// Integers: JSON integers, or floats with an integral value (1e3), in T's range.
+template <typename T>
+std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>> read_field(const std::string& field,
+                                                                                const json& j, T& out) {
+  const std::string rule = "an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                           std::to_string(std::numeric_limits<T>::max()) + "]";
+  if (j.is_number_unsigned()) {
+    const auto u = j.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<T>::max())) wrong_value(field, rule, j);
+    out = static_cast<T>(u);
+  } else if (j.is_number_integer()) {
+    const auto i = j.get<std::int64_t>();
+    if (i < 0 && (std::is_unsigned_v<T> || i < static_cast<std::int64_t>(std::numeric_limits<T>::min())))
+      wrong_value(field, rule, j);
+    out = static_cast<T>(i);
+  } else if (j.is_number_float()) {
+    const double d = j.get<double>();
+    // 2^64 and 2^63 are exact doubles; max() of the type rounds up to them.
+    const double upper = std::ldexp(1.0, std::numeric_limits<T>::digits);
+    if (d != std::floor(d) || d < static_cast<double>(std::numeric_limits<T>::min()) || d >= upper)
+      wrong_value(field, rule, j);
+    out = static_cast<T>(d);
+  } else {
+    wrong_value(field, rule, j);
+  }
+}
+
+void read_field(const std::string& field, const json& j, CollapseRule& out) {
+  std::string names;
+  for (const auto& [value, name] : kCollapseRules) {
+    if (j.is_string() && j.get<std::string>() == name) {
+      out = value;
+      return;
+    }
+    names += std::string(names.empty() ? "" : " or ") + "\"" + name + "\"";
+  }
+  wrong_value(field, names, j);
+}
+
+void read_field(const std::string& field, const json& j, std::array<double, 3>& out) {
+  if (!j.is_array() || j.size() != 3) wrong_value(field, "an array of 3 numbers", j);
+  for (size_t i = 0; i < 3; ++i) read_field(field, j[i], out[i]);
+}
+
+void read_field(const std::string& field, const json& j, std::vector<WeightedPrompt>& out) {
+  if (!j.is_array()) wrong_value(field, "an array of prompts", j);
+  out.clear();
+  for (const json& item : j) {
+    WeightedPrompt p;
+    if (item.is_string()) {  // "prompts": ["a candle"] is accepted too
+      p.text = item.get<std::string>();
+    } else if (item.is_object() && item.contains("text")) {
+      read_field(field + "[].text", item.at("text"), p.text);
+      if (item.contains("weight")) read_field(field + "[].weight", item.at("weight"), p.weight);
+    } else {
+      wrong_value(field, "an array of strings or {\"text\", \"weight\"} objects", item);
+    }
+    out.push_back(std::move(p));
+  }
+}
+
 }  // namespace
 
 void validate(const StylizeConfig& c) {
@@ -115,9 +210,15 @@ void validate(const StylizeConfig& c) {
   require(c.lr_decay > 0 && c.lr_decay <= 1, "lr_decay", "in (0,1]", c.lr_decay);
   require(c.lr_decay_every >= 1, "lr_decay_every", ">= 1", static_cast<double>(c.lr_decay_every));
   require(c.normal_r > 0 && c.normal_r < 1, "normal_r", "in (0,1)", c.normal_r);
-  require(c.n_views >= 1, "n_views", ">= 1", static_cast<double>(c.n_views));
+  require(c.n_views >= 1 && c.n_views <= 64, "n_views", "in [1, 64]", static_cast<double>(c.n_views));
   require(c.view_std > 0, "view_std", "> 0", c.view_std);
-  require(c.radius > 0, "radius", "> 0", c.radius);
+  require(c.center_azim_deg >= -360 && c.center_azim_deg <= 360, "center_azim_deg", "in [-360, 360] degrees",
+          c.center_azim_deg);
+  require(c.center_elev_deg >= -90 && c.center_elev_deg <= 90, "center_elev_deg", "in [-90, 90] degrees",
+          c.center_elev_deg);
+  // The mesh is normalized into the unit box and the camera's far plane is
+  // at 10: beyond 9 it would be clipped away and the loss silently 0.
+  require(c.radius > 0 && c.radius <= 9, "radius", "in (0, 9] (the mesh fills the unit box)", c.radius);
   require(c.local_min_radius > 0 && c.local_min_radius <= c.radius, "local_min_radius", "in (0, radius]",
           c.local_min_radius);
   require(c.render_size >= 8 && c.render_size <= 2048, "render_size", "in [8, 2048]",
@@ -136,10 +237,16 @@ void validate(const StylizeConfig& c) {
   require(c.prior_every >= 1, "prior_every", ">= 1", static_cast<double>(c.prior_every));
   require(c.render_every >= 0, "render_every", ">= 0", static_cast<double>(c.render_every));
   require(c.checkpoint_every >= 0, "checkpoint_every", ">= 0", static_cast<double>(c.checkpoint_every));
-  require(c.threads >= 0, "threads", ">= 0 (0 = all cores)", c.threads);
+  require(c.threads >= 0 && c.threads <= 1024, "threads", "in [0, 1024] (0 = all cores)", c.threads);
   require(c.nsf.sigma > 0, "nsf.sigma", "> 0", c.nsf.sigma);
-  require(c.nsf.fourier_features >= 1, "nsf.fourier_features", ">= 1", static_cast<double>(c.nsf.fourier_features));
-  require(c.nsf.width >= 1, "nsf.width", ">= 1", static_cast<double>(c.nsf.width));
+  // Upper bounds keep a typo from allocating gigabytes of network.
+  require(c.nsf.fourier_features >= 1 && c.nsf.fourier_features <= 4096, "nsf.fourier_features", "in [1, 4096]",
+          static_cast<double>(c.nsf.fourier_features));
+  require(c.nsf.width >= 1 && c.nsf.width <= 4096, "nsf.width", "in [1, 4096]", static_cast<double>(c.nsf.width));
+  require(c.nsf.base_layers >= 0 && c.nsf.base_layers <= 64, "nsf.base_layers", "in [0, 64]",
+          static_cast<double>(c.nsf.base_layers));
+  require(c.nsf.head_layers >= 0 && c.nsf.head_layers <= 64, "nsf.head_layers", "in [0, 64]",
+          static_cast<double>(c.nsf.head_layers));
   require(c.nsf.max_displacement > 0, "nsf.max_displacement", "> 0", c.nsf.max_displacement);
   try {
     r3m::validate(c.remesh_options);
@@ -161,6 +268,8 @@ StylizeConfig config_from_json(const std::string& text) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw ConfigError(std::string("config is not valid JSON: ") + e.what());
+  } catch (const json::out_of_range& e) {  // 1e400
+    throw ConfigError(std::string("config holds a number too large for a double: ") + e.what());
   }
   if (!j.is_object()) throw ConfigError("config must be a JSON object");
   StylizeConfig config;
@@ -168,12 +277,7 @@ StylizeConfig config_from_json(const std::string& text) {
   visit_fields(config, [&](const std::string& field, auto& value) {
     known.insert(field);
     const auto ptr = pointer_of(field);
-    if (!j.contains(ptr)) return;
-    try {
-      j.at(ptr).get_to(value);
-    } catch (const json::exception& e) {
-      throw ConfigError("config field " + field + " has the wrong type: " + j.at(ptr).dump());
-    }
+    if (j.contains(ptr)) read_field(field, j.at(ptr), value);
   });
   std::vector<std::string> leaves;
   collect_leaves(j, "", leaves);
@@ -185,9 +289,20 @@ StylizeConfig config_from_json(const std::string& text) {
 }
 
 StylizeConfig config_from_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw FileNotFoundError("config '" + path.string() + "' does not exist; check the path");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw NotAFileError("config '" + path.string() + "' is not a regular file; give a .json file");
   std::ifstream in(path);
-  if (!in) throw FileNotFoundError("cannot read config '" + path.string() + "'; check the path");
-  return config_from_json({std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
+  if (!in) throw FileAccessError("cannot read config '" + path.string() + "'; check its permissions");
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw FileAccessError("reading config '" + path.string() + "' failed");
+  try {
+    return config_from_json(text);
+  } catch (const ConfigError& e) {
+    throw ConfigError("config '" + path.string() + "': " + e.what());
+  }
 }
 
 std::vector<std::string> config_field_names() {
@@ -202,6 +317,8 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
   json value;
   try {
     value = json::parse(json_value);
+  } catch (const json::out_of_range&) {  // 1e400
+    throw ConfigError("config field " + field + " must be a number a double can hold, got " + json_value);
   } catch (const json::parse_error&) {
     // "0,0,0" for an array field, or a bare string such as a prompt.
     value = json_value.find(',') != std::string::npos ? json::parse("[" + json_value + "]", nullptr, false)

@@ -2,11 +2,14 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/zip_check.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/nsf/displacement.h"
 #include "r3m/nsf/style_field.h"
@@ -404,16 +407,128 @@ void Session::apply_pending() {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 at::Tensor ids_tensor(const std::vector<VertexId>& ids) {
   std::vector<int64_t> v(ids.begin(), ids.end());
   return at::tensor(v, at::kLong);
 }
 
-template <typename T>
-T read_scalar(torch::serialize::InputArchive& archive, const std::string& key) {
-  at::Tensor t;
-  archive.read(key, t);
-  return t.item<T>();
+std::string shape_text(const at::Tensor& t) {
+  std::string out = std::string(c10::toString(t.scalar_type())) + " [";
+  for (int64_t d = 0; d < t.dim(); ++d) out += (d ? "," : "") + std::to_string(t.size(d));
+  return out + "]";
+}
+
+// Reads a checkpoint's records with every libtorch error, missing key,
+// wrong dtype or shape turned into one InputError naming the file and key.
+class CheckpointReader {
+ public:
+  explicit CheckpointReader(const fs::path& path) : path_(path) {
+    try {
+      verify_zip_archive(path);  // libtorch's reader checks no CRCs
+    } catch (const ParseError& e) {
+      throw InputError("checkpoint " + std::string(e.what()) + "; start the run again without --resume");
+    }
+    try {
+      archive_.load_from(path.string());
+    } catch (const c10::Error&) {
+      fail("is not a TextR3Mesh checkpoint (or it is damaged)");
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError("checkpoint '" + path_.string() + "' " + what + "; start the run again without --resume");
+  }
+
+  torch::serialize::InputArchive& archive() { return archive_; }
+
+  // `shape` entries of -1 accept any size.
+  at::Tensor tensor(const std::string& key, at::ScalarType dtype, const std::vector<int64_t>& shape) {
+    at::Tensor t;
+    try {
+      archive_.read(key, t);
+    } catch (const c10::Error&) {
+      fail("lacks the record '" + key + "'");
+    }
+    bool ok = t.defined() && t.scalar_type() == dtype && t.dim() == static_cast<int64_t>(shape.size());
+    for (size_t d = 0; ok && d < shape.size(); ++d) ok = shape[d] < 0 || t.size(static_cast<int64_t>(d)) == shape[d];
+    if (!ok) fail("has '" + key + "' of " + (t.defined() ? shape_text(t) : "nothing") + ", not a valid record");
+    return t.contiguous();
+  }
+
+  std::string text(const std::string& key) {
+    c10::IValue value;
+    try {
+      archive_.read(key, value);
+    } catch (const c10::Error&) {
+      fail("lacks the record '" + key + "'");
+    }
+    if (!value.isString()) fail("has a '" + key + "' record that is not text");
+    return value.toStringRef();
+  }
+
+  StylizeConfig config() {
+    try {
+      return config_from_json(text("config"));
+    } catch (const ConfigError& e) {
+      fail(std::string("holds an invalid config (") + e.what() + ")");
+    }
+  }
+
+ private:
+  fs::path path_;
+  torch::serialize::InputArchive archive_;
+};
+
+void require_finite(CheckpointReader& reader, const at::Tensor& t, const std::string& key) {
+  if (!at::isfinite(t).all().item<bool>()) reader.fail("has NaN or infinite values in '" + key + "'");
+}
+
+// The mesh of a checkpoint passes the checks a loaded mesh does before
+// OpenMesh sees it (which asserts on a repeated corner).
+Mesh restore_mesh(CheckpointReader& reader) {
+  const at::Tensor vertices = reader.tensor("mesh.vertices", at::kFloat, {-1, 3});
+  const int64_t n = vertices.size(0);
+  const at::Tensor faces = reader.tensor("mesh.faces", at::kLong, {-1, 3});
+  const at::Tensor ids = reader.tensor("mesh.ids", at::kLong, {n});
+  const int64_t next_id = reader.tensor("mesh.next_id", at::kLong, {1}).item<int64_t>();
+  if (n == 0 || faces.size(0) == 0) reader.fail("holds an empty mesh");
+  require_finite(reader, vertices, "mesh.vertices");
+  const int64_t* f = faces.data_ptr<int64_t>();
+  for (int64_t i = 0; i < faces.size(0); ++i) {
+    const int64_t a = f[3 * i], b = f[3 * i + 1], c = f[3 * i + 2];
+    if (std::min({a, b, c}) < 0 || std::max({a, b, c}) >= n)
+      reader.fail("has face " + std::to_string(i) + " referencing a vertex outside [0, " + std::to_string(n) + ")");
+    if (a == b || b == c || a == c) reader.fail("has a degenerate face " + std::to_string(i) + " (repeated corner)");
+  }
+  if (ids.numel() > 0 && (ids.min().item<int64_t>() < 0 || ids.max().item<int64_t>() >= next_id))
+    reader.fail("has vertex ids outside [0, mesh.next_id)");
+  try {
+    Mesh base = from_tensors(vertices, faces, ids);
+    base.reserve_ids(static_cast<VertexId>(next_id));
+    return base;
+  } catch (const Error& e) {
+    reader.fail(std::string("holds a mesh that is not valid (") + e.what() + ")");
+  }
+}
+
+// The history is one entry per iteration 1..n, and its last entry describes
+// the stored mesh: a duplicated iteration or a mesh spliced from another run
+// is refused.
+void check_history(CheckpointReader& reader, const std::vector<IterationLog>& history, int64_t iteration,
+                   const Mesh& base) {
+  if (static_cast<int64_t>(history.size()) != iteration)
+    reader.fail("has " + std::to_string(history.size()) + " history entries for " + std::to_string(iteration) +
+                " iterations");
+  for (size_t i = 0; i < history.size(); ++i) {
+    if (history[i].iteration != static_cast<int64_t>(i) + 1)
+      reader.fail("has history entry " + std::to_string(i + 1) + " for iteration " +
+                  std::to_string(history[i].iteration) + " (duplicated or missing iterations)");
+  }
+  if (!history.empty() && (history.back().vertices != base.n_vertices() || history.back().faces != base.n_faces()))
+    reader.fail("holds a mesh of " + std::to_string(base.n_vertices()) + " vertices where its history ends at " +
+                std::to_string(history.back().vertices) + " (a mesh of another run?)");
 }
 
 }  // namespace
@@ -439,70 +554,64 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   archive.write("prior.lengths", at::tensor(o.prior.lengths, at::kFloat));
   archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0},
                                     at::kDouble));
-  write_file_atomically(path, [&archive](std::ostream& out) { archive.save_to(out); });
+  // Serialized in memory first: libtorch's zip writer throws from its
+  // destructor when the stream fails mid-way (std::terminate on a full disk).
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_file_atomically(path, bytes.str());
 }
-
-namespace {
-
-torch::serialize::InputArchive open_checkpoint(const std::filesystem::path& path) {
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path.string());
-  } catch (const c10::Error&) {
-    throw InputError("'" + path.string() + "' is not a TextR3Mesh checkpoint (or it is damaged)");
-  }
-  return archive;
-}
-
-}  // namespace
 
 StylizeConfig Session::checkpoint_config(const std::filesystem::path& path) {
-  torch::serialize::InputArchive archive = open_checkpoint(path);
-  c10::IValue config;
-  archive.read("config", config);
-  return config_from_json(config.toStringRef());
+  CheckpointReader reader(path);
+  return reader.config();
 }
 
 std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std::unique_ptr<Guidance> guidance) {
   if (!guidance) throw InputError("a resumed stylization needs guidance");
-  torch::serialize::InputArchive archive = open_checkpoint(path);
+  CheckpointReader reader(path);
   std::unique_ptr<Session> session(new Session());
-  c10::IValue config, history;
-  archive.read("config", config);
-  archive.read("history", history);
-  session->config_ = config_from_json(config.toStringRef());
-  at::Tensor transform, vertices, faces, ids;
-  archive.read("transform", transform);
+  session->config_ = reader.config();
+  const std::string history = reader.text("history");
+  const at::Tensor transform = reader.tensor("transform", at::kFloat, {4});
+  require_finite(reader, transform, "transform");
   session->transform_.center = Vec3(transform[0].item<float>(), transform[1].item<float>(), transform[2].item<float>());
   session->transform_.scale = transform[3].item<float>();
-  archive.read("mesh.vertices", vertices);
-  archive.read("mesh.faces", faces);
-  archive.read("mesh.ids", ids);
-  Mesh base = from_tensors(vertices, faces, ids);
-  base.reserve_ids(static_cast<VertexId>(read_scalar<int64_t>(archive, "mesh.next_id")));
-  session->opt_ = std::make_unique<Optimizer>(std::move(base), session->config_, std::move(guidance));
+  if (!(session->transform_.scale > 0)) reader.fail("has a transform scale that is not > 0");
+  session->opt_ = std::make_unique<Optimizer>(restore_mesh(reader), session->config_, std::move(guidance));
   Optimizer& o = *session->opt_;
-  {
+  try {
     torch::NoGradGuard no_grad;
     for (auto& [name, tensor] : o.nsf.named_state()) {
-      at::Tensor saved;
-      archive.read("nsf." + name, saved, !tensor.requires_grad());
+      const at::Tensor saved = reader.tensor("nsf." + name, tensor.scalar_type(), tensor.sizes().vec());
+      require_finite(reader, saved, "nsf." + name);
       tensor.copy_(saved);
     }
+    torch::serialize::InputArchive adam;
+    reader.archive().read("adam", adam);
+    o.adam.load(adam);
+  } catch (const c10::Error& e) {
+    reader.fail(std::string("has a style field or optimizer state that cannot be restored (") +
+                e.what_without_backtrace() + ")");
   }
-  torch::serialize::InputArchive adam;
-  archive.read("adam", adam);
-  o.adam.load(adam);
-  at::Tensor prior_ids, prior_lengths, state;
-  archive.read("prior.ids", prior_ids);
-  archive.read("prior.lengths", prior_lengths);
+  const at::Tensor prior_ids = reader.tensor("prior.ids", at::kLong, {-1});
+  const at::Tensor prior_lengths = reader.tensor("prior.lengths", at::kFloat, {prior_ids.numel()});
+  const at::Tensor state = reader.tensor("state", at::kDouble, {3});
+  require_finite(reader, state, "state");
   o.prior.ids.assign(prior_ids.data_ptr<int64_t>(), prior_ids.data_ptr<int64_t>() + prior_ids.numel());
   o.prior.lengths.assign(prior_lengths.data_ptr<float>(), prior_lengths.data_ptr<float>() + prior_lengths.numel());
-  archive.read("state", state);
-  o.iteration = static_cast<int64_t>(state[0].item<double>());
+  const double iteration = state[0].item<double>();
+  if (iteration < 0 || iteration > 1e12 || iteration != std::floor(iteration))
+    reader.fail("has an iteration count that is not a non-negative integer");
+  o.iteration = static_cast<int64_t>(iteration);
   o.lr_scale = state[1].item<double>();
   o.has_prior = state[2].item<double>() != 0.0;
-  o.history = parse_log_jsonl(history.toStringRef());
+  try {
+    o.history = parse_log_jsonl(history);
+  } catch (const std::exception& e) {
+    reader.fail(std::string("has a history that cannot be parsed (") + e.what() + ")");
+  }
+  check_history(reader, o.history, o.iteration, o.base);
+  remove_stale_temporaries(path.parent_path().empty() ? fs::path(".") : path.parent_path());
   {
     // The snapshot of the checkpointed iteration, as the interrupted run published it.
     torch::NoGradGuard no_grad;

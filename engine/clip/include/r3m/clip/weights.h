@@ -32,16 +32,19 @@ struct LoadedWeights {
 };
 
 /// Detects the format from the file's content (not its extension) and reads
-/// it. Throws FileNotFoundError / NotAFileError, ModelError naming the
-/// problem (truncated archive, not a model file, unsupported pickle content).
+/// it. Zip archives are CRC-checked first; NaN or infinite weights are
+/// refused. Throws FileNotFoundError / NotAFileError, ModelError naming the
+/// problem (truncated or corrupted archive, not a model file, unsupported
+/// pickle content, a safetensors layout with holes or overlaps).
 LoadedWeights load_weights(const std::filesystem::path& path);
 
 /// Reads a torch.save zip archive (dict or OrderedDict of tensors, optionally
-/// nested under "state_dict"). Names are kept as stored (a "module." prefix is
-/// removed).
+/// nested under "state_dict"), CRC-checked. Names are kept as stored (a
+/// "module." prefix is removed).
 StateDict read_torch_save(const std::filesystem::path& path);
 
-/// Reads the parameters and buffers of a TorchScript archive (dotted names).
+/// Reads the parameters and buffers of a TorchScript archive (dotted names);
+/// load_weights CRC-checks the archive before calling this.
 StateDict read_torchscript(const std::filesystem::path& path);
 
 /// Reads a safetensors file as stored (no renaming).

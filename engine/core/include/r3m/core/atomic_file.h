@@ -2,6 +2,7 @@
 /// Atomic file output: content goes to a temporary file beside the target,
 /// which is renamed over the target only once it is complete, so a reader (or
 /// a crash) never sees a half-written file.
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <ostream>
@@ -18,5 +19,11 @@ void write_file_atomically(const std::filesystem::path& path,
 
 /// Convenience overload for content already in memory.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+/// Removes the temporary files a killed writer left in `folder` (only names
+/// of write_file_atomically's own pattern, ".<name>.tmp-<digits>"; nothing
+/// else is touched) and returns how many. Call it when resuming in a folder
+/// no other process is writing to.
+std::size_t remove_stale_temporaries(const std::filesystem::path& folder);
 
 }  // namespace r3m

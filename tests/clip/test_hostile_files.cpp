@@ -1,0 +1,266 @@
+// Regression inputs of issues 18 and 13 for the weight readers: hostile or
+// damaged safetensors headers, pickles and zip records. Each is generated
+// here byte by byte (no blobs) and must give one ModelError line, never a
+// crash, a hang, an allocation of what the file declares, or silent success.
+#include <gtest/gtest.h>
+
+#include <caffe2/serialize/inline_container.h>
+
+#include <limits>
+
+#include "clip_test_util.h"
+#include "format_writers.h"
+#include "r3m/core/errors.h"
+
+namespace r3m::clip {
+namespace {
+
+using namespace std::string_literals;
+
+const StateDict& weights() {
+  static const StateDict w = read_torch_save(test::tiny_weights());
+  return w;
+}
+
+// The ModelError message of load_weights(path); fails the test on success.
+std::string refusal(const std::filesystem::path& path) {
+  try {
+    load_weights(path);
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+    return msg;
+  }
+  ADD_FAILURE() << path << " was accepted";
+  return "";
+}
+
+#define EXPECT_REFUSED(path, part)                                      \
+  do {                                                                  \
+    const std::string msg_ = refusal(path);                             \
+    EXPECT_NE(msg_.find(part), std::string::npos) << "message: " << msg_; \
+  } while (0)
+
+// ---------------------------------------------------------------------------
+// safetensors
+// ---------------------------------------------------------------------------
+
+std::string le64(uint64_t n) {
+  std::string out;
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((n >> (8 * i)) & 0xFF));
+  return out;
+}
+
+// A safetensors file with this header and `data_bytes` zero bytes of data.
+std::filesystem::path safetensors(const test::TempDir& dir, const std::string& header, size_t data_bytes) {
+  const auto path = dir / "probe.safetensors";
+  test::write_file(path, le64(header.size()) + header + std::string(data_bytes, '\0'));
+  return path;
+}
+
+TEST(ClipHostileFiles, SafetensorsOffsetsNear2To64AreRefused) {
+  test::TempDir dir;
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[18446744073709551600,18446744073709551608]}})", 8),
+                 "reaches past the end");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[-8,0]}})", 8),
+                 "two non-negative integers");
+}
+
+TEST(ClipHostileFiles, SafetensorsAbsurdShapesAreRefusedBeforeAllocating) {
+  test::TempDir dir;
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[4611686018427387904,4],"data_offsets":[0,0]}})", 0),
+                 "too large for any file");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[9223372036854775808],"data_offsets":[0,8]}})", 8),
+                 "too large for any file");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[-1,4],"data_offsets":[0,16]}})", 16),
+                 "negative or non-integer size");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2.5],"data_offsets":[0,8]}})", 8),
+                 "negative or non-integer size");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":"big","data_offsets":[0,8]}})", 8), "shape");
+}
+
+TEST(ClipHostileFiles, SafetensorsHolesOverlapsAndShiftedHeadersAreRefused) {
+  test::TempDir dir;
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", 8),
+                 "overlapping tensors");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[8,16]}})", 16), "starts at byte 8");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", 12), "cover 8 of the 12");
+
+  // Real writers pad the header with spaces; a header length one short
+  // still parses and shifts every tensor by a byte.
+  StateDict one;
+  one["x"] = at::arange(16, at::kFloat);
+  test::write_safetensors(one, dir / "good.safetensors");
+  std::string bytes = test::read_file(dir / "good.safetensors");
+  uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+  const std::string padded = bytes.substr(8, n) + "   ";
+  const std::string data = bytes.substr(8 + n);
+  test::write_file(dir / "padded.safetensors", le64(padded.size()) + padded + data);
+  EXPECT_TRUE(at::equal(read_safetensors(dir / "padded.safetensors").at("x"), one["x"]));
+  test::write_file(dir / "short.safetensors", le64(padded.size() - 1) + padded + data);
+  EXPECT_REFUSED(dir / "short.safetensors", "wrong header length");
+}
+
+TEST(ClipHostileFiles, NonFiniteWeightsAreRefused) {
+  test::TempDir dir;
+  StateDict w = weights();
+  w["positional_embedding"] = w["positional_embedding"].clone();
+  w["positional_embedding"][3][1] = std::numeric_limits<float>::quiet_NaN();
+  test::write_hf_safetensors(w, dir / "nan.safetensors");
+  EXPECT_REFUSED(dir / "nan.safetensors", "tensor positional_embedding holds NaN or infinite values");
+  w = weights();
+  w["visual.ln_post.bias"] = at::full_like(w["visual.ln_post.bias"], std::numeric_limits<float>::infinity());
+  test::write_torchscript(w, dir / "inf.pt");
+  EXPECT_REFUSED(dir / "inf.pt", "visual.ln_post.bias holds NaN or infinite");
+}
+
+// ---------------------------------------------------------------------------
+// Zip records
+// ---------------------------------------------------------------------------
+
+TEST(ClipHostileFiles, FlippedBitInATensorRecordFailsItsCrc) {
+  test::TempDir dir;
+  std::string bytes = test::read_file(test::tiny_weights());
+  const at::Tensor t = weights().at("positional_embedding").contiguous();
+  const std::string raw(static_cast<const char*>(t.data_ptr()), t.numel() * t.element_size());
+  const size_t at = bytes.find(raw);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + raw.size() / 2] ^= 0x01;  // a low mantissa bit: finite, plausible, wrong
+  test::write_file(dir / "flipped.pt", bytes);
+  EXPECT_REFUSED(dir / "flipped.pt", "fails its CRC check");
+  test::write_torchscript(weights(), dir / "ts.pt");
+  bytes = test::read_file(dir / "ts.pt");
+  const size_t ts_at = bytes.find(raw);
+  ASSERT_NE(ts_at, std::string::npos);
+  bytes[ts_at + 7] ^= 0x01;
+  test::write_file(dir / "ts-flipped.pt", bytes);
+  EXPECT_REFUSED(dir / "ts-flipped.pt", "fails its CRC check");
+}
+
+// ---------------------------------------------------------------------------
+// Pickles
+// ---------------------------------------------------------------------------
+
+std::string str(const std::string& s) {
+  std::string out = "X";
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((s.size() >> (8 * i)) & 0xFF));
+  return out + s;
+}
+
+std::string long8(int64_t v) { return "\x8a\x08" + le64(static_cast<uint64_t>(v)); }
+
+// A torch.save-style zip: data.pkl plus data/<key> records.
+std::filesystem::path pickle_archive(const test::TempDir& dir, const std::string& pickle,
+                                     const std::map<std::string, std::string>& records = {}) {
+  const auto path = dir / "probe.pt";
+  caffe2::serialize::PyTorchStreamWriter writer(path.string());
+  writer.writeRecord("data.pkl", pickle.data(), pickle.size());
+  for (const auto& [key, bytes] : records) writer.writeRecord("data/" + key, bytes.data(), bytes.size());
+  writer.writeEndOfFile();
+  return path;
+}
+
+// {"w": _rebuild_tensor_v2(storage, offset, size, stride, False, OrderedDict())}
+std::string tensor_pickle(const std::string& key, int64_t numel, int64_t offset, const std::vector<int64_t>& size,
+                          const std::vector<int64_t>& stride) {
+  auto tuple = [](const std::vector<int64_t>& v) {
+    std::string out = "(";
+    for (int64_t x : v) out += long8(x);
+    return out + "t";
+  };
+  return "\x80\x02}" + str("w") + "ctorch._utils\n_rebuild_tensor_v2\n(" + "(" + str("storage") +
+         "ctorch\nFloatStorage\n" + str(key) + str("cpu") + long8(numel) + "tQ" + long8(offset) + tuple(size) +
+         tuple(stride) + "\x89" + "ccollections\nOrderedDict\n)R" + "tRs.";
+}
+
+std::string floats(std::vector<float> v) { return std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4); }
+
+TEST(ClipHostileFiles, HandBuiltTensorPickleLoads) {
+  // The builder below is right: the same bytes with sane numbers load.
+  test::TempDir dir;
+  const auto path = pickle_archive(dir, tensor_pickle("0", 4, 0, {2, 2}, {1, 2}), {{"0", floats({1, 2, 3, 4})}});
+  const at::Tensor w = read_torch_save(path).at("w");
+  EXPECT_TRUE(at::equal(w, at::tensor({1.f, 3.f, 2.f, 4.f}).view({2, 2})));
+}
+
+TEST(ClipHostileFiles, TensorDescriptionsThatOverflowAreRefused) {
+  test::TempDir dir;
+  const std::map<std::string, std::string> four = {{"0", floats({1, 2, 3, 4})}};
+  const int64_t big = int64_t{1} << 62, max = std::numeric_limits<int64_t>::max();
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, 0, {big, 4}, {4, 1}), four), "too large");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, 0, {3}, {max}), four), "too large");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, max, {2}, {1}), four), "too large");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, 0, {2}, {big}), four), "reaches past its storage");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, 0, {1 << 20, 1 << 20}, {0, 0}), four),
+                 "reaches past its storage");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, 0, {-2, 2}, {2, 1}), four), "negative tensor size");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", 4, -1, {2}, {1}), four), "negative tensor storage offset");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", big, 0, {2}, {1}), four), "too few for the");
+  EXPECT_REFUSED(pickle_archive(dir, tensor_pickle("0", -1, 0, {2}, {1}), four), "negative storage size");
+}
+
+TEST(ClipHostileFiles, StorageKeysNeverNameAPath) {
+  test::TempDir dir;
+  for (const std::string key : {"../../etc/passwd", "/etc/passwd", "a/b", ".."})
+    EXPECT_REFUSED(pickle_archive(dir, tensor_pickle(key, 4, 0, {4}, {1})), "is not a plain record name");
+}
+
+TEST(ClipHostileFiles, GlobalsOutsideTheAllowListAreRefused) {
+  test::TempDir dir;
+  const std::string call_ls = "(" + str("ls") + "tR.";
+  const std::pair<std::string, std::string> cases[] = {
+      {"\x80\x02" "cos\nsystem\n" + call_ls, "os.system"},
+      {"\x80\x02" "cposix\nsystem\n" + call_ls, "posix.system"},  // what pickle writes for os.system on Linux
+      {"\x80\x02" "cbuiltins\neval\n" + call_ls, "builtins.eval"},
+      {"\x80\x02" "c__builtin__\neval\n" + call_ls, "__builtin__.eval"},
+      {"\x80\x02" "cbuiltins\ngetattr\n" + call_ls, "builtins.getattr"},
+      {"\x80\x02" "csubprocess\nPopen\n" + call_ls, "subprocess.Popen"},
+      {"\x80\x02" "csubprocess\ncheck_output\n" + call_ls, "subprocess.check_output"},
+      {"\x80\x04\x8c\x02os\x94\x8c\x06system\x94\x93" + call_ls, "os.system"},         // STACK_GLOBAL
+      {"\x80\x02}" + str("x") + "cos\nsystem\ns.", "os.system"},                      // named, never called
+      {"\x80\x02" "ctorch\nFloatStorage\n" + call_ls, "calls torch.FloatStorage"},   // allowed name, not callable
+      {"\x80\x02" "(ios\nsystem\n" + str("ls") + ".", "unsupported pickle opcode 0x69"},  // INST
+      {"\x80\x02" "cos\nsystem\n)\x81.", "os.system"},                                // NEWOBJ
+  };
+  for (const auto& [pickle, part] : cases) EXPECT_REFUSED(pickle_archive(dir, pickle), part);
+}
+
+TEST(ClipHostileFiles, SelfReferencingAndDeeplyNestedPicklesAreBounded) {
+  test::TempDir dir;
+  // d = {}; d["a"] = d
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02}q\x00"s + str("a") + "h\x00s."s), "a dict contains itself");
+  // Two dicts that contain each other through the memo.
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02}q\x00"s + str("a") + "}q\x01" + str("b") + "h\x00ss."s),
+                 "a dict contains itself");
+
+  const int deep = 1000000;
+  // [[[[...]]]] 10^6 deep: torn down without recursion.
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" + std::string(deep, ']') + std::string(deep - 1, 'a') + "."),
+                 "holds no dict of tensors");
+  // ((((...)))) 10^6 deep tuples, then {"x": that}.
+  std::string tuples = "\x80\x02}" + str("x") + ")";
+  for (int i = 0; i < deep; ++i) tuples += "\x85";
+  EXPECT_NO_THROW(read_torch_save(pickle_archive(dir, tuples + "s."))) << "no tensors, but no crash either";
+  // {"a": {"a": {...}}} 10^5 deep.
+  std::string dicts = "\x80\x02}";
+  for (int i = 0; i < 100000; ++i) dicts += str("a") + "}";
+  EXPECT_REFUSED(pickle_archive(dir, dicts + std::string(100000, 's') + "."), "nest deeper than 64 levels");
+  // d_i = {"l": d_{i-1}, "r": d_{i-1}}: 64 dicts, 2^63 paths to walk.
+  auto key = [](uint32_t i) { return le64(i).substr(0, 4); };
+  std::string diamond = "\x80\x02}r" + key(0);
+  for (uint32_t i = 1; i < 64; ++i)
+    diamond += "}r" + key(i) + "(" + str("l") + "j" + key(i - 1) + str("r") + "j" + key(i - 1) + "u";
+  EXPECT_REFUSED(pickle_archive(dir, diamond + "j" + key(63) + "."), "reaches too many values");
+}
+
+TEST(ClipHostileFiles, ObjectAndMemoCountsAreBounded) {
+  test::TempDir dir;
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" + std::string(5000000, 'N') + "."), "objects");
+  std::string memo = "\x80\x02N";
+  for (uint32_t i = 0; i <= (1u << 20); ++i) memo += "r" + le64(i).substr(0, 4);
+  EXPECT_REFUSED(pickle_archive(dir, memo + "."), "memo grows past");
+}
+
+}  // namespace
+}  // namespace r3m::clip

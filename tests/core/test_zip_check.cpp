@@ -1,0 +1,153 @@
+// Zip integrity checks (issue 18: CRCs never checked; issue 13: names with
+// ".." or a leading '/' and absurd sizes refused). Archives are made by
+// libtorch's own writer, or byte by byte where the writer cannot make them.
+#include <gtest/gtest.h>
+
+#include <caffe2/serialize/inline_container.h>
+#include <zlib.h>
+
+#include <random>
+
+#include "../common/temp_dir.h"
+#include "r3m/core/errors.h"
+#include "r3m/core/zip_check.h"
+
+namespace r3m {
+namespace {
+
+using testing::TempDir;
+
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::filesystem::path torch_archive(const TempDir& dir, const std::string& name) {
+  const auto path = dir / name;
+  caffe2::serialize::PyTorchStreamWriter writer(path.string());
+  const std::string small = "hello", big(100000, 'x');
+  writer.writeRecord("data.pkl", small.data(), small.size());
+  writer.writeRecord("data/0", big.data(), big.size());
+  writer.writeEndOfFile();
+  return path;
+}
+
+// Runs verify_zip_archive and returns the ParseError message ("" if none).
+std::string zip_error(const std::filesystem::path& path) {
+  try {
+    verify_zip_archive(path);
+  } catch (const ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void put_le(std::string& out, uint64_t v, int n) {
+  for (int i = 0; i < n; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+
+// A one-record stored zip; `declared` overrides the sizes in the directory.
+std::string handmade_zip(const std::string& name, const std::string& data, uint64_t declared) {
+  const auto crc = static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(data.data()),
+                                               static_cast<uInt>(data.size())));
+  std::string zip;
+  put_le(zip, 0x04034b50, 4);
+  put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4);
+  put_le(zip, crc, 4), put_le(zip, data.size(), 4), put_le(zip, data.size(), 4);
+  put_le(zip, name.size(), 2), put_le(zip, 0, 2);
+  zip += name + data;
+  const uint64_t directory = zip.size();
+  const bool zip64 = declared > 0xFFFFFFFF;
+  put_le(zip, 0x02014b50, 4);
+  put_le(zip, 20, 2), put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4);
+  put_le(zip, crc, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4);
+  put_le(zip, name.size(), 2), put_le(zip, zip64 ? 20 : 0, 2), put_le(zip, 0, 2);
+  put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4), put_le(zip, 0, 4);
+  zip += name;
+  if (zip64) put_le(zip, 1, 2), put_le(zip, 16, 2), put_le(zip, declared, 8), put_le(zip, declared, 8);
+  const uint64_t directory_size = zip.size() - directory;
+  put_le(zip, 0x06054b50, 4);
+  put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 1, 2), put_le(zip, 1, 2);
+  put_le(zip, directory_size, 4), put_le(zip, directory, 4), put_le(zip, 0, 2);
+  return zip;
+}
+
+TEST(ZipCheck, TorchArchivePasses) {
+  TempDir dir;
+  const ZipCheck check = verify_zip_archive(torch_archive(dir, "a.pt"));
+  EXPECT_GE(check.records, 3u) << "data.pkl, data/0 and libtorch's version record";
+  EXPECT_GE(check.bytes, 100005u);
+}
+
+TEST(ZipCheck, FlippedByteInARecordFailsItsCrc) {
+  TempDir dir;
+  const auto path = torch_archive(dir, "a.pt");
+  std::string bytes = slurp(path);
+  const size_t at = bytes.find(std::string(1000, 'x'));
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 500] ^= 0x10;
+  const auto bad = dir.write("flipped.pt", bytes);
+  const std::string msg = zip_error(bad);
+  EXPECT_NE(msg.find("record a/data/0 fails its CRC check"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line";
+}
+
+TEST(ZipCheck, TruncatedArchiveIsRefused) {
+  TempDir dir;
+  const std::string bytes = slurp(torch_archive(dir, "a.pt"));
+  for (size_t keep : {size_t{0}, size_t{10}, bytes.size() / 2, bytes.size() - 1})
+    EXPECT_NE(zip_error(dir.write("cut.pt", bytes.substr(0, keep))), "") << keep;
+}
+
+TEST(ZipCheck, DotDotAndAbsoluteNamesAreRefused) {
+  TempDir dir;
+  {
+    caffe2::serialize::PyTorchStreamWriter writer((dir / "dotdot.pt").string());
+    writer.writeRecord("../../etc/passwd", "x", 1);
+    writer.writeEndOfFile();
+  }
+  EXPECT_NE(zip_error(dir / "dotdot.pt").find("not a plain relative path"), std::string::npos);
+  for (const std::string name : {"/etc/passwd", "archive/..", "..\\evil", "a/../../b"}) {
+    const auto path = dir.write("hand.zip", handmade_zip(name, "data", 4));
+    EXPECT_NE(zip_error(path).find("not a plain relative path"), std::string::npos) << name;
+  }
+  EXPECT_EQ(zip_error(dir.write("ok.zip", handmade_zip("archive/data/0", "data", 4))), "");
+  EXPECT_EQ(zip_error(dir.write("dots.zip", handmade_zip("archive/a..b", "data", 4))), "") << "'..' inside a name is fine";
+}
+
+TEST(ZipCheck, AbsurdDeclaredSizesAreRefusedBeforeReading) {
+  TempDir dir;
+  for (uint64_t declared : {uint64_t{5}, uint64_t{1} << 31, uint64_t{1} << 40, ~uint64_t{0} - 8}) {
+    const std::string msg = zip_error(dir.write("big.zip", handmade_zip("archive/data/0", "data", declared)));
+    EXPECT_NE(msg.find("more than the file holds"), std::string::npos) << declared << ": " << msg;
+  }
+}
+
+TEST(ZipCheck, MutatedArchivesNeverCrash) {
+  // A bounded mutation fuzz (seeded): every mutant passes or is refused with
+  // a ParseError, under ASan/UBSan in the sanitizer job.
+  TempDir dir;
+  const std::string original = slurp(torch_archive(dir, "a.pt"));
+  std::mt19937 rng(18);
+  int refused = 0;
+  for (int i = 0; i < 300; ++i) {
+    std::string bytes = original;
+    const int edits = 1 + static_cast<int>(rng() % 8);
+    for (int e = 0; e < edits; ++e) {
+      // Bias towards the headers at both ends, where the offsets live.
+      const size_t span = std::min<size_t>(bytes.size(), 400);
+      const size_t at = rng() % 2 ? rng() % span : bytes.size() - 1 - rng() % span;
+      bytes[at] = static_cast<char>(rng());
+    }
+    const auto path = dir.write("mutant.pt", bytes);
+    try {
+      verify_zip_archive(path);
+    } catch (const ParseError&) {
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 50) << "most mutants hit a checked field";
+}
+
+}  // namespace
+}  // namespace r3m

@@ -1,0 +1,187 @@
+// Damaged and inconsistent checkpoints (issues 13 and 18): each is refused by
+// Session::resume with one InputError line naming the problem, before
+// OpenMesh or libtorch can abort. Every damaged file is made here from a real
+// checkpoint, by editing its records through libtorch's module API.
+#include <gtest/gtest.h>
+
+#include <torch/script.h>
+
+#include "../common/temp_dir.h"
+#include "r3m/core/errors.h"
+#include "r3m/guidance/target_guidance.h"
+#include "r3m/mesh/primitives.h"
+#include "r3m/stylize/session.h"
+
+namespace r3m {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+StylizeConfig tiny_config() {
+  StylizeConfig c;
+  c.iterations = 10;
+  c.n_views = 1;
+  c.render_size = 32;
+  c.nsf.width = 16;
+  c.nsf.fourier_features = 8;
+  c.remesh = false;
+  return c;
+}
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+fs::path spit(const fs::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+std::unique_ptr<Guidance> guidance() { return std::make_unique<TargetMeshGuidance>(make_icosphere(1)); }
+
+// A checkpoint of 3 iterations on a cube, written once per test.
+fs::path good_checkpoint(const TempDir& dir) {
+  Session session(make_cube(), tiny_config(), guidance());
+  for (int i = 0; i < 3; ++i) session.step();
+  const fs::path path = dir / "checkpoint.pt";
+  session.save_checkpoint(path);
+  return path;
+}
+
+void edit(const fs::path& path, const std::function<void(torch::jit::Module&)>& change) {
+  torch::jit::Module module = torch::jit::load(path.string());
+  change(module);
+  module.save(path.string());
+}
+
+// The InputError message of Session::resume(path) ("" and a failure if none).
+std::string refusal(const fs::path& path) {
+  try {
+    Session::resume(path, guidance());
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    return msg;
+  }
+  ADD_FAILURE() << "resumed from a damaged checkpoint";
+  return "";
+}
+
+#define EXPECT_REFUSED(path, part)                                        \
+  do {                                                                    \
+    const std::string msg_ = refusal(path);                               \
+    EXPECT_NE(msg_.find(part), std::string::npos) << "message: " << msg_; \
+  } while (0)
+
+TEST(CheckpointFaults, GoodCheckpointStillResumes) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  edit(path, [](torch::jit::Module&) {});  // the editing round trip itself changes nothing
+  EXPECT_EQ(Session::resume(path, guidance())->iteration(), 3);
+}
+
+TEST(CheckpointFaults, DegenerateAndOutOfRangeFacesAreRefused) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  const std::string original = slurp(path);
+  edit(path, [](torch::jit::Module& m) {
+    at::Tensor faces = m.attr("mesh.faces").toTensor().clone();
+    faces[0][1] = faces[0][0];
+    m.setattr("mesh.faces", faces);
+  });
+  EXPECT_REFUSED(path, "degenerate face 0");
+  for (int64_t bad : {int64_t{-1}, int64_t{8}, (int64_t{1} << 32) + 1}) {
+    spit(path, original);
+    edit(path, [bad](torch::jit::Module& m) {
+      at::Tensor faces = m.attr("mesh.faces").toTensor().clone();
+      faces[5][2] = bad;
+      m.setattr("mesh.faces", faces);
+    });
+    EXPECT_REFUSED(path, "face 5 referencing a vertex outside [0, 8)");
+  }
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) {
+    at::Tensor v = m.attr("mesh.vertices").toTensor().clone();
+    v[2][0] = std::numeric_limits<float>::quiet_NaN();
+    m.setattr("mesh.vertices", v);
+  });
+  EXPECT_REFUSED(path, "NaN or infinite values in 'mesh.vertices'");
+}
+
+TEST(CheckpointFaults, MistypedAndMissingKeysAreRefused) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  const std::string original = slurp(path);
+  edit(path, [](torch::jit::Module& m) { m.setattr("state", at::zeros({3}, at::kFloat)); });
+  EXPECT_REFUSED(path, "has 'state' of Float [3]");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { m.setattr("mesh.ids", at::zeros({8, 2}, at::kLong)); });
+  EXPECT_REFUSED(path, "'mesh.ids'");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { m.setattr("nsf.color_head.0.weight", at::zeros({3, 3})); });
+  const std::string msg = refusal(path);
+  EXPECT_NE(msg.find("checkpoint"), std::string::npos) << msg;
+
+  torch::serialize::OutputArchive partial;
+  partial.write("format", at::tensor({1}, at::kLong));
+  partial.write("config", c10::IValue(config_to_json(tiny_config())));
+  partial.save_to((dir / "partial.pt").string());
+  EXPECT_REFUSED(dir / "partial.pt", "lacks the record 'history'");
+  EXPECT_REFUSED(spit(dir / "junk.pt", "not a checkpoint"), "is damaged");
+}
+
+TEST(CheckpointFaults, DuplicatedHistoryIterationIsRefused) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  edit(path, [](torch::jit::Module& m) {
+    const std::string history = m.attr("history").toStringRef();
+    const size_t second = history.find('\n') + 1, third = history.find('\n', second) + 1;
+    const std::string line2 = history.substr(second, third - second);
+    m.setattr("history", history.substr(0, third) + line2);  // iterations 1, 2, 2
+  });
+  EXPECT_REFUSED(path, "history entry 3 for iteration 2");
+}
+
+TEST(CheckpointFaults, MeshOfAnotherRunIsRefused) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  Session other(make_icosphere(1), tiny_config(), guidance());
+  other.step();
+  other.save_checkpoint(dir / "other.pt");
+  const torch::jit::Module donor = torch::jit::load((dir / "other.pt").string());
+  edit(path, [&donor](torch::jit::Module& m) {
+    for (const char* key : {"mesh.vertices", "mesh.faces", "mesh.ids", "mesh.next_id"})
+      m.setattr(key, donor.attr(key).toTensor());
+  });
+  EXPECT_REFUSED(path, "a mesh of another run?");
+}
+
+TEST(CheckpointFaults, CorruptedBytesFailTheCrcCheck) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  std::string bytes = slurp(path);
+  const torch::jit::Module m = torch::jit::load(path.string());
+  const at::Tensor w = m.attr("nsf.color_head.0.weight").toTensor().contiguous();
+  const std::string raw(static_cast<const char*>(w.data_ptr()), w.numel() * w.element_size());
+  const size_t at = bytes.find(raw);
+  ASSERT_NE(at, std::string::npos);
+  for (int i = 0; i < 8; ++i) bytes[at + 16 + i] = static_cast<char>(0x3f);  // 8 bytes overwritten
+  spit(path, bytes);
+  EXPECT_REFUSED(path, "fails its CRC check");
+  EXPECT_THROW(Session::checkpoint_config(path), InputError);
+}
+
+TEST(CheckpointFaults, ResumeRemovesStaleTemporariesOfOurNaming) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  dir.write(".checkpoint.pt.tmp-4242421234", "complete but stale");
+  dir.write("notes.tmp-1", "not ours");
+  Session::resume(path, guidance());
+  EXPECT_FALSE(fs::exists(dir / ".checkpoint.pt.tmp-4242421234"));
+  EXPECT_TRUE(fs::exists(dir / "notes.tmp-1"));
+}
+
+}  // namespace
+}  // namespace r3m
