@@ -74,7 +74,9 @@ TEST(CliStylize, BadUsageExits2WithOneLineAndWritesNothing) {
 TEST(CliStylize, CoercedValuesAndBadPathsExit2BeforeAnyWork) {
   TempDir dir;
   const std::string out = (dir / "out").string();
-  const std::string base = "stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + out + "'";
+  // Small but not kSmall: the cases set some of its options themselves.
+  const std::string small = " --iterations 2 --nsf-width 32 --nsf-fourier-features 16 --render-every 0";
+  const std::string base = "stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + out + "'" + small;
   dir.write("file.txt", "x");
   const std::pair<std::string, std::string> cases[] = {
       {base + " --seed -1", "seed must be an integer in [0, 18446744073709551615]"},
@@ -87,13 +89,13 @@ TEST(CliStylize, CoercedValuesAndBadPathsExit2BeforeAnyWork) {
       {base + " --radius 1e400", "radius must be a number a double can hold"},
       {base + " --center-elev-deg 400", "center_elev_deg must be in [-90, 90]"},
       {base + " --config '" + dir.path().string() + "'", "is not a regular file"},
-      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out /proc/r3m-no-such/run", "is not writable"},
-      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + (dir / "file.txt").string() + "/run'",
+      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out /proc/r3m-no-such/run" + small, "is not writable"},
+      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + (dir / "file.txt").string() + "/run'" + small,
        "is not a folder"},
       {"stylize --resume '" + out + "' --mesh '" + kCube + "' --out '" + out + "'", "--mesh is not used with --resume"},
   };
   for (const auto& [args, part] : cases) {
-    const auto r = run_cli(args + kSmall);
+    const auto r = run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(r.err_lines(), 1) << args << ": " << r.err;
     EXPECT_NE(r.err.find(part), std::string::npos) << args << ": " << r.err;
@@ -116,8 +118,11 @@ void expect_failed_checkpoint_keeps_the_previous(const std::string& limit_prefix
   const auto r = testing::run_command(limit_prefix + "'" + R3M_CLI + "' stylize --resume '" + run.string() +
                                       "' --iters 5 --out '" + run.string() + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err_lines(), 1) << r.err;
-  EXPECT_NE(r.err.find("checkpoint.pt"), std::string::npos) << r.err;
+  // The progress line of the last iteration, then the one error line.
+  const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("textr3mesh-cli stylize: writing '", 0), 0u) << r.err;
+  EXPECT_NE(last.find("checkpoint.pt' failed (disk full?)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("textr3mesh-cli"), r.err.rfind("textr3mesh-cli")) << "one error line: " << r.err;
   EXPECT_EQ(testing::slurp(run / "checkpoint.pt"), before) << "the previous checkpoint is intact";
   EXPECT_TRUE(temporaries_in(run).empty()) << "no temporary left";
 }

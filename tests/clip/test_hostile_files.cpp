@@ -256,7 +256,7 @@ TEST(ClipHostileFiles, SelfReferencingAndDeeplyNestedPicklesAreBounded) {
 
 TEST(ClipHostileFiles, ObjectAndMemoCountsAreBounded) {
   test::TempDir dir;
-  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" + std::string(5000000, 'N') + "."), "objects");
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" + std::string(2200000, 'N') + "."), "objects");
   std::string memo = "\x80\x02N";
   for (uint32_t i = 0; i <= (1u << 20); ++i) memo += "r" + le64(i).substr(0, 4);
   EXPECT_REFUSED(pickle_archive(dir, memo + "."), "memo grows past");

@@ -46,25 +46,46 @@ void put_le(std::string& out, uint64_t v, int n) {
   for (int i = 0; i < n; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
 }
 
-// A one-record stored zip; `declared` overrides the sizes in the directory.
-std::string handmade_zip(const std::string& name, const std::string& data, uint64_t declared) {
-  const auto crc = static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(data.data()),
-                                               static_cast<uInt>(data.size())));
+uint32_t crc_of(const std::string& data) {
+  return static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(data.data()), static_cast<uInt>(data.size())));
+}
+
+std::string raw_deflate(const std::string& data) {
+  z_stream z{};
+  deflateInit2(&z, 6, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY);
+  std::string out(deflateBound(&z, data.size()), '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  z.avail_in = static_cast<uInt>(data.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  deflate(&z, Z_FINISH);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  return out;
+}
+
+// A one-record zip; `declared` overrides the sizes in the directory. With
+// `method` 8, `data` is the deflated bytes and `plain` what they inflate to.
+std::string handmade_zip(const std::string& name, const std::string& data, uint64_t declared, int method = 0,
+                         const std::string& plain = "") {
+  const uint32_t crc = crc_of(method == 8 ? plain : data);
+  const uint64_t uncompressed = method == 8 ? plain.size() : declared;
   std::string zip;
   put_le(zip, 0x04034b50, 4);
-  put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4);
+  put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, method, 2), put_le(zip, 0, 4);
   put_le(zip, crc, 4), put_le(zip, data.size(), 4), put_le(zip, data.size(), 4);
   put_le(zip, name.size(), 2), put_le(zip, 0, 2);
   zip += name + data;
   const uint64_t directory = zip.size();
   const bool zip64 = declared > 0xFFFFFFFF;
   put_le(zip, 0x02014b50, 4);
-  put_le(zip, 20, 2), put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4);
-  put_le(zip, crc, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4);
+  put_le(zip, 20, 2), put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, method, 2), put_le(zip, 0, 4);
+  put_le(zip, crc, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4),
+      put_le(zip, zip64 ? 0xFFFFFFFF : uncompressed, 4);
   put_le(zip, name.size(), 2), put_le(zip, zip64 ? 20 : 0, 2), put_le(zip, 0, 2);
   put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4), put_le(zip, 0, 4);
   zip += name;
-  if (zip64) put_le(zip, 1, 2), put_le(zip, 16, 2), put_le(zip, declared, 8), put_le(zip, declared, 8);
+  if (zip64) put_le(zip, 1, 2), put_le(zip, 16, 2), put_le(zip, uncompressed, 8), put_le(zip, declared, 8);
   const uint64_t directory_size = zip.size() - directory;
   put_le(zip, 0x06054b50, 4);
   put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 1, 2), put_le(zip, 1, 2);
@@ -121,6 +142,23 @@ TEST(ZipCheck, AbsurdDeclaredSizesAreRefusedBeforeReading) {
     const std::string msg = zip_error(dir.write("big.zip", handmade_zip("archive/data/0", "data", declared)));
     EXPECT_NE(msg.find("more than the file holds"), std::string::npos) << declared << ": " << msg;
   }
+}
+
+TEST(ZipCheck, DeflatedRecordsAreInflatedForTheirCrcAndBounded) {
+  // TorchScript archives deflate their code/ records.
+  TempDir dir;
+  const std::string plain = "def forward(self):\n" + std::string(5000, ' ') + "return 1\n";
+  const std::string packed = raw_deflate(plain);
+  ASSERT_LT(packed.size(), plain.size());
+  EXPECT_EQ(zip_error(dir.write("ok.zip", handmade_zip("a/code/x.py", packed, packed.size(), 8, plain))), "");
+  std::string flipped = packed;
+  flipped[flipped.size() / 2] ^= 0x04;
+  EXPECT_NE(zip_error(dir.write("bad.zip", handmade_zip("a/code/x.py", flipped, flipped.size(), 8, plain))), "");
+  // Declared smaller than what it inflates to: a zip bomb is cut off there.
+  const std::string msg =
+      zip_error(dir.write("bomb.zip", handmade_zip("a/code/x.py", packed, packed.size(), 8, plain.substr(0, 100))));
+  EXPECT_NE(msg.find("does not inflate to its declared 100 bytes"), std::string::npos) << msg;
+  EXPECT_NE(zip_error(dir.write("m.zip", handmade_zip("a/x", "data", 4, 12))).find("zip method 12"), std::string::npos);
 }
 
 TEST(ZipCheck, MutatedArchivesNeverCrash) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <torch/script.h>
+#include <torch/serialize/archive.h>
 
 #include "../common/temp_dir.h"
 #include "r3m/core/errors.h"

@@ -117,8 +117,9 @@ TEST(Config, SetFieldRefusesCoercionsAndKeepsTheConfig) {
     EXPECT_THROW(set_config_field(c, field, value), ConfigError) << field << " " << value;
   }
   EXPECT_EQ(config_to_json(c), config_to_json(StylizeConfig{}));
-  EXPECT_NO_THROW(set_config_field(c, "remesh_options.collapse_rule", "literal"));
-  EXPECT_EQ(c.remesh_options.collapse_rule, CollapseRule::kLiteral);
+  EXPECT_EQ(config_from_json(R"({"remesh_options": {"collapse_rule": "literal", "beta": 0.2}})")
+                .remesh_options.collapse_rule,
+            CollapseRule::kLiteral);
 }
 
 TEST(Config, FileThatIsADirectoryIsRefused) {

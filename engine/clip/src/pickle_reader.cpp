@@ -48,7 +48,7 @@ struct Value {
 
 // Bounds far above any state dict (ViT-L/14 needs ~20k objects and a nesting
 // depth of 4) that stop hostile pickles before they exhaust memory or stack.
-constexpr size_t kMaxObjects = size_t{1} << 22;
+constexpr size_t kMaxObjects = size_t{1} << 21;
 constexpr size_t kMaxMemo = size_t{1} << 20;
 constexpr int kMaxDepth = 64;
 
@@ -252,9 +252,10 @@ ValuePtr Machine::rebuild_tensor(const Tuple& args) {
   for (size_t d = 0; d < size.size(); ++d) {
     if (size[d] < 0 || stride[d] < 0) fail("negative tensor size or stride");
     int64_t reach = 0;
-    if (__builtin_mul_overflow(size[d], stride[d], &reach) || __builtin_mul_overflow(numel, size[d], &numel))
+    if (__builtin_mul_overflow(numel, size[d], &numel)) fail("tensor size or stride too large");
+    if (size[d] > 0 && (__builtin_mul_overflow(size[d] - 1, stride[d], &reach) ||
+                        __builtin_add_overflow(last, reach, &last)))
       fail("tensor size or stride too large");
-    if (size[d] > 0 && __builtin_add_overflow(last, reach - stride[d], &last)) fail("tensor size or stride too large");
   }
   if (numel > 0 && (last >= storage->flat.numel() || numel > storage->flat.numel()))
     fail("tensor view reaches past its storage");

@@ -53,19 +53,18 @@ class Archive {
     return bytes;
   }
 
-  // CRC-32 of n bytes at `offset`, in bounded chunks.
-  std::uint32_t crc(std::uint64_t offset, std::uint64_t n) {
+  // Calls `use` with the n bytes at `offset`, in bounded chunks.
+  template <typename Use>
+  void stream(std::uint64_t offset, std::uint64_t n, Use&& use) {
     std::vector<char> buffer(std::min<std::uint64_t>(n, 1 << 20));
     in_.seekg(static_cast<std::streamoff>(offset));
-    uLong value = crc32(0L, Z_NULL, 0);
     while (n > 0) {
       const auto chunk = static_cast<std::streamsize>(std::min<std::uint64_t>(n, buffer.size()));
       in_.read(buffer.data(), chunk);
       if (!in_) fail("reading record data failed");
-      value = crc32(value, reinterpret_cast<const Bytef*>(buffer.data()), static_cast<uInt>(chunk));
+      use(reinterpret_cast<const Bytef*>(buffer.data()), static_cast<uInt>(chunk));
       n -= static_cast<std::uint64_t>(chunk);
     }
-    return static_cast<std::uint32_t>(value);
   }
 
  private:
@@ -163,17 +162,52 @@ std::vector<Entry> read_directory(Archive& zip, const Directory& d) {
   return entries;
 }
 
+std::uint32_t stored_crc(Archive& zip, std::uint64_t data, const Entry& e) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  zip.stream(data, e.compressed, [&crc](const Bytef* bytes, uInt n) { crc = crc32(crc, bytes, n); });
+  return static_cast<std::uint32_t>(crc);
+}
+
+// Deflated records (TorchScript's code/ files): inflated in chunks into a
+// scratch buffer for the CRC, never past the declared size (no zip bombs).
+std::uint32_t deflated_crc(Archive& zip, std::uint64_t data, const Entry& e) {
+  z_stream z{};
+  if (inflateInit2(&z, -MAX_WBITS) != Z_OK) zip.fail("cannot start inflating record " + e.name);
+  std::vector<Bytef> out(1 << 16);
+  uLong crc = crc32(0L, Z_NULL, 0);
+  std::uint64_t produced = 0;
+  int status = Z_OK;
+  zip.stream(data, e.compressed, [&](const Bytef* bytes, uInt n) {
+    z.next_in = const_cast<Bytef*>(bytes);
+    z.avail_in = n;
+    while (z.avail_in > 0 && status == Z_OK) {
+      z.next_out = out.data();
+      z.avail_out = static_cast<uInt>(out.size());
+      status = inflate(&z, Z_NO_FLUSH);
+      const std::uint64_t got = out.size() - z.avail_out;
+      produced += got;
+      if (produced > e.uncompressed) break;
+      crc = crc32(crc, out.data(), static_cast<uInt>(got));
+    }
+  });
+  inflateEnd(&z);
+  if (status != Z_STREAM_END || produced != e.uncompressed)
+    zip.fail("record " + e.name + " does not inflate to its declared " + std::to_string(e.uncompressed) + " bytes");
+  return static_cast<std::uint32_t>(crc);
+}
+
 void check_entry(Archive& zip, const Entry& e, std::uint64_t directory_offset) {
-  if (e.method != 0 || e.compressed != e.uncompressed)
-    zip.fail("record " + e.name + " is compressed (method " + std::to_string(e.method) +
-             "); torch writes records uncompressed, so re-save the file with torch.save");
+  if ((e.method != 0 && e.method != 8) || (e.method == 0 && e.compressed != e.uncompressed))
+    zip.fail("record " + e.name + " uses zip method " + std::to_string(e.method) +
+             ", which torch never writes; re-save the file with torch");
   const auto local = zip.read(e.local_offset, kLocalSize, "a record header");
   if (le(local.data(), 4) != kLocalSignature) zip.fail("record " + e.name + " has no local header");
   const std::uint64_t data = e.local_offset + kLocalSize + le(&local[26], 2) + le(&local[28], 2);
   if (data > directory_offset || e.compressed > directory_offset - data)
     zip.fail("record " + e.name + " declares " + std::to_string(e.compressed) +
              " bytes, more than the file holds (truncated?)");
-  if (zip.crc(data, e.compressed) != e.crc) zip.fail("record " + e.name + " fails its CRC check (corrupted bytes)");
+  const std::uint32_t crc = e.method == 0 ? stored_crc(zip, data, e) : deflated_crc(zip, data, e);
+  if (crc != e.crc) zip.fail("record " + e.name + " fails its CRC check (corrupted bytes)");
 }
 
 }  // namespace

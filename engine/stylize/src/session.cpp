@@ -448,7 +448,7 @@ class CheckpointReader {
     at::Tensor t;
     try {
       archive_.read(key, t);
-    } catch (const c10::Error&) {
+    } catch (const std::exception&) {  // c10::Error, or jit's ObjectAttributeError for a missing key
       fail("lacks the record '" + key + "'");
     }
     bool ok = t.defined() && t.scalar_type() == dtype && t.dim() == static_cast<int64_t>(shape.size());
@@ -461,7 +461,7 @@ class CheckpointReader {
     c10::IValue value;
     try {
       archive_.read(key, value);
-    } catch (const c10::Error&) {
+    } catch (const std::exception&) {  // c10::Error, or jit's ObjectAttributeError for a missing key
       fail("lacks the record '" + key + "'");
     }
     if (!value.isString()) fail("has a '" + key + "' record that is not text");
@@ -592,6 +592,10 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   } catch (const c10::Error& e) {
     reader.fail(std::string("has a style field or optimizer state that cannot be restored (") +
                 e.what_without_backtrace() + ")");
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    reader.fail(std::string("has a style field or optimizer state that cannot be restored (") + e.what() + ")");
   }
   const at::Tensor prior_ids = reader.tensor("prior.ids", at::kLong, {-1});
   const at::Tensor prior_lengths = reader.tensor("prior.lengths", at::kFloat, {prior_ids.numel()});

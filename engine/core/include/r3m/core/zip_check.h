@@ -16,9 +16,10 @@ struct ZipCheck {
 
 /// Walks the central directory (zip64 included) of `path` and checks every
 /// record before anything is allocated for it: its name is a plain relative
-/// path (no "..", no leading '/'), it is stored uncompressed as torch writes
-/// it, its bytes lie inside the file, and their CRC-32 matches the directory.
-/// Memory use is one read buffer. Throws ParseError naming the file and the
+/// path (no "..", no leading '/'), it is stored or deflated (TorchScript
+/// deflates its code/ records), its bytes lie inside the file, and their
+/// CRC-32 matches the directory (deflated records are inflated in chunks, never
+/// past their declared size). Memory use is two small buffers. Throws ParseError naming the file and the
 /// record ("record archive/data/3 fails its CRC check: the file is damaged").
 ZipCheck verify_zip_archive(const std::filesystem::path& path);
 
