@@ -75,8 +75,9 @@ Command add_info_command(CLI::App& app) {
   sub->add_flag("--json", args->json, "Print one JSON object");
   return {sub, [args] {
             if (args->json && !valid_utf8(args->mesh))
-              throw InputError("the file name is not valid UTF-8, which JSON output cannot carry; rename the file "
-                               "or run info without --json");
+              throw InputError(
+                  "the file name is not valid UTF-8, which JSON output cannot carry; rename the file "
+                  "or run info without --json");
             const BuiltMesh built = load_mesh(args->mesh);
             const nlohmann::json j = info_json(args->mesh, compute_stats(built.mesh), built);
             print(args->json ? j.dump() + "\n" : info_text(j));

@@ -89,8 +89,10 @@ TEST(CliStylize, CoercedValuesAndBadPathsExit2BeforeAnyWork) {
       {base + " --radius 1e400", "radius must be a number a double can hold"},
       {base + " --center-elev-deg 400", "center_elev_deg must be in [-90, 90]"},
       {base + " --config '" + dir.path().string() + "'", "is not a regular file"},
-      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out /proc/r3m-no-such/run" + small, "is not writable"},
-      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + (dir / "file.txt").string() + "/run'" + small,
+      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out /proc/r3m-no-such/run" + small,
+       "is not writable"},
+      {"stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + (dir / "file.txt").string() + "/run'" +
+           small,
        "is not a folder"},
       {"stylize --resume '" + out + "' --mesh '" + kCube + "' --out '" + out + "'", "--mesh is not used with --resume"},
   };
@@ -130,8 +132,8 @@ void expect_failed_checkpoint_keeps_the_previous(const std::string& limit_prefix
 TEST(CliStylize, FileSizeLimitDuringACheckpointExits2AndKeepsThePrevious) {
   TempDir dir;
   const auto run = dir / "run";
-  ASSERT_EQ(run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + run.string() +
-                    "'" + kSmall)
+  ASSERT_EQ(run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + run.string() + "'" +
+                    kSmall)
                 .exit_code,
             0);
   // write() fails with EFBIG past 4 KiB, as it fails with ENOSPC on a full disk.

@@ -35,9 +35,9 @@ std::string refusal(const std::filesystem::path& path) {
   return "";
 }
 
-#define EXPECT_REFUSED(path, part)                                      \
-  do {                                                                  \
-    const std::string msg_ = refusal(path);                             \
+#define EXPECT_REFUSED(path, part)                                        \
+  do {                                                                    \
+    const std::string msg_ = refusal(path);                               \
     EXPECT_NE(msg_.find(part), std::string::npos) << "message: " << msg_; \
   } while (0)
 
@@ -60,8 +60,10 @@ std::filesystem::path safetensors(const test::TempDir& dir, const std::string& h
 
 TEST(ClipHostileFiles, SafetensorsOffsetsNear2To64AreRefused) {
   test::TempDir dir;
-  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[18446744073709551600,18446744073709551608]}})", 8),
-                 "reaches past the end");
+  EXPECT_REFUSED(
+      safetensors(dir,
+                  R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[18446744073709551600,18446744073709551608]}})", 8),
+      "reaches past the end");
   EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[-8,0]}})", 8),
                  "two non-negative integers");
 }
@@ -81,10 +83,16 @@ TEST(ClipHostileFiles, SafetensorsAbsurdShapesAreRefusedBeforeAllocating) {
 
 TEST(ClipHostileFiles, SafetensorsHolesOverlapsAndShiftedHeadersAreRefused) {
   test::TempDir dir;
-  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", 8),
-                 "overlapping tensors");
-  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[8,16]}})", 16), "starts at byte 8");
-  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", 12), "cover 8 of the 12");
+  EXPECT_REFUSED(
+      safetensors(
+          dir,
+          R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})",
+          8),
+      "overlapping tensors");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[8,16]}})", 16),
+                 "starts at byte 8");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", 12),
+                 "cover 8 of the 12");
 
   // Real writers pad the header with spaces; a header length one short
   // still parses and shifts every tensor by a byte.
@@ -210,18 +218,47 @@ TEST(ClipHostileFiles, GlobalsOutsideTheAllowListAreRefused) {
   test::TempDir dir;
   const std::string call_ls = "(" + str("ls") + "tR.";
   const std::pair<std::string, std::string> cases[] = {
-      {"\x80\x02" "cos\nsystem\n" + call_ls, "os.system"},
-      {"\x80\x02" "cposix\nsystem\n" + call_ls, "posix.system"},  // what pickle writes for os.system on Linux
-      {"\x80\x02" "cbuiltins\neval\n" + call_ls, "builtins.eval"},
-      {"\x80\x02" "c__builtin__\neval\n" + call_ls, "__builtin__.eval"},
-      {"\x80\x02" "cbuiltins\ngetattr\n" + call_ls, "builtins.getattr"},
-      {"\x80\x02" "csubprocess\nPopen\n" + call_ls, "subprocess.Popen"},
-      {"\x80\x02" "csubprocess\ncheck_output\n" + call_ls, "subprocess.check_output"},
-      {"\x80\x04\x8c\x02os\x94\x8c\x06system\x94\x93" + call_ls, "os.system"},         // STACK_GLOBAL
-      {"\x80\x02}" + str("x") + "cos\nsystem\ns.", "os.system"},                      // named, never called
-      {"\x80\x02" "ctorch\nFloatStorage\n" + call_ls, "calls torch.FloatStorage"},   // allowed name, not callable
-      {"\x80\x02" "(ios\nsystem\n" + str("ls") + ".", "unsupported pickle opcode 0x69"},  // INST
-      {"\x80\x02" "cos\nsystem\n)\x81.", "os.system"},                                // NEWOBJ
+      {"\x80\x02"
+       "cos\nsystem\n" +
+           call_ls,
+       "os.system"},
+      {"\x80\x02"
+       "cposix\nsystem\n" +
+           call_ls,
+       "posix.system"},  // what pickle writes for os.system on Linux
+      {"\x80\x02"
+       "cbuiltins\neval\n" +
+           call_ls,
+       "builtins.eval"},
+      {"\x80\x02"
+       "c__builtin__\neval\n" +
+           call_ls,
+       "__builtin__.eval"},
+      {"\x80\x02"
+       "cbuiltins\ngetattr\n" +
+           call_ls,
+       "builtins.getattr"},
+      {"\x80\x02"
+       "csubprocess\nPopen\n" +
+           call_ls,
+       "subprocess.Popen"},
+      {"\x80\x02"
+       "csubprocess\ncheck_output\n" +
+           call_ls,
+       "subprocess.check_output"},
+      {"\x80\x04\x8c\x02os\x94\x8c\x06system\x94\x93" + call_ls, "os.system"},  // STACK_GLOBAL
+      {"\x80\x02}" + str("x") + "cos\nsystem\ns.", "os.system"},                // named, never called
+      {"\x80\x02"
+       "ctorch\nFloatStorage\n" +
+           call_ls,
+       "calls torch.FloatStorage"},  // allowed name, not callable
+      {"\x80\x02"
+       "(ios\nsystem\n" +
+           str("ls") + ".",
+       "unsupported pickle opcode 0x69"},  // INST
+      {"\x80\x02"
+       "cos\nsystem\n)\x81.",
+       "os.system"},  // NEWOBJ
   };
   for (const auto& [pickle, part] : cases) EXPECT_REFUSED(pickle_archive(dir, pickle), part);
 }

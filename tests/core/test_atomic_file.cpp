@@ -70,18 +70,19 @@ TEST(AtomicFile, FullDiskKeepsThePreviousFileAndLeavesNoTemporary) {
 
 TEST(AtomicFile, FailingWriterLeavesNoTemporary) {
   TempDir dir;
-  EXPECT_THROW(write_file_atomically(dir / "x.bin", [](std::ostream& out) {
-                 out << "partial";
-                 throw InputError("the writer gave up");
-               }),
+  EXPECT_THROW(write_file_atomically(dir / "x.bin",
+                                     [](std::ostream& out) {
+                                       out << "partial";
+                                       throw InputError("the writer gave up");
+                                     }),
                InputError);
   EXPECT_TRUE(names_in(dir.path()).empty());
 }
 
 TEST(AtomicFile, StaleTemporariesOfOurNamingAreRemovedOnly) {
   TempDir dir;
-  for (const char* name : {".checkpoint.pt.tmp-123456", ".mesh.obj.tmp-9", "keep.txt", ".hidden", "x.tmp-1",
-                           ".a.tmp-12ab", ".tmp-5"})
+  for (const char* name :
+       {".checkpoint.pt.tmp-123456", ".mesh.obj.tmp-9", "keep.txt", ".hidden", "x.tmp-1", ".a.tmp-12ab", ".tmp-5"})
     dir.write(name, "x");
   std::filesystem::create_directory(dir / ".dir.tmp-77");
   EXPECT_EQ(remove_stale_temporaries(dir.path()), 2u);

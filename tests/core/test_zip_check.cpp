@@ -80,8 +80,7 @@ std::string handmade_zip(const std::string& name, const std::string& data, uint6
   const bool zip64 = declared > 0xFFFFFFFF;
   put_le(zip, 0x02014b50, 4);
   put_le(zip, 20, 2), put_le(zip, 20, 2), put_le(zip, 0, 2), put_le(zip, method, 2), put_le(zip, 0, 4);
-  put_le(zip, crc, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4),
-      put_le(zip, zip64 ? 0xFFFFFFFF : uncompressed, 4);
+  put_le(zip, crc, 4), put_le(zip, zip64 ? 0xFFFFFFFF : declared, 4), put_le(zip, zip64 ? 0xFFFFFFFF : uncompressed, 4);
   put_le(zip, name.size(), 2), put_le(zip, zip64 ? 20 : 0, 2), put_le(zip, 0, 2);
   put_le(zip, 0, 2), put_le(zip, 0, 2), put_le(zip, 0, 4), put_le(zip, 0, 4);
   zip += name;
@@ -133,7 +132,8 @@ TEST(ZipCheck, DotDotAndAbsoluteNamesAreRefused) {
     EXPECT_NE(zip_error(path).find("not a plain relative path"), std::string::npos) << name;
   }
   EXPECT_EQ(zip_error(dir.write("ok.zip", handmade_zip("archive/data/0", "data", 4))), "");
-  EXPECT_EQ(zip_error(dir.write("dots.zip", handmade_zip("archive/a..b", "data", 4))), "") << "'..' inside a name is fine";
+  EXPECT_EQ(zip_error(dir.write("dots.zip", handmade_zip("archive/a..b", "data", 4))), "")
+      << "'..' inside a name is fine";
 }
 
 TEST(ZipCheck, AbsurdDeclaredSizesAreRefusedBeforeReading) {

@@ -105,21 +105,21 @@ TEST(Config, CoercedValuesAreRefused) {
 
 TEST(Config, SetFieldRefusesCoercionsAndKeepsTheConfig) {
   StylizeConfig c;
-  for (const auto& [field, value] : std::vector<std::pair<std::string, std::string>>{
-           {"seed", "-1"},
-           {"seed", "18446744073709551616"},
-           {"iterations", "2.5"},
-           {"n_views", "1.5"},
-           {"render_size", "64.9"},
-           {"remesh_options.collapse_rule", "bogus"},
-           {"radius", "1e300"},
-           {"radius", "1e400"}}) {
+  for (const auto& [field, value] :
+       std::vector<std::pair<std::string, std::string>>{{"seed", "-1"},
+                                                        {"seed", "18446744073709551616"},
+                                                        {"iterations", "2.5"},
+                                                        {"n_views", "1.5"},
+                                                        {"render_size", "64.9"},
+                                                        {"remesh_options.collapse_rule", "bogus"},
+                                                        {"radius", "1e300"},
+                                                        {"radius", "1e400"}}) {
     EXPECT_THROW(set_config_field(c, field, value), ConfigError) << field << " " << value;
   }
   EXPECT_EQ(config_to_json(c), config_to_json(StylizeConfig{}));
-  EXPECT_EQ(config_from_json(R"({"remesh_options": {"collapse_rule": "literal", "beta": 0.2}})")
-                .remesh_options.collapse_rule,
-            CollapseRule::kLiteral);
+  EXPECT_EQ(
+      config_from_json(R"({"remesh_options": {"collapse_rule": "literal", "beta": 0.2}})").remesh_options.collapse_rule,
+      CollapseRule::kLiteral);
 }
 
 TEST(Config, FileThatIsADirectoryIsRefused) {

@@ -283,13 +283,13 @@ bool Machine::step(unsigned char op) {
     case 0x80: read_uint(1); break;                     // PROTO
     case 0x95: read_uint(8); break;                     // FRAME
     case '.': return false;                             // STOP
-    case '}': push(Dict{}); break;    // EMPTY_DICT
-    case ']': push(List{}); break;    // EMPTY_LIST
-    case ')': push(Tuple{}); break;   // EMPTY_TUPLE
-    case '(': push(Mark{}); break;    // MARK
+    case '}': push(Dict{}); break;                      // EMPTY_DICT
+    case ']': push(List{}); break;                      // EMPTY_LIST
+    case ')': push(Tuple{}); break;                     // EMPTY_TUPLE
+    case '(': push(Mark{}); break;                      // MARK
     case 'N': push(None{}); break;
-    case 0x88: push(true); break;     // NEWTRUE
-    case 0x89: push(false); break;    // NEWFALSE
+    case 0x88: push(true); break;                       // NEWTRUE
+    case 0x89: push(false); break;                      // NEWFALSE
     case 'K': push(static_cast<int64_t>(read_uint(1))); break;
     case 'M': push(static_cast<int64_t>(read_uint(2))); break;
     case 'J': push(static_cast<int64_t>(static_cast<int32_t>(read_uint(4)))); break;
@@ -311,12 +311,12 @@ bool Machine::step(unsigned char op) {
       stack_.push_back(make(d));
       break;
     }
-    case 'X': push(read_bytes(read_uint(4))); break;      // BINUNICODE
-    case 0x8c: push(read_bytes(read_uint(1))); break;     // SHORT_BINUNICODE
-    case 'T': push(read_bytes(read_uint(4))); break;      // BINSTRING
-    case 'U': push(read_bytes(read_uint(1))); break;      // SHORT_BINSTRING
-    case 'C': push(read_bytes(read_uint(1))); break;      // SHORT_BINBYTES
-    case 'B': push(read_bytes(read_uint(4))); break;      // BINBYTES
+    case 'X': push(read_bytes(read_uint(4))); break;    // BINUNICODE
+    case 0x8c: push(read_bytes(read_uint(1))); break;   // SHORT_BINUNICODE
+    case 'T': push(read_bytes(read_uint(4))); break;    // BINSTRING
+    case 'U': push(read_bytes(read_uint(1))); break;    // SHORT_BINSTRING
+    case 'C': push(read_bytes(read_uint(1))); break;    // SHORT_BINBYTES
+    case 'B': push(read_bytes(read_uint(4))); break;    // BINBYTES
     case 'c': {                                                             // GLOBAL
       std::string module = read_line();
       std::string name = read_line();
@@ -342,11 +342,11 @@ bool Machine::step(unsigned char op) {
       stack_.push_back(it->second);
       break;
     }
-    case 't': push(Tuple{pop_to_mark()}); break;          // TUPLE
+    case 't': push(Tuple{pop_to_mark()}); break;        // TUPLE
     case 0x85: { auto a = pop(); push(Tuple{{a}}); break; }
     case 0x86: { auto b = pop(), a = pop(); push(Tuple{{a, b}}); break; }
     case 0x87: { auto c = pop(), b = pop(), a = pop(); push(Tuple{{a, b, c}}); break; }
-    case 'l': push(List{pop_to_mark()}); break;           // LIST
+    case 'l': push(List{pop_to_mark()}); break;         // LIST
     case 'a': { auto v = pop(); append_items({v}); break; }                 // APPEND
     case 'e': append_items(pop_to_mark()); break;                           // APPENDS
     case 's': { auto v = pop(), k = pop(); set_items({k, v}); break; }      // SETITEM

@@ -179,7 +179,8 @@ LoadedWeights read_any(const std::filesystem::path& path, const std::string& hea
     if (zip->hasRecord("constants.pkl") || zip->hasRecord("code/__torch__.py"))
       return {read_torchscript(path), WeightFormat::TorchScript};
     if (!zip->hasRecord("data.pkl"))
-      throw ModelError("weights file " + path.string() + " is a zip archive but neither a torch.save file nor a TorchScript model");
+      throw ModelError("weights file " + path.string() +
+                       " is a zip archive but neither a torch.save file nor a TorchScript model");
     zip.reset();
     return {read_verified_torch_save(path), WeightFormat::TorchSave};
   }

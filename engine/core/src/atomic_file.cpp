@@ -65,7 +65,8 @@ void write_file_atomically(const fs::path& path, const std::function<void(std::o
       }
       write(out);
       out.close();  // close() flushes; a full disk can show up only here
-      if (!out) throw FileAccessError("writing '" + path.string() + "' failed (disk full?); the previous file is intact");
+      if (!out)
+        throw FileAccessError("writing '" + path.string() + "' failed (disk full?); the previous file is intact");
     }
     sync_file(temp, path);
     fs::rename(temp, path);

@@ -143,8 +143,8 @@ void read_field(const std::string& field, const json& j, float& out) {
 
 // Integers: JSON integers, or floats with an integral value (1e3), in T's range.
 template <typename T>
-std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>> read_field(const std::string& field,
-                                                                                const json& j, T& out) {
+std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>> read_field(const std::string& field, const json& j,
+                                                                               T& out) {
   const std::string rule = "an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
                            std::to_string(std::numeric_limits<T>::max()) + "]";
   if (j.is_number_unsigned()) {
