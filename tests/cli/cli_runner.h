@@ -9,6 +9,8 @@
 #include <random>
 #include <string>
 
+#include "../common/temp_dir.h"
+
 namespace r3m::testing {
 
 struct CliResult {
@@ -22,11 +24,6 @@ struct CliResult {
     return n;
   }
 };
-
-inline std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 /// Runs a shell command line, capturing its exit code, stdout and stderr.
 inline CliResult run_command(const std::string& command_line) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <vector>
 
 #include "../common/temp_dir.h"
@@ -127,6 +128,24 @@ void expect_failed_checkpoint_keeps_the_previous(const std::string& limit_prefix
   EXPECT_EQ(r.err.find("textr3mesh-cli"), r.err.rfind("textr3mesh-cli")) << "one error line: " << r.err;
   EXPECT_EQ(testing::slurp(run / "checkpoint.pt"), before) << "the previous checkpoint is intact";
   EXPECT_TRUE(temporaries_in(run).empty()) << "no temporary left";
+}
+
+TEST(CliStylize, CorruptCheckpointExits2WithOneLine) {
+  // Issue 18: 8 overwritten bytes used to resume as if nothing happened.
+  TempDir dir;
+  const auto run = dir / "run";
+  ASSERT_EQ(run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + run.string() +
+                    "'" + kSmall)
+                .exit_code,
+            0);
+  std::string bytes = testing::slurp(run / "checkpoint.pt");
+  for (size_t i = 0; i < 8; ++i) bytes[bytes.size() / 2 + i] = '\x5a';
+  std::ofstream(run / "checkpoint.pt", std::ios::binary) << bytes;
+  const auto r = run_cli("stylize --resume '" + run.string() + "' --iters 5 --out '" + run.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err_lines(), 1) << r.err;
+  EXPECT_NE(r.err.find("checkpoint"), std::string::npos) << r.err;
+  EXPECT_EQ(count_lines(testing::slurp(run / "log.jsonl")), 3) << "nothing ran";
 }
 
 TEST(CliStylize, FileSizeLimitDuringACheckpointExits2AndKeepsThePrevious) {

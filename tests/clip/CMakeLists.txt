@@ -11,3 +11,4 @@ r3m_add_test_suite(r3m_tests_clip
   format_writers.cpp)
 target_link_libraries(r3m_tests_clip PRIVATE PkgConfig::STB)
 r3m_add_benchmark(r3m_bench_clip bench_clip.cpp)
+r3m_add_benchmark(r3m_bench_weights bench_weights.cpp format_writers.cpp)

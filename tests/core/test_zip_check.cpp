@@ -15,12 +15,8 @@
 namespace r3m {
 namespace {
 
+using testing::slurp;
 using testing::TempDir;
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 std::filesystem::path torch_archive(const TempDir& dir, const std::string& name) {
   const auto path = dir / name;

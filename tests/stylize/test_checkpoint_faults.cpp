@@ -17,6 +17,7 @@ namespace r3m {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::slurp;
 using testing::TempDir;
 
 StylizeConfig tiny_config() {
@@ -28,11 +29,6 @@ StylizeConfig tiny_config() {
   c.nsf.fourier_features = 8;
   c.remesh = false;
   return c;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 fs::path spit(const fs::path& path, const std::string& bytes) {

@@ -1,0 +1,58 @@
+// Cost of the integrity checks load_weights adds (issue 18): the CRC pass over
+// the zip and the finite check, next to libtorch's own TorchScript read (the
+// path before the checks) of the same ViT-B/32-sized archive, in one run.
+#include <ATen/ATen.h>
+#include <benchmark/benchmark.h>
+
+#include "../common/temp_dir.h"
+#include "format_writers.h"
+#include "r3m/clip/weights.h"
+#include "r3m/core/runtime.h"
+#include "r3m/core/zip_check.h"
+#include "random_vit.h"
+
+namespace {
+
+// The visual tower of ViT-B/32 (~88M fp32 parameters), saved as TorchScript
+// like OpenAI's ViT-B-32.pt, once per process.
+const std::filesystem::path& archive() {
+  static const r3m::testing::TempDir dir;
+  static const std::filesystem::path path = [] {
+    const auto p = dir / "vit-b32.pt";
+    r3m::clip::test::write_torchscript(r3m::testing::vit_b32_weights(), p);
+    return p;
+  }();
+  return path;
+}
+
+void BM_ReadTorchScriptUnchecked(benchmark::State& state) {
+  r3m::set_compute_threads(0);
+  for (auto _ : state) benchmark::DoNotOptimize(r3m::clip::read_torchscript(archive()).size());
+}
+BENCHMARK(BM_ReadTorchScriptUnchecked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_LoadWeightsChecked(benchmark::State& state) {
+  r3m::set_compute_threads(0);
+  for (auto _ : state) benchmark::DoNotOptimize(r3m::clip::load_weights(archive()).tensors.size());
+}
+BENCHMARK(BM_LoadWeightsChecked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_VerifyZipCrc(benchmark::State& state) {
+  uint64_t bytes = 0;
+  for (auto _ : state) bytes = r3m::verify_zip_archive(archive()).bytes;
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_VerifyZipCrc)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_FiniteCheck(benchmark::State& state) {
+  r3m::set_compute_threads(0);
+  const r3m::clip::StateDict w = r3m::clip::read_torchscript(archive());
+  for (auto _ : state) {
+    bool finite = true;
+    for (const auto& [name, t] : w) finite = finite && at::isfinite(t).all().item<bool>();
+    benchmark::DoNotOptimize(finite);
+  }
+}
+BENCHMARK(BM_FiniteCheck)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+}  // namespace
