@@ -4,6 +4,8 @@
 #include <ATen/ATen.h>
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "../common/temp_dir.h"
 #include "format_writers.h"
 #include "r3m/clip/weights.h"
@@ -54,5 +56,20 @@ void BM_FiniteCheck(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FiniteCheck)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+// What load_weights uses: min and max in one pass, no bool tensor.
+void BM_FiniteCheckAminmax(benchmark::State& state) {
+  r3m::set_compute_threads(0);
+  const r3m::clip::StateDict w = r3m::clip::read_torchscript(archive());
+  for (auto _ : state) {
+    bool finite = true;
+    for (const auto& [name, t] : w) {
+      const auto [lo, hi] = at::aminmax(t);
+      finite = finite && std::isfinite(lo.item<double>()) && std::isfinite(hi.item<double>());
+    }
+    benchmark::DoNotOptimize(finite);
+  }
+}
+BENCHMARK(BM_FiniteCheckAminmax)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 }  // namespace
