@@ -134,8 +134,8 @@ TEST(CliStylize, CorruptCheckpointExits2WithOneLine) {
   // Issue 18: 8 overwritten bytes used to resume as if nothing happened.
   TempDir dir;
   const auto run = dir / "run";
-  ASSERT_EQ(run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + run.string() +
-                    "'" + kSmall)
+  ASSERT_EQ(run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + run.string() + "'" +
+                    kSmall)
                 .exit_code,
             0);
   std::string bytes = testing::slurp(run / "checkpoint.pt");

@@ -42,7 +42,8 @@ BENCHMARK(BM_LoadWeightsChecked)->Unit(benchmark::kMillisecond)->Iterations(5)->
 void BM_VerifyZipCrc(benchmark::State& state) {
   uint64_t bytes = 0;
   for (auto _ : state) bytes = r3m::verify_zip_archive(archive()).bytes;
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MB/s"] =
+      benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_VerifyZipCrc)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
