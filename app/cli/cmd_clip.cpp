@@ -55,7 +55,7 @@ nlohmann::json image_entries(const clip::Clip& model, const std::vector<std::str
 int run_clip(const ClipArgs& args) {
   if (args.texts.empty() && args.images.empty())
     throw ConfigError("nothing to embed; give at least one --text or --image");
-  const clip::ClipOptions options{args.precision == "bf16" ? clip::Precision::BFloat16 : clip::Precision::Float32};
+  const clip::ClipOptions options{parse_precision(args.precision)};
   const std::string vocab =
       args.vocab.empty() ? (clip::default_cache_dir() / clip::vocab_file().file_name).string() : args.vocab;
   const clip::Clip model = clip::Clip::load(args.model, vocab, options);
@@ -77,7 +77,8 @@ Command add_clip_command(CLI::App& app) {
   sub->add_option("--vocab", args->vocab, "bpe_simple_vocab_16e6.txt.gz (default: the fetch-model cache)");
   sub->add_option("--text", args->texts, "A text prompt (repeatable)");
   sub->add_option("--image", args->images, "A PNG/JPEG image prompt (repeatable)");
-  sub->add_option("--precision", args->precision, "Matmul precision")->check(CLI::IsMember({"fp32", "bf16"}));
+  sub->add_option("--precision", args->precision, "Matmul precision (auto: bf16 where the CPU runs it natively)")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16"}));
   return {sub, [args] { return run_clip(*args); }};
 }
 

@@ -112,6 +112,9 @@ int run_stylize(const StylizeArgs& args) {
   std::unique_ptr<Session> owned = open_session(args, config);
   Session& session = *owned;
   const fs::path checkpoint = out / "checkpoint.pt";
+  const std::string bf16_unit = cpu_bf16_support();
+  std::fprintf(stderr, "precision %s (%s)\n", precision_name(session.config().precision),
+               bf16_unit.empty() ? "this CPU has no native bf16" : ("this CPU has " + bf16_unit).c_str());
 
   std::signal(SIGINT, [](int) { g_interrupted = true; });
   const bool terminal = isatty(STDERR_FILENO);

@@ -51,7 +51,8 @@ RunController::~RunController() {
 const clip::Clip* RunController::clip_for(const StylizeConfig& config) {
   if (!needs_clip(config)) return nullptr;
   const ClipPaths paths = clip_paths(config);
-  const std::string key = paths.weights.string() + "|" + paths.vocab.string() + (config.bf16 ? "|bf16" : "|fp32");
+  const std::string key =
+      paths.weights.string() + "|" + paths.vocab.string() + "|" + precision_name(effective_precision(config.precision));
   std::lock_guard<std::mutex> lock(clip_mutex_);
   if (!clip_ || clip_key_ != key) {
     log_.info("loading CLIP " + paths.weights.string());

@@ -6,7 +6,11 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/weights_torchscript.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/safetensors.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/model.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/fused_ops.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/preprocess.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/clip.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/sha256.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/fetch.cpp)
+# The fused loops vectorize only when GCC may if-convert float compares
+# (no FP-exception semantics are relied on anywhere in the engine).
+set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/src/fused_ops.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -1,3 +1,4 @@
 list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/atomic_file.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/precision.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/runtime.cpp)

@@ -45,6 +45,35 @@ TEST(StyleField, LearnsFromZeroInitialisedHeads) {
   EXPECT_LT(loss_at(100).item<double>(), 0.5 * first);
 }
 
+TEST(StyleField, Bf16ForwardMatchesFp32AndKeepsFp32Gradients) {
+  NsfOptions o;  // default sizes: 515 -> 256, 4 + 2 x 2 hidden layers
+  const NeuralStyleField fp32(o);
+  o.precision = Precision::BFloat16;
+  const NeuralStyleField bf16(o);  // same seed, same fp32 master weights
+  torch::NoGradGuard no_grad;
+  for (auto& p : fp32.parameters()) p.normal_(0.0, 0.05);  // non-zero heads, so outputs differ from 0.5 / 0
+  for (size_t i = 0; i < fp32.parameters().size(); ++i) bf16.parameters()[i].copy_(fp32.parameters()[i]);
+  const at::Tensor points = unit_box_points(500);
+  const StyleSample a = fp32.forward(points, 1500, 1500), b = bf16.forward(points, 1500, 1500);
+  EXPECT_EQ(b.colors.scalar_type(), at::kFloat);
+  EXPECT_EQ(b.displacements.scalar_type(), at::kFloat);
+  const double color_error = (a.colors - b.colors).abs().max().item<double>();
+  const double displacement_error =
+      ((a.displacements - b.displacements).norm() / a.displacements.norm()).item<double>();
+  EXPECT_LT(color_error, 0.02);
+  EXPECT_LT(displacement_error, 0.05);
+  EXPECT_GT(color_error, 0.0) << "bf16 really ran";
+  {
+    torch::AutoGradMode grad(true);
+    const StyleSample s = bf16.forward(points, 1500, 1500);
+    (s.colors.sum() + s.displacements.sum()).backward();
+  }
+  for (const auto& p : bf16.parameters()) {
+    ASSERT_TRUE(p.grad().defined());
+    EXPECT_EQ(p.grad().scalar_type(), at::kFloat);
+  }
+}
+
 TEST(StyleField, SameSeedSameField) {
   NsfOptions o = small_options();
   const at::Tensor points = unit_box_points(10);

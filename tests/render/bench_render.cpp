@@ -6,6 +6,7 @@
 
 #include <map>
 
+#include "r3m/core/runtime.h"
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/mesh/normalize.h"
@@ -28,6 +29,7 @@ r3m::MeshTensors bench_mesh(int64_t which) {
 }
 
 void run(benchmark::State& state, bool antialias, bool backward) {
+  r3m::tune_allocator();  // as every executable does first; otherwise page faults dominate (docs/render.md)
   const r3m::MeshTensors m = bench_mesh(state.range(0));
   at::set_num_threads(static_cast<int>(state.range(1)));
   r3m::FrontViewOptions fo;

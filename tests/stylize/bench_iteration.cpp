@@ -1,9 +1,14 @@
 // Iteration time and its stage breakdown (IterationLog::seconds, as counters
 // in ms): target-mesh guidance (no CLIP) on icospheres, and CLIP guidance
 // with ViT-B/32-shaped random weights on the candle at the defaults (5 views
-// per set at 224 px), fp32 and bf16.
+// per set at 224 px) in fp32 and bf16, and the draft preset. The CLIP runs
+// also report their FLOP floor: the matmul FLOPs of CLIP (15 images, forward
+// + backward to the input) and the NSF (forward + backward at the mesh's
+// vertex count) over the same run's matmul GFLOP/s in the same dtype, and
+// the iteration's ratio to it.
 #include <benchmark/benchmark.h>
 
+#include "../clip/flop_count.h"
 #include "../clip/random_vit.h"
 #include "r3m/clip/clip.h"
 #include "r3m/core/runtime.h"
@@ -11,21 +16,29 @@
 #include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/primitives.h"
+#include "r3m/render/views.h"
 #include "r3m/stylize/session.h"
 
 namespace {
 
 const std::string kData = R3M_SHARED_DATA;
 
-void run_iterations(benchmark::State& state, r3m::Session& session) {
+// Mean ms per stage, and the mean iteration in seconds.
+double run_iterations(benchmark::State& state, r3m::Session& session) {
   std::map<std::string, double> total;
+  double iteration_seconds = 0;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     for (const auto& [stage, s] : session.step().seconds) total[stage] += s;
+    iteration_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  for (const auto& [stage, s] : total) state.counters[stage + "_ms"] = 1e3 * s / static_cast<double>(state.iterations());
+  const auto n = static_cast<double>(state.iterations());
+  for (const auto& [stage, s] : total) state.counters[stage + "_ms"] = 1e3 * s / n;
+  return iteration_seconds / n;
 }
 
 void BM_IterationTargetGuidance(benchmark::State& state) {
+  r3m::tune_allocator();  // as the CLI and the viewer do
   r3m::set_compute_threads(0);
   r3m::StylizeConfig c;
   c.iterations = 100000;
@@ -36,19 +49,44 @@ void BM_IterationTargetGuidance(benchmark::State& state) {
 }
 BENCHMARK(BM_IterationTargetGuidance)->Args({3, 64})->Args({5, 224})->Unit(benchmark::kMillisecond)->Iterations(5);
 
+// Seconds of the matmul FLOPs of one iteration at the same run's throughput.
+double flop_floor_seconds(const r3m::clip::ClipHParams& h, const r3m::StylizeConfig& c, std::size_t vertices,
+                          r3m::Precision precision) {
+  const double images = 3.0 * static_cast<double>(r3m::front_view_options(c).n_views);
+  const double flops = images * r3m::testing::clip_image_flops(h) +
+                       static_cast<double>(vertices) * r3m::testing::nsf_vertex_flops(c.nsf);
+  return flops /
+         (1e9 * r3m::testing::matmul_gflops(precision == r3m::Precision::BFloat16 ? at::kBFloat16 : at::kFloat));
+}
+
+// range(0): 0 fp32, 1 bf16; range(1): 1 = draft preset.
 void BM_IterationClipCandle(benchmark::State& state) {
+  r3m::tune_allocator();  // as the CLI and the viewer do
   r3m::set_compute_threads(0);
+  const r3m::Precision precision = state.range(0) ? r3m::Precision::BFloat16 : r3m::Precision::Float32;
   r3m::clip::ClipOptions options;
-  options.precision = state.range(0) ? r3m::clip::Precision::BFloat16 : r3m::clip::Precision::Float32;
+  options.precision = precision;
   const r3m::clip::Clip model(r3m::clip::Tokenizer::load(kData + "/clip/bpe_simple_vocab_16e6.txt.gz"),
                               r3m::clip::ClipModel::from_state_dict(r3m::testing::vit_b32_weights(), options));
   r3m::StylizeConfig c;
   c.iterations = 100000;
+  c.precision = precision;
+  c.draft = state.range(1) != 0;
   r3m::Session session(r3m::load_mesh(kData + "/meshes/candle.obj").mesh, c,
                        r3m::ClipGuidance::from_text(model, "a candle made of colorful crochet"));
-  run_iterations(state, session);
-  state.SetLabel(state.range(0) ? "bf16" : "fp32");
+  const double iteration = run_iterations(state, session);
+  const double floor = flop_floor_seconds(model.model().hparams(), c, session.snapshot()->ids.size(0), precision);
+  state.counters["floor_ms"] = 1e3 * floor;
+  state.counters["x_floor"] = iteration / floor;
+  std::string label = state.range(0) ? "bf16" : "fp32";
+  state.SetLabel(c.draft ? label + " draft" : label);
 }
-BENCHMARK(BM_IterationClipCandle)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_IterationClipCandle)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace

@@ -25,7 +25,35 @@ TEST(Config, PaperAndText2MeshDefaults) {
   EXPECT_DOUBLE_EQ(c.density_weight, 150);
   EXPECT_EQ(c.remesh_every, 10);
   EXPECT_DOUBLE_EQ(c.nsf.sigma, 5.0);
+  EXPECT_EQ(c.precision, Precision::Auto);
+  EXPECT_FALSE(c.draft);
   EXPECT_NO_THROW(validate(c));
+}
+
+TEST(Config, PrecisionIsAStringAndOldBf16ConfigsStillRead) {
+  EXPECT_EQ(config_from_json(R"({"precision": "bf16"})").precision, Precision::BFloat16);
+  EXPECT_EQ(config_from_json(R"({"precision": "fp32"})").precision, Precision::Float32);
+  EXPECT_NE(config_to_json(StylizeConfig{}).find(R"("precision": "auto")"), std::string::npos);
+  EXPECT_EQ(config_from_json(R"({"bf16": true})").precision, Precision::BFloat16);
+  EXPECT_EQ(config_from_json(R"({"bf16": false})").precision, Precision::Float32);
+  expect_config_error(R"({"precision": "fp16"})", "precision must be auto, fp32 or bf16, got 'fp16'");
+  expect_config_error(R"({"precision": 16})", "precision has the wrong type");
+  expect_config_error(R"({"bf16": true, "precision": "fp32"})", "keep only precision");
+  StylizeConfig c;
+  EXPECT_TRUE(set_config_field(c, "precision", "fp32")) << "the CLIP model and the NSF are built with it";
+  EXPECT_EQ(c.precision, Precision::Float32);
+  set_config_field(c, "bf16", "true");
+  EXPECT_EQ(c.precision, Precision::BFloat16);
+  EXPECT_THROW(set_config_field(c, "bf16", "maybe"), ConfigError);
+}
+
+TEST(Config, EffectivePrecisionFollowsTheCpu) {
+  const Precision expected = cpu_bf16_support().empty() ? Precision::Float32 : Precision::BFloat16;
+  EXPECT_EQ(effective_precision(Precision::Auto), expected);
+  EXPECT_EQ(effective_precision(Precision::Float32), Precision::Float32);
+  EXPECT_EQ(effective_precision(Precision::BFloat16), Precision::BFloat16);
+  for (Precision p : {Precision::Auto, Precision::Float32, Precision::BFloat16})
+    EXPECT_EQ(parse_precision(precision_name(p)), p);
 }
 
 TEST(Config, JsonRoundTripKeepsEveryField) {
@@ -42,7 +70,7 @@ TEST(Config, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(config_to_json(back), json);
   EXPECT_EQ(back.prompts.size(), 2u);
   EXPECT_EQ(back.remesh_options.collapse_rule, CollapseRule::kLiteral);
-  EXPECT_EQ(config_field_names().size(), 54u) << "a new field needs a line in visit_fields";
+  EXPECT_EQ(config_field_names().size(), 55u) << "a new field needs a line in visit_fields";
 }
 
 TEST(Config, PartialJsonKeepsDefaults) {

@@ -231,5 +231,89 @@ TEST(Session, RefusesAnInvalidConfigOrMissingGuidance) {
   EXPECT_THROW(Session(make_cube(), small_config(1), nullptr), InputError);
 }
 
+TEST(Session, BackwardIsTimedPerStage) {
+  Session session(make_icosphere(2), small_config(3), std::make_unique<TargetMeshGuidance>(make_cube()));
+  session.step();
+  const IterationLog log = session.step();
+  double stages = 0;
+  for (const char* stage : {"guidance_backward", "render_backward", "nsf_backward", "adam"}) {
+    ASSERT_TRUE(log.seconds.count(stage)) << stage;
+    EXPECT_GE(log.seconds.at(stage), 0.0) << stage;
+    stages += log.seconds.at(stage);
+  }
+  EXPECT_LE(stages, log.seconds.at("backward") + 1e-9);
+  EXPECT_GT(log.seconds.at("render_backward"), 0.0);
+}
+
+TEST(Session, SnapshotsShareTheHistoryInsteadOfCopyingIt) {
+  Session session(make_icosphere(1), small_config(5), std::make_unique<TargetMeshGuidance>(make_cube()));
+  session.step();
+  const auto first = session.snapshot();
+  session.step();
+  session.step();
+  const auto third = session.snapshot();
+  ASSERT_EQ(first->history.size(), 1u) << "an old snapshot keeps its own length";
+  ASSERT_EQ(third->history.size(), 3u);
+  EXPECT_EQ(&first->history[0], &third->history[0]) << "one stored entry, not a copy per snapshot";
+  EXPECT_EQ(third->history.back().iteration, 3);
+}
+
+IterationLog numbered(int64_t iteration) {
+  IterationLog log;
+  log.iteration = iteration;
+  return log;
+}
+
+TEST(IterationHistory, CopiesSeeTheirPrefixAcrossChunks) {
+  IterationHistory a;
+  for (int i = 1; i <= 300; ++i) a.push_back(numbered(i));  // spans chunks of 64, 128, 256
+  const IterationHistory b = a;
+  a.push_back(numbered(301));
+  EXPECT_EQ(b.size(), 300u);
+  EXPECT_EQ(a.size(), 301u);
+  int64_t expected = 1;
+  for (const IterationLog& log : a) EXPECT_EQ(log.iteration, expected++);
+  IterationHistory c = b;  // b's store has grown past c: appending to c must not touch a's entry 301
+  c.push_back(numbered(-1));
+  EXPECT_EQ(a[300].iteration, 301);
+  EXPECT_EQ(c[300].iteration, -1);
+  EXPECT_EQ(c[299].iteration, 300);
+  EXPECT_EQ(a.to_vector().size(), 301u);
+}
+
+TEST(Session, Bf16StyleFieldEndsNearTheFp32Loss) {
+  // 50 target-guided iterations at the default NSF size: bf16 matmuls with
+  // fp32 master weights and Adam state. Measured here (2 threads): the final
+  // losses differ by 2.4 %; the stated tolerance is 5 % of the fp32 loss.
+  auto final_loss = [](Precision precision) {
+    StylizeConfig c = small_config(50);
+    c.nsf = NsfOptions{};
+    c.precision = precision;
+    c.learning_rate = 5e-3;
+    c.density_weight = 0;
+    Session session(make_icosphere(3), c,
+                    std::make_unique<TargetMeshGuidance>(load_mesh(kData + "/meshes/suzanne.obj").mesh));
+    double loss = 0;
+    for (int i = 0; i < c.iterations; ++i) loss = session.step().loss;
+    EXPECT_EQ(session.config().precision, precision);
+    return loss;
+  };
+  const double fp32 = final_loss(Precision::Float32), bf16 = final_loss(Precision::BFloat16);
+  RecordProperty("relative_gap_percent", std::to_string(100 * std::fabs(bf16 - fp32) / fp32));
+  EXPECT_NEAR(bf16, fp32, 0.05 * fp32) << "fp32 " << fp32 << " bf16 " << bf16;
+}
+
+TEST(Session, AutoPrecisionIsResolvedAndDraftRendersTwoViews) {
+  StylizeConfig c = small_config(1);
+  c.draft = true;
+  Session session(make_icosphere(1), c, std::make_unique<TargetMeshGuidance>(make_cube()));
+  EXPECT_EQ(session.config().precision, effective_precision(Precision::Auto));
+  EXPECT_EQ(front_view_options(session.config()).n_views, 2);
+  session.step();
+  EXPECT_EQ(session.snapshot()->views.size(0), 2);
+  c.draft = false;
+  EXPECT_EQ(front_view_options(c).n_views, 3);
+}
+
 }  // namespace
 }  // namespace r3m

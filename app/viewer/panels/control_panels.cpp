@@ -101,6 +101,10 @@ void draw_progress(AppState& state) {
     ImGui::Text("%s  %zu vertices", phase_name(state.run.phase()), vertices);
   }
   if (snap && !snap->history.empty()) ImGui::Text("loss %.4f", snap->history.back().loss);
+  if (state.run.has_session()) {  // the precision that runs (auto resolved), and the preset
+    const StylizeConfig& running = state.run.session()->config();
+    ImGui::TextDisabled("precision %s%s", precision_name(running.precision), running.draft ? "  draft" : "");
+  }
 }
 
 // A finished run continues once the iteration budget is raised.

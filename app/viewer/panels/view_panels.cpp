@@ -85,7 +85,7 @@ void DisplayPanel::Draw(AppState& state) {
 
 namespace {
 
-std::vector<float> series(const std::vector<IterationLog>& history, const std::string& term) {
+std::vector<float> series(const IterationHistory& history, const std::string& term) {
   std::vector<float> values;
   values.reserve(history.size());
   for (const IterationLog& log : history) {
@@ -117,7 +117,7 @@ void PlotsPanel::Draw(AppState& state) {
     ImGui::TextDisabled("no iterations yet");
     return;
   }
-  const std::vector<IterationLog>& h = snap->history;
+  const IterationHistory& h = snap->history;
   plot("loss", series(h, ""));
   for (const char* term : {"full", "local", "displ"}) plot(term, series(h, term));
   plot("E_a", series(h, "density"));

@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <set>
+#include <vector>
 
+#include "fused_ops.h"
 #include "r3m/core/errors.h"
 
 namespace r3m::clip {
@@ -61,9 +63,10 @@ int64_t dim(const StateDict& w, const std::string& name, int64_t d, int64_t rank
 // Weights
 // ======================================================================
 
+// Matmul weights are stored once, in the compute dtype (bf16 copies are cast
+// here, never per call); norms and embeddings stay fp32.
 struct Linear {
-  at::Tensor weight, bias;          // [out,in], [out] fp32
-  at::Tensor weight_lp, bias_lp;    // bf16 copies (empty in fp32 mode)
+  at::Tensor weight, bias;  // [out,in], [out]
 };
 
 struct Block {
@@ -77,7 +80,7 @@ struct Tower {
 };
 
 struct Vision {
-  at::Tensor patch_proj, patch_proj_lp;  // conv1 as a [3*p*p, width] matrix (fp32, bf16)
+  at::Tensor patch_proj;  // conv1 as a [3*p*p, width] matrix, compute dtype
   at::Tensor class_embedding, positional_embedding, ln_pre_w, ln_pre_b, ln_post_w, ln_post_b, proj;
   Tower tower;
 };
@@ -88,16 +91,22 @@ struct Text {
 };
 
 Linear take_linear(const StateDict& w, const std::string& weight, const std::string& bias, int64_t out, int64_t in,
-                   bool low_precision) {
-  Linear l{take(w, weight, {out, in}), take(w, bias, {out}), {}, {}};
-  if (low_precision) {
-    l.weight_lp = l.weight.to(at::kBFloat16);
-    l.bias_lp = l.bias.to(at::kBFloat16);
-  }
-  return l;
+                   at::ScalarType dtype) {
+  return {take(w, weight, {out, in}).to(dtype), take(w, bias, {out}).to(dtype)};
 }
 
-Tower take_tower(const StateDict& w, const std::string& prefix, int64_t layers, int64_t width, bool lp) {
+// in_proj with the attention scale 1/sqrt(head_dim) folded into its query
+// rows: the scores need no extra pass over q.
+Linear take_in_proj(const StateDict& w, const std::string& p, int64_t width, int64_t heads, at::ScalarType dtype) {
+  at::Tensor weight = take(w, p + "attn.in_proj_weight", {3 * width, width}).clone();
+  at::Tensor bias = take(w, p + "attn.in_proj_bias", {3 * width}).clone();
+  const double scale = 1.0 / std::sqrt(static_cast<double>(width / heads));
+  weight.narrow(0, 0, width).mul_(scale);
+  bias.narrow(0, 0, width).mul_(scale);
+  return {weight.to(dtype), bias.to(dtype)};
+}
+
+Tower take_tower(const StateDict& w, const std::string& prefix, int64_t layers, int64_t width, at::ScalarType dtype) {
   Tower tower;
   tower.heads = width / 64;
   for (int64_t i = 0; i < layers; ++i) {
@@ -107,10 +116,10 @@ Tower take_tower(const StateDict& w, const std::string& prefix, int64_t layers, 
     b.ln_1_b = take(w, p + "ln_1.bias", {width});
     b.ln_2_w = take(w, p + "ln_2.weight", {width});
     b.ln_2_b = take(w, p + "ln_2.bias", {width});
-    b.in_proj = take_linear(w, p + "attn.in_proj_weight", p + "attn.in_proj_bias", 3 * width, width, lp);
-    b.out_proj = take_linear(w, p + "attn.out_proj.weight", p + "attn.out_proj.bias", width, width, lp);
-    b.c_fc = take_linear(w, p + "mlp.c_fc.weight", p + "mlp.c_fc.bias", 4 * width, width, lp);
-    b.c_proj = take_linear(w, p + "mlp.c_proj.weight", p + "mlp.c_proj.bias", width, 4 * width, lp);
+    b.in_proj = take_in_proj(w, p, width, tower.heads, dtype);
+    b.out_proj = take_linear(w, p + "attn.out_proj.weight", p + "attn.out_proj.bias", width, width, dtype);
+    b.c_fc = take_linear(w, p + "mlp.c_fc.weight", p + "mlp.c_fc.bias", 4 * width, width, dtype);
+    b.c_proj = take_linear(w, p + "mlp.c_proj.weight", p + "mlp.c_proj.bias", width, 4 * width, dtype);
     tower.blocks.push_back(std::move(b));
   }
   return tower;
@@ -120,36 +129,38 @@ Tower take_tower(const StateDict& w, const std::string& prefix, int64_t layers, 
 // Forward pass
 // ======================================================================
 
-// In bf16 mode the result stays bf16: activations between two matmuls are
-// not round-tripped through fp32 (callers cast where fp32 is needed).
-at::Tensor linear(const at::Tensor& x, const Linear& l, bool lp) {
-  if (!lp) return at::linear(x, l.weight, l.bias);
-  return at::linear(x.to(at::kBFloat16), l.weight_lp, l.bias_lp);
+// The input is cast to the weights' dtype (a no-op in fp32); in bf16 the
+// result stays bf16, so activations between two matmuls never round-trip
+// through fp32.
+at::Tensor linear(const at::Tensor& x, const Linear& l) {
+  return at::linear(x.to(l.weight.scalar_type()), l.weight, l.bias);
 }
 
 at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& w, const at::Tensor& b) {
   return at::layer_norm(x, {x.size(-1)}, w, b, 1e-5);
 }
 
-// nn.MultiheadAttention with a fused in_proj; x [B,L,W] float32.
-at::Tensor attention(const at::Tensor& x, const Block& b, int64_t heads, const at::Tensor& mask, bool lp) {
+// nn.MultiheadAttention with a fused in_proj (scale folded in); x [B,L,W]
+// -> [B,L,W] in the compute dtype. Softmax runs on the compute dtype (ATen
+// accumulates bf16 softmax in fp32); the scores were rounded to it anyway.
+at::Tensor attention(const at::Tensor& x, const Block& b, int64_t heads, const at::Tensor& mask) {
   const int64_t batch = x.size(0), length = x.size(1), width = x.size(2), head_dim = width / heads;
-  const auto qkv = linear(x, b.in_proj, lp).view({batch, length, 3, heads, head_dim}).permute({2, 0, 3, 1, 4});
-  const at::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(head_dim)));
-  // Scores, mask and softmax in fp32; the two products in the compute dtype.
-  at::Tensor scores = at::matmul(q, qkv[1].transpose(-2, -1)).to(at::kFloat);
-  if (mask.defined()) scores = scores + mask;
-  const at::Tensor probs = at::softmax(scores, -1).to(qkv.scalar_type());
-  const at::Tensor out = at::matmul(probs, qkv[2]);
-  return linear(out.transpose(1, 2).reshape({batch, length, width}), b.out_proj, lp).to(at::kFloat);
+  // unbind, not three selects: its backward is one stack, where each
+  // select's backward zero-fills the whole [3,...] gradient and they are summed.
+  const std::vector<at::Tensor> qkv =
+      linear(x, b.in_proj).view({batch, length, 3, heads, head_dim}).permute({2, 0, 3, 1, 4}).unbind(0);
+  at::Tensor scores = at::matmul(qkv[0], qkv[1].transpose(-2, -1));
+  if (mask.defined()) scores = scores + mask.to(scores.scalar_type());
+  const at::Tensor out = at::matmul(at::softmax(scores, -1), qkv[2]);
+  return linear(out.transpose(1, 2).reshape({batch, length, width}), b.out_proj);
 }
 
-at::Tensor quick_gelu(const at::Tensor& x) { return x * at::sigmoid(1.702 * x); }
-
-at::Tensor run_tower(at::Tensor x, const Tower& tower, const at::Tensor& mask, bool lp) {
+// Residuals stay fp32: x + (bf16 branch) promotes inside the add kernel,
+// with no separate cast pass.
+at::Tensor run_tower(at::Tensor x, const Tower& tower, const at::Tensor& mask) {
   for (const Block& b : tower.blocks) {
-    x = x + attention(layer_norm(x, b.ln_1_w, b.ln_1_b), b, tower.heads, mask, lp);
-    x = x + linear(quick_gelu(linear(layer_norm(x, b.ln_2_w, b.ln_2_b), b.c_fc, lp)), b.c_proj, lp).to(at::kFloat);
+    x = x + attention(layer_norm(x, b.ln_1_w, b.ln_1_b), b, tower.heads, mask);
+    x = x + linear(detail::quick_gelu(linear(layer_norm(x, b.ln_2_w, b.ln_2_b), b.c_fc)), b.c_proj);
   }
   return x;
 }
@@ -195,7 +206,7 @@ struct ClipModel::Impl {
   Vision vision;
   Text text;
   double logit_scale = 0.0;
-  bool lp() const { return options.precision == Precision::BFloat16; }
+  at::ScalarType compute_dtype() const { return options.precision == Precision::BFloat16 ? at::kBFloat16 : at::kFloat; }
 };
 
 ClipModel::ClipModel(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
@@ -205,14 +216,15 @@ ClipModel ClipModel::from_state_dict(const StateDict& w, const ClipOptions& opti
   const ClipHParams h = infer_hparams(w);
   impl->h = h;
   impl->options = options;
-  const bool lp = impl->lp();
+  impl->options.precision = effective_precision(options.precision);
+  const at::ScalarType dtype = impl->compute_dtype();
   const int64_t vw = h.vision_width, tw = h.text_width, grid = h.image_resolution / h.vision_patch_size;
   Vision& v = impl->vision;
   v.patch_proj = take(w, "visual.conv1.weight", {vw, 3, h.vision_patch_size, h.vision_patch_size})
                      .reshape({vw, -1})
                      .t()
-                     .contiguous();
-  if (lp) v.patch_proj_lp = v.patch_proj.to(at::kBFloat16);
+                     .contiguous()
+                     .to(dtype);
   v.class_embedding = take(w, "visual.class_embedding", {vw});
   v.positional_embedding = take(w, "visual.positional_embedding", {grid * grid + 1, vw});
   v.ln_pre_w = take(w, "visual.ln_pre.weight", {vw});
@@ -220,14 +232,14 @@ ClipModel ClipModel::from_state_dict(const StateDict& w, const ClipOptions& opti
   v.ln_post_w = take(w, "visual.ln_post.weight", {vw});
   v.ln_post_b = take(w, "visual.ln_post.bias", {vw});
   v.proj = take(w, "visual.proj", {vw, h.embed_dim});
-  v.tower = take_tower(w, "visual.transformer.resblocks.", h.vision_layers, vw, lp);
+  v.tower = take_tower(w, "visual.transformer.resblocks.", h.vision_layers, vw, dtype);
   Text& t = impl->text;
   t.token_embedding = take(w, "token_embedding.weight", {h.vocab_size, tw});
   t.positional_embedding = take(w, "positional_embedding", {h.context_length, tw});
   t.ln_final_w = take(w, "ln_final.weight", {tw});
   t.ln_final_b = take(w, "ln_final.bias", {tw});
   t.projection = take(w, "text_projection", {tw, h.embed_dim});
-  t.tower = take_tower(w, "transformer.resblocks.", h.text_layers, tw, lp);
+  t.tower = take_tower(w, "transformer.resblocks.", h.text_layers, tw, dtype);
   t.causal_mask = at::full({h.context_length, h.context_length}, -INFINITY).triu(1);
   impl->logit_scale = std::exp(take(w, "logit_scale", {}).item<double>());
   return ClipModel(std::move(impl));
@@ -241,7 +253,7 @@ at::Tensor ClipModel::encode_text(const at::Tensor& tokens) const {
   if (tokens.numel() > 0 && (tokens.min().item<int64_t>() < 0 || tokens.max().item<int64_t>() >= m.h.vocab_size))
     throw InputError("text token ids must lie in [0," + std::to_string(m.h.vocab_size) + ")");
   at::Tensor x = at::embedding(m.text.token_embedding, tokens) + m.text.positional_embedding;
-  x = run_tower(x, m.text.tower, m.text.causal_mask, m.lp());
+  x = run_tower(x, m.text.tower, m.text.causal_mask);
   x = layer_norm(x, m.text.ln_final_w, m.text.ln_final_b);
   const at::Tensor eot = tokens.argmax(-1);
   const int64_t batch = x.size(0), length = x.size(1);
@@ -260,13 +272,16 @@ at::Tensor ClipModel::encode_image(const at::Tensor& images) const {
   const int64_t batch = images.size(0), width = m.h.vision_width, p = m.h.vision_patch_size, g = r / p;
   // conv1 (kernel = stride = patch) as patchify + one matmul: libtorch's CPU
   // convolution takes a slow path for this shape (measured ~10x slower).
-  const at::Tensor patches = images.reshape({batch, 3, g, p, g, p}).permute({0, 2, 4, 1, 3, 5}).reshape({batch, g * g, -1});
-  at::Tensor x = m.lp() ? at::matmul(patches.to(at::kBFloat16), m.vision.patch_proj_lp).to(at::kFloat)
-                        : at::matmul(patches, m.vision.patch_proj);
+  // The cast comes first so the patchify copy moves half the bytes in bf16.
+  const at::Tensor patches = images.to(m.compute_dtype())
+                                 .reshape({batch, 3, g, p, g, p})
+                                 .permute({0, 2, 4, 1, 3, 5})
+                                 .reshape({batch, g * g, -1});
+  at::Tensor x = at::matmul(patches, m.vision.patch_proj).to(at::kFloat);
   const at::Tensor cls = m.vision.class_embedding.view({1, 1, width}).expand({batch, 1, width});
   x = at::cat({cls, x}, 1) + m.vision.positional_embedding;
   x = layer_norm(x, m.vision.ln_pre_w, m.vision.ln_pre_b);
-  x = run_tower(x, m.vision.tower, {}, m.lp());
+  x = run_tower(x, m.vision.tower, {});
   x = layer_norm(x.select(1, 0), m.vision.ln_post_w, m.vision.ln_post_b);
   return at::matmul(x, m.vision.proj);
 }

@@ -50,6 +50,21 @@ torch::nn::Sequential make_head(const NsfOptions& o, at::Generator& gen) {
   return head;
 }
 
+// Runs Linear/ReLU stacks with the weights cast to x's dtype. The cast is
+// part of the graph, so the fp32 master weights get fp32 gradients.
+at::Tensor run(const torch::nn::Sequential& stack, at::Tensor x) {
+  for (const auto& module : stack->children()) {
+    if (const auto* linear = module->as<torch::nn::Linear>()) {
+      const auto dtype = x.scalar_type();
+      x = at::linear(x, linear->weight.to(dtype), linear->bias.to(dtype));
+    } else {
+      TORCH_CHECK(module->as<torch::nn::ReLU>(), "NSF stacks hold only Linear and ReLU modules");
+      x = at::relu(x);
+    }
+  }
+  return x;
+}
+
 }  // namespace
 
 struct NeuralStyleField::Impl {
@@ -88,10 +103,11 @@ StyleSample NeuralStyleField::forward(const at::Tensor& positions, int64_t itera
   at::Tensor weights = at::ones({o.fourier_features});
   if (o.progressive_encoding) weights = progressive_weights(o.fourier_features, iteration, total_iterations);
   const at::Tensor encoded = at::cat({positions, at::sin(projected) * weights, at::cos(projected) * weights}, 1);
-  const at::Tensor hidden = impl_->base->forward(encoded);
+  const bool bf16 = effective_precision(o.precision) == Precision::BFloat16;
+  const at::Tensor hidden = run(impl_->base, bf16 ? encoded.to(at::kBFloat16) : encoded);
   StyleSample out;
-  out.colors = 0.5 + 0.5 * at::tanh(impl_->color_head->forward(hidden));
-  out.displacements = bound_norm(impl_->displacement_head->forward(hidden), o.max_displacement);
+  out.colors = 0.5 + 0.5 * at::tanh(run(impl_->color_head, hidden).to(at::kFloat));
+  out.displacements = bound_norm(run(impl_->displacement_head, hidden).to(at::kFloat), o.max_displacement);
   return out;
 }
 

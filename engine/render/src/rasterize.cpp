@@ -334,11 +334,22 @@ RasterOutput rasterize_forward(const at::Tensor& clip_in, const at::Tensor& face
   r.face_id = at::full({b, o.height, o.width}, -1, at::kLong);
   r.bary = at::zeros({b, o.height, o.width, 3}, clip.options());
   r.depth = at::zeros({b, o.height, o.width}, clip.options());
+  const int64_t hw = o.height * o.width;
   AT_DISPATCH_FLOATING_TYPES(clip.scalar_type(), "rasterize_forward", [&] {
-    for (int64_t view = 0; view < b; ++view) {
-      ViewOut<scalar_t> out{r.face_id[view].data_ptr<int64_t>(), r.bary[view].data_ptr<scalar_t>(),
-                            r.depth[view].data_ptr<scalar_t>()};
-      raster_view<scalar_t>(clip.data_ptr<scalar_t>() + view * v * 4, faces.data_ptr<int64_t>(), f, o, out);
+    auto views = [&](int64_t begin, int64_t end) {
+      for (int64_t view = begin; view < end; ++view) {
+        ViewOut<scalar_t> out{r.face_id.data_ptr<int64_t>() + view * hw, r.bary.data_ptr<scalar_t>() + view * hw * 3,
+                              r.depth.data_ptr<scalar_t>() + view * hw};
+        raster_view<scalar_t>(clip.data_ptr<scalar_t>() + view * v * 4, faces.data_ptr<int64_t>(), f, o, out);
+      }
+    };
+    // Whole views per thread: face set-up and binning are serial within a
+    // view, so splitting one view's tiles across threads scaled badly (the
+    // nested parallel_for calls run inline). One view keeps the tile split.
+    if (b > 1) {
+      at::parallel_for(0, b, 1, views);
+    } else {
+      views(0, b);
     }
   });
   return r;

@@ -22,6 +22,9 @@ void from_json(const json& j, WeightedPrompt& p) {
   p.weight = j.value("weight", 1.0);
 }
 
+void to_json(json& j, const Precision& p) { j = precision_name(p); }
+void from_json(const json& j, Precision& p) { p = parse_precision(j.get<std::string>()); }
+
 NLOHMANN_JSON_SERIALIZE_ENUM(CollapseRule, {{CollapseRule::kFlat, "flat"}, {CollapseRule::kLiteral, "literal"}})
 
 namespace {
@@ -37,7 +40,8 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit("target_weight", c.target_weight);
   visit("model", c.model);
   visit("vocab", c.vocab);
-  visit("bf16", c.bf16);
+  visit("precision", c.precision);
+  visit("draft", c.draft);
   visit("iterations", c.iterations);
   visit("seed", c.seed);
   visit("learning_rate", c.learning_rate);
@@ -103,6 +107,16 @@ void collect_leaves(const json& j, const std::string& prefix, std::vector<std::s
   }
 }
 
+// Configs written before `precision` existed carry a bool `bf16`.
+void upgrade_legacy_fields(json& j) {
+  if (!j.contains("bf16")) return;
+  if (!j["bf16"].is_boolean()) throw ConfigError("config field bf16 has the wrong type: " + j["bf16"].dump());
+  if (j.contains("precision"))
+    throw ConfigError("config gives both bf16 (replaced) and precision; keep only precision");
+  j["precision"] = j["bf16"].get<bool>() ? "bf16" : "fp32";
+  j.erase("bf16");
+}
+
 void require(bool ok, const std::string& field, const std::string& rule, double value) {
   if (!ok) throw ConfigError(field + " must be " + rule + ", got " + std::to_string(value));
 }
@@ -163,6 +177,7 @@ StylizeConfig config_from_json(const std::string& text) {
     throw ConfigError(std::string("config is not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw ConfigError("config must be a JSON object");
+  upgrade_legacy_fields(j);
   StylizeConfig config;
   std::set<std::string> known;
   visit_fields(config, [&](const std::string& field, auto& value) {
@@ -198,6 +213,11 @@ std::vector<std::string> config_field_names() {
 }
 
 bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {
+  if (field == "bf16") {  // replaced by precision; old callers keep working
+    if (json_value != "true" && json_value != "false")
+      throw ConfigError("bf16 must be true or false, got " + json_value + "; prefer precision auto|fp32|bf16");
+    return set_config_field(config, "precision", json_value == "true" ? "bf16" : "fp32");
+  }
   json patch = json::object();
   json value;
   try {
@@ -216,8 +236,8 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const char* const restart_fields[] = {"nsf.", "seed",    "model",        "vocab",
-                                               "bf16", "threads", "image_prompt", "target_mesh"};
+  static const char* const restart_fields[] = {"nsf.",      "seed",    "model",        "vocab",
+                                               "precision", "threads", "image_prompt", "target_mesh"};
   for (const char* prefix : restart_fields) {
     if (field.rfind(prefix, 0) == 0) return true;
   }

@@ -32,7 +32,7 @@ clip::Clip load_clip(const StylizeConfig& config) {
                             "' not found; run 'textr3mesh-cli fetch-model ViT-B/32' or pass --model");
   }
   clip::ClipOptions options;
-  options.precision = config.bf16 ? clip::Precision::BFloat16 : clip::Precision::Float32;
+  options.precision = config.precision;  // Auto is resolved by the model
   return clip::Clip::load(paths.weights, paths.vocab, options);
 }
 

@@ -15,7 +15,7 @@
 
 namespace r3m {
 
-std::string log_jsonl(const std::vector<IterationLog>& history) {
+std::string log_jsonl(const IterationHistory& history) {
   std::string out;
   for (const IterationLog& log : history) {
     nlohmann::json j = {{"iteration", log.iteration}, {"loss", log.loss},       {"lambda", log.lambda},

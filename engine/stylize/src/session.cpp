@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -45,6 +46,7 @@ std::uint64_t mix_seed(std::uint64_t seed, int64_t iteration, int set) {
 }
 
 constexpr double kDegrees = M_PI / 180.0;
+constexpr int64_t kDraftViews = 2;  // views per set of the draft preset
 
 // Rebuilds the mesh from its arrays so that its half-edge layout depends only
 // on the vertex and face order: a mesh restored from a checkpoint is then
@@ -60,7 +62,7 @@ Mesh canonical(const Mesh& mesh) {
 
 FrontViewOptions front_view_options(const StylizeConfig& c) {
   FrontViewOptions front;
-  front.n_views = static_cast<int>(c.n_views);
+  front.n_views = static_cast<int>(c.draft ? std::min<int64_t>(c.n_views, kDraftViews) : c.n_views);
   front.center_azim = c.center_azim_deg * kDegrees;
   front.center_elev = c.center_elev_deg * kDegrees;
   front.std = c.view_std;
@@ -91,6 +93,65 @@ Stylized stylize(const NeuralStyleField& nsf, const MeshTensors& mesh, int64_t i
   return {mesh.vertices + blend_displacement(style.displacements, normals, lambda), style.colors};
 }
 
+// The graph of an iteration is cut at the NSF outputs and at each render, so
+// its backward runs, and is timed, one stage at a time.
+struct StageCuts {
+  at::Tensor vertices, colors;          // NSF outputs: their graph reaches the NSF parameters
+  at::Tensor vertices_cut, colors_cut;  // detached leaves the renders and the density energy read
+  std::vector<at::Tensor> renders;      // rasterizer outputs, one per set
+  std::vector<at::Tensor> render_cuts;  // detached leaves the guidance saw
+};
+
+at::Tensor cut(const at::Tensor& t) { return t.detach().requires_grad_(t.requires_grad()); }
+
+// d outputs / d inputs for the inputs that require grad (undefined for the
+// rest, and for inputs the outputs do not reach).
+std::vector<at::Tensor> grads_to(const std::vector<at::Tensor>& outputs, const std::vector<at::Tensor>& grad_outputs,
+                                 const std::vector<at::Tensor>& inputs) {
+  std::vector<at::Tensor> wanted, out(inputs.size());
+  std::vector<size_t> where;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    if (inputs[i].requires_grad()) wanted.push_back(inputs[i]), where.push_back(i);
+  }
+  if (wanted.empty()) return out;
+  const auto got = torch::autograd::grad(outputs, wanted, grad_outputs, /*retain_graph=*/false,
+                                         /*create_graph=*/false, /*allow_unused=*/true);
+  for (size_t k = 0; k < where.size(); ++k) out[where[k]] = got[k];
+  return out;
+}
+
+at::Tensor sum_defined(const at::Tensor& a, const at::Tensor& b) { return !a.defined() ? b : !b.defined() ? a : a + b; }
+
+// Guidance (+ density), then rasterizer, then NSF; accumulates into the NSF
+// parameters' .grad exactly as total.backward() would.
+void staged_backward(const at::Tensor& total, const StageCuts& g, std::map<std::string, double>& seconds) {
+  auto t = Clock::now();
+  std::vector<at::Tensor> inputs = g.render_cuts;
+  inputs.push_back(g.vertices_cut);
+  inputs.push_back(g.colors_cut);
+  const std::vector<at::Tensor> first = grads_to({total}, {}, inputs);
+  seconds["guidance_backward"] = seconds_since(t);
+
+  t = Clock::now();
+  std::vector<at::Tensor> renders, render_grads;
+  for (size_t s = 0; s < g.renders.size(); ++s) {
+    if (first[s].defined() && g.renders[s].requires_grad())
+      renders.push_back(g.renders[s]), render_grads.push_back(first[s]);
+  }
+  std::vector<at::Tensor> to_mesh(2);
+  if (!renders.empty()) to_mesh = grads_to(renders, render_grads, {g.vertices_cut, g.colors_cut});
+  const at::Tensor grad_vertices = sum_defined(to_mesh[0], first[g.renders.size()]);
+  const at::Tensor grad_colors = sum_defined(to_mesh[1], first[g.renders.size() + 1]);
+  seconds["render_backward"] = seconds_since(t);
+
+  t = Clock::now();
+  std::vector<at::Tensor> outputs, grads;
+  if (grad_vertices.defined()) outputs.push_back(g.vertices), grads.push_back(grad_vertices);
+  if (grad_colors.defined()) outputs.push_back(g.colors), grads.push_back(grad_colors);
+  if (!outputs.empty()) torch::autograd::backward(outputs, grads);
+  seconds["nsf_backward"] = seconds_since(t);
+}
+
 }  // namespace
 
 /// Everything a step mutates; only the stepping thread touches it.
@@ -105,7 +166,7 @@ struct Session::Optimizer {
   double lr_scale = 1.0;  // halved after every non-finite step
   RemeshReport last_remesh;
   int64_t last_remesh_iteration = 0;  // 0 = no pass yet
-  std::vector<IterationLog> history;
+  IterationHistory history;
   at::Tensor stylized, colors;  // of the latest iteration, detached
   EdgeTopology topology;        // of the base mesh's faces; rebuilt after each remesh
 
@@ -125,12 +186,14 @@ struct Session::Optimizer {
   static NsfOptions nsf_options(const StylizeConfig& config) {
     NsfOptions o = config.nsf;
     o.seed = config.seed;
+    o.precision = effective_precision(config.precision);
     return o;
   }
 };
 
 Session::Session(Mesh base, StylizeConfig config, std::unique_ptr<Guidance> guidance) : config_(std::move(config)) {
   validate(config_);
+  config_.precision = effective_precision(config_.precision);  // config.json records what ran
   if (!guidance) throw InputError("a stylization needs guidance: a prompt, an image or a target mesh");
   transform_ = normalize(base);
   opt_ = std::make_unique<Optimizer>(canonical(base), config_, std::move(guidance));
@@ -156,7 +219,11 @@ IterationLog Session::step() {
   auto t0 = Clock::now();
   log.lambda = normal_weight(log.iteration, c.normal_r);
   const Stylized styled = stylize(o.nsf, mesh, o.iteration, c.iterations, log.lambda);
-  const at::Tensor& stylized = styled.vertices;
+  StageCuts cuts;
+  cuts.vertices = styled.vertices;
+  cuts.colors = styled.colors;
+  const at::Tensor stylized = cuts.vertices_cut = cut(styled.vertices);
+  const at::Tensor colors = cuts.colors_cut = cut(styled.colors);
   log.seconds["nsf"] = seconds_since(t0);
 
   const FrontViewOptions front = front_view_options(c);
@@ -183,8 +250,10 @@ IterationLog Session::step() {
     set.faces = mesh.faces;
     set.topology = o.topology;
     set.seed = mix_seed(c.seed, log.iteration, s + 3);
-    set.images =
-        render(stylized, mesh.faces, views.grey ? grey : styled.colors, set.cameras, options, o.topology).image;
+    cuts.renders.push_back(
+        render(stylized, mesh.faces, views.grey ? grey : colors, set.cameras, options, o.topology).image);
+    set.images = cut(cuts.renders.back());
+    cuts.render_cuts.push_back(set.images);
     render_seconds += seconds_since(tr);
     auto tg = Clock::now();
     const at::Tensor term = o.guidance->loss(set);
@@ -210,7 +279,7 @@ IterationLog Session::step() {
   o.adam.zero_grad();
   bool finite = std::isfinite(log.loss);
   if (finite && total.requires_grad()) {
-    total.backward();
+    staged_backward(total, cuts, log.seconds);
     for (const auto& p : o.nsf.parameters()) {
       if (p.grad().defined() && !at::isfinite(p.grad()).all().item<bool>()) finite = false;
     }
@@ -224,7 +293,9 @@ IterationLog Session::step() {
   for (auto& group : o.adam.param_groups()) {
     static_cast<torch::optim::AdamOptions&>(group.options()).lr(log.learning_rate);
   }
+  const auto t_adam = Clock::now();
   if (finite) o.adam.step();
+  log.seconds["adam"] = seconds_since(t_adam);
   log.seconds["backward"] = seconds_since(t0);
 
   o.stylized = stylized.detach();

@@ -10,18 +10,18 @@
 #include <memory>
 
 #include "r3m/clip/weights.h"
+#include "r3m/core/precision.h"
 
 namespace r3m::clip {
 
-/// Arithmetic used for the matmuls of both towers.
-enum class Precision {
-  Float32,   ///< fp32 everywhere (reference numerics)
-  BFloat16,  ///< bf16 weights and matmuls, LayerNorm/softmax/residuals in fp32 (~2-3x faster on avx512_bf16)
-};
+/// Arithmetic of both towers: fp32, or bf16 weights, matmuls, softmax and
+/// MLP activations with LayerNorm, residuals and outputs in fp32 (~2-3x
+/// faster on avx512_bf16); Auto picks bf16 where the CPU runs it natively.
+using Precision = r3m::Precision;
 
 /// Options of a loaded model.
 struct ClipOptions {
-  Precision precision = Precision::Float32;  ///< matmul precision; default fp32
+  Precision precision = Precision::Float32;  ///< default fp32; options() reports Auto resolved
 };
 
 /// Sizes of a CLIP ViT model, as the reference infers them from a state dict.
@@ -47,7 +47,7 @@ ClipHParams infer_hparams(const StateDict& weights);
 class ClipModel {
  public:
   /// Checks every tensor's presence and shape against the inferred sizes and
-  /// converts them to fp32 (plus bf16 copies when asked). Extra keys are ignored.
+  /// converts them once to the compute dtype. Extra keys are ignored.
   static ClipModel from_state_dict(const StateDict& weights, const ClipOptions& options = {});
 
   /// Text tokens [B, context_length] int64 (zero padded) -> [B, embed_dim] float32.

@@ -9,6 +9,8 @@
 #include <memory>
 #include <vector>
 
+#include "r3m/core/precision.h"
+
 namespace r3m {
 
 struct NsfOptions {
@@ -20,6 +22,10 @@ struct NsfOptions {
   bool progressive_encoding = true;  ///< enable frequency i from iteration ~ i * 2 * features / iterations
   double max_displacement = 0.1;   ///< bound on |d| (paper), applied smoothly: max * tanh(|d| / max)
   uint64_t seed = 0;               ///< seeds B and the initial weights
+  /// Matmuls and activations in bf16 (weights cast per call from the fp32
+  /// masters, so gradients and Adam state stay fp32); the encoding and the
+  /// output heads' tanh/bound stay fp32. Auto resolves as effective_precision.
+  Precision precision = Precision::Float32;
 };
 
 /// Outputs for n query points.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "r3m/core/precision.h"
 #include "r3m/nsf/style_field.h"
 #include "r3m/remesh/remesh.h"
 
@@ -27,7 +28,8 @@ struct StylizeConfig {
   double target_weight = 1.0;           ///< weight of the target-mesh guidance
   std::string model;                    ///< CLIP weights file (any supported format)
   std::string vocab;                    ///< CLIP BPE vocabulary (.txt.gz)
-  bool bf16 = false;                    ///< CLIP matmuls in bf16 (~2-3x faster, cosine ~0.99)
+  Precision precision = Precision::Auto;  ///< CLIP and NSF matmuls: auto (bf16 on native CPUs), fp32, bf16
+  bool draft = false;                     ///< live-preview preset: at most 2 views per set (~2x faster CLIP)
 
   // Optimization (Text2Mesh demos).
   int64_t iterations = 1500;     ///< total iterations

@@ -10,7 +10,7 @@
 namespace r3m {
 
 /// One JSON object per line, one line per iteration.
-std::string log_jsonl(const std::vector<IterationLog>& history);
+std::string log_jsonl(const IterationHistory& history);
 
 /// Parses what log_jsonl wrote.
 std::vector<IterationLog> parse_log_jsonl(const std::string& text);

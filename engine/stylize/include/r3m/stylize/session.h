@@ -21,20 +21,9 @@
 #include "r3m/remesh/remesh.h"
 #include "r3m/render/views.h"
 #include "r3m/stylize/config.h"
+#include "r3m/stylize/history.h"
 
 namespace r3m {
-
-/// What one iteration measured.
-struct IterationLog {
-  int64_t iteration = 0;                 ///< 1-based
-  double loss = 0;                       ///< total loss
-  std::map<std::string, double> terms;   ///< "full", "local", "displ", "density"
-  double lambda = 1;                     ///< displacement schedule weight
-  double learning_rate = 0;              ///< after the schedule
-  std::size_t vertices = 0, faces = 0;   ///< base mesh after this iteration
-  std::map<std::string, double> seconds; ///< per stage: nsf, render, guidance, backward, density, remesh
-  bool skipped = false;                  ///< non-finite loss or gradient: no step taken
-};
 
 /// An immutable copy of the run's state, published after each iteration.
 struct Snapshot {
@@ -49,7 +38,7 @@ struct Snapshot {
   at::Tensor ratio;         ///< [n] float32 Kbar/K_p
   RemeshReport last_remesh; ///< markers of the latest pass
   int64_t last_remesh_iteration = 0;  ///< iteration of that pass (0 = none yet)
-  std::vector<IterationLog> history;  ///< every iteration so far
+  IterationHistory history;           ///< every iteration so far (shared with the session: O(1) per snapshot)
   at::Tensor views;         ///< [B,3,H,W] float32 last full-set renders
   bool running = false, paused = false, finished = false;
 };
