@@ -110,6 +110,10 @@ void draw_progress(AppState& state) {
     ImGui::ProgressBar(std::min(used, 1.0f), ImVec2(-1, 0), budget);
     help_marker("Vertex budget: remesh_options.budget_factor x the input's vertices, capped by max_vertices.");
   }
+  if (state.run.has_session()) {  // the precision that runs (auto resolved), and the preset
+    const StylizeConfig& running = state.run.session()->config();
+    ImGui::TextDisabled("precision %s%s", precision_name(running.precision), running.draft ? "  draft" : "");
+  }
 }
 
 // A finished run continues once the iteration budget is raised.

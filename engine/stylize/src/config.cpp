@@ -36,6 +36,7 @@ void enum_to_json(json& j, Enum e, const std::pair<Enum, const char*> (&names)[N
 
 void to_json(json& j, const CollapseRule& rule) { enum_to_json(j, rule, kCollapseRules); }
 void to_json(json& j, const SizingRule& rule) { enum_to_json(j, rule, kSizingRules); }
+void to_json(json& j, const Precision& p) { j = precision_name(p); }
 
 namespace {
 
@@ -50,7 +51,8 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit("target_weight", c.target_weight);
   visit("model", c.model);
   visit("vocab", c.vocab);
-  visit("bf16", c.bf16);
+  visit("precision", c.precision);
+  visit("draft", c.draft);
   visit("iterations", c.iterations);
   visit("seed", c.seed);
   visit("learning_rate", c.learning_rate);
@@ -129,6 +131,16 @@ void collect_leaves(const json& j, const std::string& prefix, std::vector<std::s
   }
 }
 
+// Configs written before `precision` existed carry a bool `bf16`.
+void upgrade_legacy_fields(json& j) {
+  if (!j.contains("bf16")) return;
+  if (!j["bf16"].is_boolean()) throw ConfigError("config field bf16 has the wrong type: " + j["bf16"].dump());
+  if (j.contains("precision"))
+    throw ConfigError("config gives both bf16 (replaced) and precision; keep only precision");
+  j["precision"] = j["bf16"].get<bool>() ? "bf16" : "fp32";
+  j.erase("bf16");
+}
+
 void require(bool ok, const std::string& field, const std::string& rule, double value) {
   if (!ok) throw ConfigError(field + " must be " + rule + ", got " + std::to_string(value));
 }
@@ -202,6 +214,10 @@ void read_enum(const std::string& field, const json& j, Enum& out, const std::pa
 
 void read_field(const std::string& field, const json& j, CollapseRule& out) { read_enum(field, j, out, kCollapseRules); }
 void read_field(const std::string& field, const json& j, SizingRule& out) { read_enum(field, j, out, kSizingRules); }
+void read_field(const std::string& field, const json& j, Precision& out) {
+  if (!j.is_string()) wrong_value(field, "\"auto\", \"fp32\" or \"bf16\"", j);
+  out = parse_precision(j.get<std::string>());
+}
 
 void read_field(const std::string& field, const json& j, std::array<double, 3>& out) {
   if (!j.is_array() || j.size() != 3) wrong_value(field, "an array of 3 numbers", j);
@@ -295,6 +311,7 @@ StylizeConfig config_from_json(const std::string& text) {
     throw ConfigError(std::string("config holds a number too large for a double: ") + e.what());
   }
   if (!j.is_object()) throw ConfigError("config must be a JSON object");
+  upgrade_legacy_fields(j);
   StylizeConfig config;
   std::set<std::string> known;
   visit_fields(config, [&](const std::string& field, auto& value) {
@@ -336,6 +353,11 @@ std::vector<std::string> config_field_names() {
 }
 
 bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {
+  if (field == "bf16") {  // replaced by precision; old callers keep working
+    if (json_value != "true" && json_value != "false")
+      throw ConfigError("bf16 must be true or false, got " + json_value + "; prefer precision auto|fp32|bf16");
+    return set_config_field(config, "precision", json_value == "true" ? "bf16" : "fp32");
+  }
   json patch = json::object();
   json value;
   try {
@@ -356,8 +378,8 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const char* const restart_fields[] = {"nsf.", "seed",    "model",        "vocab",
-                                               "bf16", "threads", "image_prompt", "target_mesh"};
+  static const char* const restart_fields[] = {"nsf.",      "seed",    "model",        "vocab",
+                                               "precision", "threads", "image_prompt", "target_mesh"};
   for (const char* prefix : restart_fields) {
     if (field.rfind(prefix, 0) == 0) return true;
   }
