@@ -656,7 +656,7 @@ Mesh restore_mesh(CheckpointReader& reader) {
 // The history is one entry per iteration 1..n, and its last entry describes
 // the stored mesh: a duplicated iteration or a mesh spliced from another run
 // is refused.
-void check_history(CheckpointReader& reader, const std::vector<IterationLog>& history, int64_t iteration,
+void check_history(CheckpointReader& reader, const IterationHistory& history, int64_t iteration,
                    const Mesh& base) {
   if (static_cast<int64_t>(history.size()) != iteration)
     reader.fail("has " + std::to_string(history.size()) + " history entries for " + std::to_string(iteration) +
