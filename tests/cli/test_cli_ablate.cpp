@@ -48,7 +48,7 @@ TEST(CliAblate, MarkdownTableAndBadInputs) {
   auto r = run_cli("ablate '" + kSuzanne + "' --variants input" + kTiny);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("| suzanne | input |"), std::string::npos) << r.out;
-  for (const std::string args : {"ablate '" + kSuzanne + "' --variants bogus" + kTiny,
+  for (const std::string& args : {"ablate '" + kSuzanne + "' --variants bogus" + kTiny,
                                  "ablate /nonexistent.obj" + kTiny,
                                  "ablate '" + kSuzanne + "' --coarse 2",
                                  "ablate '" + kSuzanne + "' --remesh-options-budget-factor 0.5" + kTiny}) {

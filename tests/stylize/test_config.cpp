@@ -24,7 +24,7 @@ TEST(Config, PaperAndText2MeshDefaults) {
   EXPECT_DOUBLE_EQ(c.learning_rate, 5e-4);
   EXPECT_DOUBLE_EQ(c.normal_r, 0.4);
   EXPECT_EQ(c.n_views, 5);
-  EXPECT_DOUBLE_EQ(c.density_weight, 150);
+  EXPECT_DOUBLE_EQ(c.density_weight, 1);  // the paper's 150 on the relative E_a (docs/method.md 16)
   EXPECT_EQ(c.remesh_every, 10);
   EXPECT_DOUBLE_EQ(c.nsf.sigma, 5.0);
   EXPECT_EQ(c.precision, Precision::Auto);
@@ -39,7 +39,7 @@ TEST(Config, PrecisionIsAStringAndOldBf16ConfigsStillRead) {
   EXPECT_EQ(config_from_json(R"({"bf16": true})").precision, Precision::BFloat16);
   EXPECT_EQ(config_from_json(R"({"bf16": false})").precision, Precision::Float32);
   expect_config_error(R"({"precision": "fp16"})", "precision must be auto, fp32 or bf16, got 'fp16'");
-  expect_config_error(R"({"precision": 16})", "precision has the wrong type");
+  expect_config_error(R"({"precision": 16})", "precision must be \"auto\", \"fp32\" or \"bf16\", got 16");
   expect_config_error(R"({"bf16": true, "precision": "fp32"})", "keep only precision");
   StylizeConfig c;
   EXPECT_TRUE(set_config_field(c, "precision", "fp32")) << "the CLIP model and the NSF are built with it";
@@ -72,7 +72,7 @@ TEST(Config, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(config_to_json(back), json);
   EXPECT_EQ(back.prompts.size(), 2u);
   EXPECT_EQ(back.remesh_options.collapse_rule, CollapseRule::kLiteral);
-  EXPECT_EQ(config_field_names().size(), 55u) << "a new field needs a line in visit_fields";
+  EXPECT_EQ(config_field_names().size(), 68u) << "a new field needs a line in visit_fields";
 }
 
 TEST(Config, PartialJsonKeepsDefaults) {
