@@ -24,7 +24,7 @@ TEST(Config, PaperAndText2MeshDefaults) {
   EXPECT_DOUBLE_EQ(c.learning_rate, 5e-4);
   EXPECT_DOUBLE_EQ(c.normal_r, 0.4);
   EXPECT_EQ(c.n_views, 5);
-  EXPECT_DOUBLE_EQ(c.density_weight, 1);  // the paper's 150 on the relative E_a (docs/method.md 16)
+  EXPECT_FLOAT_EQ(static_cast<float>(c.density_weight), 0.1f);  // not the paper's 150: docs/method.md 16
   EXPECT_EQ(c.remesh_every, 10);
   EXPECT_DOUBLE_EQ(c.nsf.sigma, 5.0);
   EXPECT_EQ(c.precision, Precision::Auto);

@@ -12,7 +12,7 @@ namespace r3m {
 /// (1/n')||l - l'||, which shrinks like 1/sqrt(n) times the edge length; on
 /// the relative, count-independent form below the same pull at the paper's
 /// mesh sizes is far smaller (docs/method.md gives the measured choice).
-inline constexpr float kDefaultDensityWeight = 1.f;
+inline constexpr float kDefaultDensityWeight = 0.1f;
 
 /// Unique undirected edges of `mesh` as row pairs: [E,2] int64 indices into
 /// to_tensors(mesh) rows (deleted elements skipped).
