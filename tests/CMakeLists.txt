@@ -1,7 +1,15 @@
 # One GoogleTest executable per engine module, one for the CLI; benchmarks
 # are separate programs (a test never times anything).
 include(GoogleTest)
-set(R3M_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared read-only test data")
+# The fixtures (meshes with LICENSE.text2mesh, the tiny CLIP with its goldens
+# and LICENSE.clip) are in tests/data/shared, so a fresh clone tests alone; a
+# ../shared/data beside the checkout (the team's machines) is used where present.
+if(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/clip/tiny-clip.pt")
+  set(r3m_default_shared_data "${PROJECT_SOURCE_DIR}/../shared/data")
+else()
+  set(r3m_default_shared_data "${PROJECT_SOURCE_DIR}/tests/data/shared")
+endif()
+set(R3M_SHARED_DATA "${r3m_default_shared_data}" CACHE PATH "Read-only test fixtures (meshes, tiny CLIP)")
 
 function(r3m_add_test_suite name)
   if(NOT R3M_BUILD_TESTS)
