@@ -33,12 +33,6 @@ struct StylizeArgs {
   bool overwrite = false;
 };
 
-std::string option_name(const std::string& field) {
-  std::string name = "--" + field;
-  for (char& c : name) c = (c == '.' || c == '_') ? '-' : c;
-  return name;
-}
-
 StylizeConfig make_config(const StylizeArgs& a) {
   StylizeConfig config = a.config_file.empty() ? StylizeConfig{} : config_from_file(a.config_file);
   for (const auto& [field, value] : a.fields) set_config_field(config, field, value);
@@ -186,16 +180,7 @@ Command add_stylize_command(CLI::App& app) {
   sub->add_option("--vocab", args->vocab, "CLIP vocabulary (default: the fetch-model cache)");
   sub->add_flag("--overwrite", args->overwrite, "Replace files in a non-empty --out");
   sub->add_option("--resume", args->resume, "Continue the run checkpointed in this folder (its checkpoint.pt)");
-  for (const std::string& field : config_field_names()) {
-    if (field == "prompts" || field == "image_prompt" || field == "target_mesh" || field == "model" ||
-        field == "vocab") {
-      continue;  // dedicated options above
-    }
-    sub->add_option_function<std::string>(
-           option_name(field), [args, field](const std::string& v) { args->fields.emplace_back(field, v); },
-           "config field " + field)
-        ->group("Config fields");
-  }
+  add_config_field_options(sub, args->fields);  // all but the guidance, which has dedicated options above
   sub->add_option_function<std::string>(
       "--iters", [args](const std::string& v) { args->fields.emplace_back("iterations", v); }, "Alias of --iterations");
   return {sub, [args] { return run_stylize(*args); }};
