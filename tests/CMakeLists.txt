@@ -11,6 +11,16 @@ else()
 endif()
 set(R3M_SHARED_DATA "${r3m_default_shared_data}" CACHE PATH "Read-only test fixtures (meshes, tiny CLIP)")
 
+# The in-repository fixtures are exactly their manifest; the folder the tests
+# read (R3M_SHARED_DATA) holds the same bytes for every listed file.
+set(r3m_manifest "${PROJECT_SOURCE_DIR}/tests/data/shared/MANIFEST.sha256")
+add_test(NAME fixtures.manifest_in_repo
+         COMMAND ${CMAKE_COMMAND} -DMANIFEST=${r3m_manifest} -DDATA=${PROJECT_SOURCE_DIR}/tests/data/shared
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fixture_manifest.cmake)
+add_test(NAME fixtures.manifest_test_data
+         COMMAND ${CMAKE_COMMAND} -DMANIFEST=${r3m_manifest} -DDATA=${R3M_SHARED_DATA}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fixture_manifest.cmake)
+
 function(r3m_add_test_suite name)
   if(NOT R3M_BUILD_TESTS)
     return()
