@@ -1,3 +1,6 @@
+# --version text and the installed data folder, shared by both executables.
+add_subdirectory(common)
+
 # textr3mesh-cli: the headless tool. One source file per subcommand.
 add_executable(textr3mesh-cli
   cli/main.cpp
@@ -11,7 +14,7 @@ add_executable(textr3mesh-cli
   cli/cmd_stylize.cpp
   cli/cmd_ablate.cpp)
 r3m_target_defaults(textr3mesh-cli)
-target_link_libraries(textr3mesh-cli PRIVATE r3m::engine CLI11::CLI11 fmt::fmt)
+target_link_libraries(textr3mesh-cli PRIVATE r3m_app_common r3m::engine CLI11::CLI11 fmt::fmt)
 
 # textr3mesh: the GLFW + Dear ImGui viewer (app/viewer).
 add_subdirectory(viewer)

@@ -1,10 +1,11 @@
 #include "cli_common.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
 #include "r3m/core/errors.h"
-#include "r3m/stylize/config.h"
+#include "r3m/stylize/config_fields.h"
 
 namespace r3m::cli {
 
@@ -26,18 +27,124 @@ int run_chosen(const std::vector<Command>& commands) {
   return 2;
 }
 
-void add_config_field_options(CLI::App* sub, std::vector<std::pair<std::string, std::string>>& sink) {
-  for (const std::string& field : config_field_names()) {
-    if (field == "prompts" || field == "image_prompt" || field == "target_mesh" || field == "model" ||
-        field == "vocab") {
-      continue;  // the guidance has dedicated options where a command takes it
+namespace {
+
+std::string option_name(const std::string& field) {
+  std::string name = "--" + field;
+  for (char& c : name) c = (c == '.' || c == '_') ? '-' : c;
+  return name;
+}
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+std::string type_label(const ConfigFieldInfo& f) {
+  switch (f.type) {
+    case FieldType::Integer: return "INT";
+    case FieldType::Number: return "NUMBER";
+    case FieldType::Bool: return "true|false";
+    case FieldType::Rgb: return "R,G,B";
+    case FieldType::Choice: {
+      std::string all;
+      for (const std::string& c : f.choices) all += (all.empty() ? "" : "|") + c;
+      return all;
     }
-    std::string name = "--" + field;
-    for (char& c : name) c = (c == '.' || c == '_') ? '-' : c;
-    sub->add_option_function<std::string>(
-           name, [&sink, field](const std::string& v) { sink.emplace_back(field, v); }, "config field " + field)
-        ->group("Config fields");
+    case FieldType::Text:
+    case FieldType::Prompts: return "TEXT";
   }
+  return "TEXT";
+}
+
+// Defaults as a user types them: 1.33333337 -> 1.33333, "flat" -> flat, [1,1,1] -> 1,1,1.
+std::string default_label(const ConfigFieldInfo& f) {
+  std::string text = f.default_json;
+  if (f.type == FieldType::Number) return number_text(std::stod(text));
+  if (f.type == FieldType::Rgb) text = text.substr(1, text.size() - 2);
+  text.erase(std::remove(text.begin(), text.end(), '"'), text.end());
+  return text;
+}
+
+std::string range_label(const ConfigFieldInfo& f) {
+  if (!f.range) return "";
+  return " (usual range " + number_text(f.range->min) + ".." + number_text(f.range->max) + ")";
+}
+
+// `--help` lists the command's own options and one line per group of config
+// fields; `--help-all` (CLI11's All mode) lists every field with its type,
+// default, range and description, the description on a line of its own.
+class FieldHelpFormatter : public CLI::Formatter {
+ public:
+  FieldHelpFormatter(std::vector<std::string> groups, std::string command)
+      : groups_(std::move(groups)), command_(std::move(command)) {}
+
+  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
+    all_ = mode == CLI::AppFormatMode::All;
+    std::string text = CLI::Formatter::make_help(app, std::move(name), mode);
+    if (!all_) {
+      while (text.size() > 1 && text.compare(text.size() - 2, 2, "\n\n") == 0) text.pop_back();
+      text += "\nEvery config field with its type, default, range and description:\n  textr3mesh-cli " + command_ +
+              " --help-all\n";
+    }
+    return text;
+  }
+
+  std::string make_group(std::string group, bool is_positional, std::vector<const CLI::Option*> opts) const override {
+    if (std::find(groups_.begin(), groups_.end(), group) == groups_.end())
+      return CLI::Formatter::make_group(std::move(group), is_positional, std::move(opts));
+    return all_ ? full_group(group, opts) : summary_line(group, opts);
+  }
+
+ private:
+  static std::string full_group(const std::string& group, const std::vector<const CLI::Option*>& opts) {
+    std::string text = group + " fields:\n";
+    for (const CLI::Option* o : opts) {
+      text += "  " + o->get_name() + " " + o->get_type_name() + "=" + o->get_default_str() + "\n";
+      text += "      " + o->get_description() + "\n";
+    }
+    return text;
+  }
+
+  // "Views (9): --n-views --view-std ..." cut to 80 columns, one line per group.
+  std::string summary_line(const std::string& group, const std::vector<const CLI::Option*>& opts) const {
+    std::string line = (group == groups_.front() ? "Config fields, by group (--help-all for each):\n" : "") +
+                       std::string("  ") + group + " (" + std::to_string(opts.size()) + "):";
+    const std::size_t start = line.size() - line.rfind('\n');
+    std::size_t width = start;
+    for (const CLI::Option* o : opts) {
+      if (width + o->get_name().size() + 1 > 76) {
+        line += " ...";
+        break;
+      }
+      line += " " + o->get_name();
+      width += o->get_name().size() + 1;
+    }
+    return group == groups_.back() ? line + "\n" : line;  // CLI11 puts a newline between groups
+  }
+
+  std::vector<std::string> groups_;
+  std::string command_;
+  mutable bool all_ = false;  // the mode of the make_help call in progress
+};
+
+}  // namespace
+
+void add_config_field_options(CLI::App* sub, std::vector<std::pair<std::string, std::string>>& sink) {
+  std::vector<std::string> groups;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    if (f.guidance_input) continue;  // the guidance has dedicated options where a command takes it
+    if (std::find(groups.begin(), groups.end(), f.group) == groups.end()) groups.push_back(f.group);
+    const std::string field = f.name;
+    sub->add_option_function<std::string>(
+           option_name(field), [&sink, field](const std::string& v) { sink.emplace_back(field, v); },
+           f.description + range_label(f))
+        ->type_name(type_label(f))
+        ->default_str(default_label(f))
+        ->group(f.group);
+  }
+  sub->formatter(std::make_shared<FieldHelpFormatter>(groups, sub->get_name()));
 }
 
 void print(const std::string& text) {

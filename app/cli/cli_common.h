@@ -24,8 +24,10 @@ int run_chosen(const std::vector<Command>& commands);
 void print(const std::string& text);
 
 /// Adds a `--<field>` option (dots and underscores as dashes) for every
-/// StylizeConfig field except the guidance ones (prompts, image, target,
-/// model, vocab), each appending (field, raw value) to `sink` when given.
+/// StylizeConfig field except the guidance inputs (prompts, image, target,
+/// model, vocab), each appending (field, raw value) to `sink` when given,
+/// with its type, default, range and description from config_fields();
+/// `--help` shows one line per field group, `--help-all` every field.
 void add_config_field_options(CLI::App* sub, std::vector<std::pair<std::string, std::string>>& sink);
 
 // One registration function per subcommand (cmd_<name>.cpp).

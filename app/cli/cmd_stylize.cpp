@@ -182,7 +182,8 @@ Command add_stylize_command(CLI::App& app) {
   sub->add_option("--resume", args->resume, "Continue the run checkpointed in this folder (its checkpoint.pt)");
   add_config_field_options(sub, args->fields);  // all but the guidance, which has dedicated options above
   sub->add_option_function<std::string>(
-      "--iters", [args](const std::string& v) { args->fields.emplace_back("iterations", v); }, "Alias of --iterations");
+      "--iters", [args](const std::string& v) { args->fields.emplace_back("iterations", v); }, "Alias of --iterations")
+      ->type_name("INT");
   return {sub, [args] { return run_stylize(*args); }};
 }
 

@@ -24,8 +24,7 @@ add_library(r3m_viewer STATIC
   window.cpp)
 r3m_target_defaults(r3m_viewer)
 target_include_directories(r3m_viewer PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_definitions(r3m_viewer PRIVATE R3M_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(r3m_viewer PUBLIC r3m_viewer_gl r3m::engine glfw nlohmann_json::nlohmann_json)
+target_link_libraries(r3m_viewer PUBLIC r3m_viewer_gl r3m_app_common r3m::engine glfw nlohmann_json::nlohmann_json)
 
 add_executable(textr3mesh main.cpp)
 r3m_target_defaults(textr3mesh)

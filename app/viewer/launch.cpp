@@ -3,11 +3,8 @@
 #include <initializer_list>
 
 #include "actions.h"
+#include "data_dir.h"
 #include "r3m/core/errors.h"
-
-#ifndef R3M_ASSETS_DIR
-#error "R3M_ASSETS_DIR must name the assets/ folder"
-#endif
 
 namespace r3m::viewer {
 
@@ -62,8 +59,9 @@ void prepare_state(AppState& state, const LaunchOptions& o) {
   std::string warning;
   state.settings = load_settings(state.options.settings_dir / "settings.json", &warning);
   if (!warning.empty()) state.log.warning(warning);
-  const fs::path assets = R3M_ASSETS_DIR;
-  const std::string config_file = o.config_file.empty() ? (assets / "default_config.json").string() : o.config_file;
+  // The data folder only when a default is used: --config and a mesh need none.
+  const std::string config_file =
+      o.config_file.empty() ? (app::data_dir() / "default_config.json").string() : o.config_file;
   state.config = config_from_file(config_file);
   std::vector<std::string> lines = o.prompts;  // the command line's prompts, else the config's
   if (lines.empty()) {
@@ -79,7 +77,7 @@ void prepare_state(AppState& state, const LaunchOptions& o) {
   state.prompt.target = first_set({o.target, state.config.target_mesh});
   state.settings.model = first_set({o.model, state.config.model, state.settings.model});
   state.settings.vocab = first_set({o.vocab, state.config.vocab, state.settings.vocab});
-  const std::string mesh = o.mesh.empty() ? (assets / "meshes" / "cylinder.obj").string() : o.mesh;
+  const std::string mesh = o.mesh.empty() ? (app::data_dir() / "meshes" / "cylinder.obj").string() : o.mesh;
   if (!open_mesh(state, mesh)) throw InputError(state.banner_error);
   if (o.start) start_run(state);
   apply_mode(state, o.mode);

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "launch.h"
+#include "version.h"
 #include "r3m/core/errors.h"
 #include "r3m/core/runtime.h"
 #include "r3m/mesh/io.h"
@@ -15,14 +16,14 @@ namespace {
 using namespace r3m::viewer;
 
 void add_options(CLI::App& app, LaunchOptions& o, std::string& settings_dir) {
-  app.add_option("mesh", o.mesh, "Mesh to open (.obj .ply .off .stl); default assets/meshes/cylinder.obj");
+  app.add_option("mesh", o.mesh, "Mesh to open (.obj .ply .off .stl); default meshes/cylinder.obj of the data folder");
   app.add_option("--mesh", o.mesh, "Same as the positional MESH");
-  app.add_option("--prompt", o.prompts, "Text prompt (repeatable); default from assets/default_config.json");
+  app.add_option("--prompt", o.prompts, "Text prompt (repeatable); default from the data folder's default_config.json");
   app.add_option("--image", o.image, "Image prompt (PNG/JPEG)");
   app.add_option("--target", o.target, "Target mesh guidance (works without CLIP)");
   app.add_option("--model", o.model, "CLIP weights (default: the fetch-model cache)");
   app.add_option("--vocab", o.vocab, "CLIP vocabulary (default: the fetch-model cache)");
-  app.add_option("--config", o.config_file, "Stylize config JSON (default assets/default_config.json)");
+  app.add_option("--config", o.config_file, "Stylize config JSON (default: the data folder's default_config.json)");
   app.add_flag("--start", o.start, "Start the run at once");
   app.add_option("--screenshot", o.screenshot, "Render offscreen (no display) to this PNG and exit");
   app.add_option("--window-screenshot", o.window_screenshot, "Save the window to this PNG after --frames and exit");
@@ -33,6 +34,8 @@ void add_options(CLI::App& app, LaunchOptions& o, std::string& settings_dir) {
   app.add_option("--width", o.width, "Offscreen width in pixels")->check(CLI::Range(320, 8192));
   app.add_option("--height", o.height, "Offscreen height in pixels")->check(CLI::Range(240, 8192));
   app.add_option("--settings-dir", settings_dir, "Where settings.json and imgui.ini live");
+  app.set_version_flag("--version", std::string("textr3mesh ") + r3m::app::version());
+  app.footer("Data folder: share/textr3mesh beside the installed bin/, or assets/ in a build tree.");
 }
 
 }  // namespace

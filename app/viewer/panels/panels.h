@@ -9,6 +9,7 @@
 
 #include "app_state.h"
 #include "gl/imgui_renderer.h"
+#include "r3m/stylize/config_fields.h"
 
 namespace r3m::viewer {
 
@@ -39,7 +40,8 @@ struct HyperparametersPanel {
   void Draw(AppState& state);
 
  private:
-  void field(AppState& state, const std::string& name, const std::string& current);
+  void field(AppState& state, const ConfigFieldInfo& info, const std::string& current);
+  std::vector<ConfigFieldInfo> fields_;  // config_fields() less the guidance inputs, filled on the first Draw
   std::string before_;  // JSON value when the active widget was grabbed (one undo step per drag)
 };
 

@@ -6,10 +6,12 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <set>
 #include <type_traits>
 
 #include "r3m/core/errors.h"
+#include "r3m/stylize/config_fields.h"
 
 namespace r3m {
 
@@ -40,78 +42,157 @@ void to_json(json& j, const Precision& p) { j = precision_name(p); }
 
 namespace {
 
-// Every field once, by its dotted JSON path. Both directions and the
-// unknown-field check are driven from this one list.
+// A field as visit_fields lists it: what users read about it.
+struct FieldDoc {
+  const char* group;
+  const char* name;  // dotted JSON path
+  const char* description;
+  std::optional<FieldRange> range = std::nullopt;
+  bool guidance_input = false;
+};
+
+constexpr const char* kGuidance = "Guidance";
+constexpr const char* kOptimization = "Optimization";
+constexpr const char* kViews = "Views";
+constexpr const char* kLoss = "Loss weights";
+constexpr const char* kRemeshing = "Remeshing";
+constexpr const char* kNsf = "Neural style field";
+constexpr const char* kOutputs = "Outputs";
+
+template <typename Visit>
+void visit_nsf_fields(NsfOptions& n, Visit&& visit) {
+  visit(FieldDoc{kNsf, "nsf.sigma", "std of the Fourier matrix B entries (Text2Mesh default)",
+                 FieldRange{0.5, 50, true}},
+        n.sigma);
+  visit(FieldDoc{kNsf, "nsf.fourier_features", "columns of B; input width is 3 + 2 * this",
+                 FieldRange{16, 1024, true}},
+        n.fourier_features);
+  visit(FieldDoc{kNsf, "nsf.width", "hidden width of every layer", FieldRange{16, 1024, true}}, n.width);
+  visit(FieldDoc{kNsf, "nsf.base_layers", "256x256 layers after the first (input) layer", FieldRange{1, 10}},
+        n.base_layers);
+  visit(FieldDoc{kNsf, "nsf.head_layers", "hidden layers per head before its output layer", FieldRange{1, 10}},
+        n.head_layers);
+  visit(FieldDoc{kNsf, "nsf.progressive_encoding",
+                 "enable frequency i from iteration ~ i * 2 * features / iterations"},
+        n.progressive_encoding);
+  visit(FieldDoc{kNsf, "nsf.max_displacement",
+                 "bound on |d| (paper), applied smoothly: max * tanh(|d| / max)", FieldRange{0.005, 0.5, true}},
+        n.max_displacement);
+}
+
+template <typename Visit>
+void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
+  RemeshOptions& r = c.remesh_options;
+  const auto field = [&visit](const char* name, const char* description, auto& value,
+                              std::optional<FieldRange> range = std::nullopt) {
+    visit(FieldDoc{kRemeshing, name, description, range}, value);
+  };
+  field("remesh", "run remesh passes during optimization", c.remesh);
+  field("remesh_every", "n_r: iterations between remesh passes", c.remesh_every, FieldRange{1, 100});
+  field("prior_every", "n_iter: iterations between refreshes of the density prior M'", c.prior_every,
+        FieldRange{1, 100});
+  field("remesh_options.sizing_rule", "what selects the edges to split and collapse", r.sizing_rule);
+  field("remesh_options.budget_factor", "vertex budget as a multiple of the input's vertex count", r.budget_factor,
+        FieldRange{1, 16});
+  field("remesh_options.growth_per_pass", "largest growth of the vertex count in one pass (fraction)",
+        r.growth_per_pass, FieldRange{0.05, 2});
+  field("remesh_options.split_length_factor", "target_length: split edges longer than this times their target",
+        r.split_length_factor, FieldRange{1.05, 3});
+  field("remesh_options.collapse_short_factor", "target_length: collapse edges shorter than this times their target",
+        r.collapse_short_factor, FieldRange{0.1, 0.95});
+  field("remesh_options.max_collapse_fraction", "target_length: most collapses in one pass, fraction of vertices",
+        r.max_collapse_fraction, FieldRange{0, 0.2});
+  field("remesh_options.curvature_floor", "sizing: curvature floor as a fraction of the mean curvature",
+        r.sizing.curvature_floor, FieldRange{0.01, 10, true});
+  field("remesh_options.sizing_sweeps", "sizing: neighbour-averaging half steps over the curvature",
+        r.sizing.smoothing_sweeps, FieldRange{0, 10});
+  field("remesh_options.min_target_length", "sizing: shortest target, fraction of the largest box side",
+        r.sizing.min_length, FieldRange{1e-4, 0.05, true});
+  field("remesh_options.alpha", "paper: split every edge at a vertex with Kbar/K <= alpha", r.alpha,
+        FieldRange{0.05, 0.95});
+  field("remesh_options.beta", "collapse threshold on Kbar/K", r.beta, FieldRange{0.05, 10, true});
+  field("remesh_options.collapse_rule", "which vertices collapse: flat (Kbar/K >= beta) or literal (<= beta)",
+        r.collapse_rule);
+  field("remesh_options.smoothing_sweeps", "density: neighbour-averaging sweeps over c_p",
+        r.density.smoothing_sweeps, FieldRange{0, 10});
+  field("remesh_options.kappa_min", "density: floor of the Kbar/K clamp in the target lengths (Eq. 13)",
+        r.density.kappa_min, FieldRange{0.05, 1});
+  field("remesh_options.kappa_max", "ceiling of the Kbar/K clamp in the collapse length limit", r.kappa_max,
+        FieldRange{1, 8});
+  field("remesh_options.collapse_length_factor", "reject a collapse making an edge longer than this x the limit",
+        r.collapse_length_factor, FieldRange{1, 3});
+  field("remesh_options.max_vertices", "splits stop once the base mesh has this many vertices", r.max_vertices,
+        FieldRange{1000, 1000000, true});
+  field("remesh_options.min_edge_length", "edges shorter than twice this are not split (fraction of box side)",
+        r.min_edge_length, FieldRange{1e-4, 0.05, true});
+  field("remesh_options.max_normal_change_degrees", "reject a collapse or flip turning a face normal more (degrees)",
+        r.max_normal_change_degrees, FieldRange{10, 90});
+  field("remesh_options.max_flip_dihedral_degrees", "do not flip an edge whose faces meet at more (degrees)",
+        r.max_flip_dihedral_degrees, FieldRange{0, 90});
+  field("remesh_options.min_angle_degrees", "a collapse or flip may not create a smaller face angle (degrees)",
+        r.min_angle_degrees, FieldRange{0, 45});
+  field("remesh_options.normal_component", "density: c_p from the Laplacian's normal component, not its norm",
+        r.density.normal_component);
+  field("remesh_options.split", "run the split operation", r.split);
+  field("remesh_options.collapse", "run the collapse operation", r.collapse);
+  field("remesh_options.flip", "run the flip operation", r.flip);
+  field("remesh_options.relocate", "target_length: move new vertices towards their one-ring centroid", r.relocate);
+  field("remesh_options.continue_surface", "place split vertices on the stylized surface their parents spanned",
+        r.continue_surface);
+}
+
+// Every field once, by its dotted JSON path, with its group, description
+// (config.h's comment; remesh fields: the first clause of remesh.h's) and
+// the range users explore. JSON in both directions, the unknown-field check
+// and config_fields() are driven from this one list.
 template <typename Visit>
 void visit_fields(StylizeConfig& c, Visit&& visit) {
-  visit("prompts", c.prompts);
-  visit("image_prompt", c.image_prompt);
-  visit("image_weight", c.image_weight);
-  visit("target_mesh", c.target_mesh);
-  visit("target_weight", c.target_weight);
-  visit("model", c.model);
-  visit("vocab", c.vocab);
-  visit("precision", c.precision);
-  visit("draft", c.draft);
-  visit("iterations", c.iterations);
-  visit("seed", c.seed);
-  visit("learning_rate", c.learning_rate);
-  visit("lr_decay", c.lr_decay);
-  visit("lr_decay_every", c.lr_decay_every);
-  visit("normal_r", c.normal_r);
-  visit("n_views", c.n_views);
-  visit("view_std", c.view_std);
-  visit("center_azim_deg", c.center_azim_deg);
-  visit("center_elev_deg", c.center_elev_deg);
-  visit("radius", c.radius);
-  visit("local_min_radius", c.local_min_radius);
-  visit("render_size", c.render_size);
-  visit("background", c.background);
-  visit("antialias", c.antialias);
-  visit("weight_full", c.weight_full);
-  visit("weight_local", c.weight_local);
-  visit("weight_displ", c.weight_displ);
-  visit("density_weight", c.density_weight);
-  visit("remesh", c.remesh);
-  visit("remesh_every", c.remesh_every);
-  visit("prior_every", c.prior_every);
-  visit("nsf.sigma", c.nsf.sigma);
-  visit("nsf.fourier_features", c.nsf.fourier_features);
-  visit("nsf.width", c.nsf.width);
-  visit("nsf.base_layers", c.nsf.base_layers);
-  visit("nsf.head_layers", c.nsf.head_layers);
-  visit("nsf.progressive_encoding", c.nsf.progressive_encoding);
-  visit("nsf.max_displacement", c.nsf.max_displacement);
-  visit("remesh_options.sizing_rule", c.remesh_options.sizing_rule);
-  visit("remesh_options.budget_factor", c.remesh_options.budget_factor);
-  visit("remesh_options.growth_per_pass", c.remesh_options.growth_per_pass);
-  visit("remesh_options.split_length_factor", c.remesh_options.split_length_factor);
-  visit("remesh_options.collapse_short_factor", c.remesh_options.collapse_short_factor);
-  visit("remesh_options.max_collapse_fraction", c.remesh_options.max_collapse_fraction);
-  visit("remesh_options.curvature_floor", c.remesh_options.sizing.curvature_floor);
-  visit("remesh_options.sizing_sweeps", c.remesh_options.sizing.smoothing_sweeps);
-  visit("remesh_options.min_target_length", c.remesh_options.sizing.min_length);
-  visit("remesh_options.alpha", c.remesh_options.alpha);
-  visit("remesh_options.beta", c.remesh_options.beta);
-  visit("remesh_options.collapse_rule", c.remesh_options.collapse_rule);
-  visit("remesh_options.smoothing_sweeps", c.remesh_options.density.smoothing_sweeps);
-  visit("remesh_options.kappa_min", c.remesh_options.density.kappa_min);
-  visit("remesh_options.kappa_max", c.remesh_options.kappa_max);
-  visit("remesh_options.collapse_length_factor", c.remesh_options.collapse_length_factor);
-  visit("remesh_options.max_vertices", c.remesh_options.max_vertices);
-  visit("remesh_options.min_edge_length", c.remesh_options.min_edge_length);
-  visit("remesh_options.max_normal_change_degrees", c.remesh_options.max_normal_change_degrees);
-  visit("remesh_options.max_flip_dihedral_degrees", c.remesh_options.max_flip_dihedral_degrees);
-  visit("remesh_options.min_angle_degrees", c.remesh_options.min_angle_degrees);
-  visit("remesh_options.normal_component", c.remesh_options.density.normal_component);
-  visit("remesh_options.split", c.remesh_options.split);
-  visit("remesh_options.collapse", c.remesh_options.collapse);
-  visit("remesh_options.flip", c.remesh_options.flip);
-  visit("remesh_options.relocate", c.remesh_options.relocate);
-  visit("remesh_options.continue_surface", c.remesh_options.continue_surface);
-  visit("render_every", c.render_every);
-  visit("checkpoint_every", c.checkpoint_every);
-  visit("threads", c.threads);
+  const bool in = true;  // guidance_input
+  visit(FieldDoc{kGuidance, "prompts", "CLIP text prompts", {}, in}, c.prompts);
+  visit(FieldDoc{kGuidance, "image_prompt", "PNG/JPEG for CLIP image guidance (\"\" = none)", {}, in}, c.image_prompt);
+  visit(FieldDoc{kGuidance, "image_weight", "weight of the image prompt", FieldRange{0, 10}}, c.image_weight);
+  visit(FieldDoc{kGuidance, "target_mesh", "mesh for inverse-rendering guidance (\"\" = none)", {}, in}, c.target_mesh);
+  visit(FieldDoc{kGuidance, "target_weight", "weight of the target-mesh guidance", FieldRange{0, 10}}, c.target_weight);
+  visit(FieldDoc{kGuidance, "model", "CLIP weights file (any supported format)", {}, in}, c.model);
+  visit(FieldDoc{kGuidance, "vocab", "CLIP BPE vocabulary (.txt.gz)", {}, in}, c.vocab);
+  visit(FieldDoc{kGuidance, "precision", "CLIP and NSF matmuls: auto (bf16 on native CPUs), fp32, bf16"}, c.precision);
+  visit(FieldDoc{kGuidance, "draft", "live-preview preset: at most 2 views per set (~2x faster CLIP)"}, c.draft);
+  visit(FieldDoc{kOptimization, "iterations", "total iterations", FieldRange{1, 10000, true}}, c.iterations);
+  visit(FieldDoc{kOptimization, "seed", "seeds the NSF, the views and the augmentations"}, c.seed);
+  visit(FieldDoc{kOptimization, "learning_rate", "Adam learning rate", FieldRange{1e-5, 1e-1, true}}, c.learning_rate);
+  visit(FieldDoc{kOptimization, "lr_decay", "learning rate factor every lr_decay_every iterations", FieldRange{0.5, 1}},
+        c.lr_decay);
+  visit(FieldDoc{kOptimization, "lr_decay_every", "iterations between decays", FieldRange{1, 1000, true}},
+        c.lr_decay_every);
+  visit(FieldDoc{kOptimization, "normal_r", "r of the displacement schedule lambda = (1 - r)^((i-1)/100)",
+                 FieldRange{0.01, 0.99}},  // validate(): in (0,1)
+        c.normal_r);
+  visit(FieldDoc{kViews, "n_views", "n_theta views per set", FieldRange{1, 16}}, c.n_views);
+  visit(FieldDoc{kViews, "view_std", "spread of the front-view sampler", FieldRange{0.5, 10}}, c.view_std);
+  visit(FieldDoc{kViews, "center_azim_deg", "front-view center azimuth, degrees", FieldRange{-180, 180}},
+        c.center_azim_deg);
+  visit(FieldDoc{kViews, "center_elev_deg", "front-view center elevation, degrees", FieldRange{-89, 89}},
+        c.center_elev_deg);
+  visit(FieldDoc{kViews, "radius", "camera distance of the full set", FieldRange{0.5, 5}}, c.radius);
+  visit(FieldDoc{kViews, "local_min_radius", "local/displ radii ~ U(local_min_radius, radius)", FieldRange{0.1, 5}},
+        c.local_min_radius);
+  visit(FieldDoc{kViews, "render_size", "render resolution (CLIP's input size for ViT-B/32)", FieldRange{32, 512}},
+        c.render_size);
+  visit(FieldDoc{kViews, "background", "render background (white)"}, c.background);
+  visit(FieldDoc{kViews, "antialias", "silhouette gradients (false = Text2Mesh-exact renders)"}, c.antialias);
+  visit(FieldDoc{kLoss, "weight_full", "w_s of the full set", FieldRange{0, 10}}, c.weight_full);
+  visit(FieldDoc{kLoss, "weight_local", "w_s of the local set", FieldRange{0, 10}}, c.weight_local);
+  visit(FieldDoc{kLoss, "weight_displ", "w_s of the grey displ set", FieldRange{0, 10}}, c.weight_displ);
+  visit(FieldDoc{kLoss, "density_weight", "w_E of the adaptive density energy (0 disables it)", FieldRange{0, 100}},
+        c.density_weight);
+  visit_remesh_fields(c, visit);
+  visit_nsf_fields(c.nsf, visit);
+  visit(FieldDoc{kOutputs, "render_every", "iterations between render grids (0 = only at the end)", FieldRange{0, 1000}},
+        c.render_every);
+  visit(FieldDoc{kOutputs, "checkpoint_every", "iterations between checkpoints (0 = only at the end)",
+                 FieldRange{0, 1000}},
+        c.checkpoint_every);
+  visit(FieldDoc{kOutputs, "threads", "libtorch threads (0 = all cores)", FieldRange{0, 64}}, c.threads);
 }
 
 json::json_pointer pointer_of(const std::string& dotted) {
@@ -297,7 +378,7 @@ void validate(const StylizeConfig& c) {
 std::string config_to_json(const StylizeConfig& config) {
   json j = json::object();
   StylizeConfig copy = config;
-  visit_fields(copy, [&j](const std::string& field, auto& value) { j[pointer_of(field)] = value; });
+  visit_fields(copy, [&j](const FieldDoc& f, auto& value) { j[pointer_of(f.name)] = value; });
   return j.dump(2);
 }
 
@@ -314,7 +395,8 @@ StylizeConfig config_from_json(const std::string& text) {
   upgrade_legacy_fields(j);
   StylizeConfig config;
   std::set<std::string> known;
-  visit_fields(config, [&](const std::string& field, auto& value) {
+  visit_fields(config, [&](const FieldDoc& f, auto& value) {
+    const std::string field = f.name;
     known.insert(field);
     const auto ptr = pointer_of(field);
     if (j.contains(ptr)) read_field(field, j.at(ptr), value);
@@ -348,8 +430,70 @@ StylizeConfig config_from_file(const std::filesystem::path& path) {
 std::vector<std::string> config_field_names() {
   std::vector<std::string> names;
   StylizeConfig defaults;
-  visit_fields(defaults, [&names](const std::string& field, auto&) { names.push_back(field); });
+  visit_fields(defaults, [&names](const FieldDoc& f, auto&) { names.emplace_back(f.name); });
   return names;
+}
+
+namespace {
+
+// What a C++ field type looks like to a user, and the names an enum takes.
+template <typename T>
+FieldType type_of(const T&) {
+  if constexpr (std::is_same_v<T, bool>) return FieldType::Bool;
+  else if constexpr (std::is_integral_v<T>) return FieldType::Integer;
+  else if constexpr (std::is_floating_point_v<T>) return FieldType::Number;
+  else if constexpr (std::is_same_v<T, std::string>) return FieldType::Text;
+  else if constexpr (std::is_same_v<T, std::array<double, 3>>) return FieldType::Rgb;
+  else if constexpr (std::is_same_v<T, std::vector<WeightedPrompt>>) return FieldType::Prompts;
+  else return FieldType::Choice;
+}
+
+template <typename Enum, std::size_t N>
+std::vector<std::string> names_of(const std::pair<Enum, const char*> (&names)[N]) {
+  std::vector<std::string> out;
+  for (const auto& entry : names) out.emplace_back(entry.second);
+  return out;
+}
+
+template <typename T>
+std::vector<std::string> choices_of(const T&) {
+  if constexpr (std::is_same_v<T, CollapseRule>) return names_of(kCollapseRules);
+  else if constexpr (std::is_same_v<T, SizingRule>) return names_of(kSizingRules);
+  else if constexpr (std::is_same_v<T, Precision>) return {"auto", "fp32", "bf16"};
+  else return {};
+}
+
+}  // namespace
+
+std::vector<ConfigFieldInfo> config_fields() {
+  std::vector<ConfigFieldInfo> fields;
+  StylizeConfig defaults;
+  visit_fields(defaults, [&fields](const FieldDoc& f, auto& value) {
+    fields.push_back({f.name, f.group, f.description, type_of(value), json(value).dump(), choices_of(value), f.range,
+                      f.guidance_input});
+  });
+  return fields;
+}
+
+std::vector<std::string> config_field_groups() {
+  std::vector<std::string> groups;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    if (groups.empty() || groups.back() != f.group) groups.push_back(f.group);
+  }
+  return groups;
+}
+
+const char* field_type_name(FieldType type) {
+  switch (type) {
+    case FieldType::Integer: return "integer";
+    case FieldType::Number: return "number";
+    case FieldType::Bool: return "bool";
+    case FieldType::Text: return "text";
+    case FieldType::Choice: return "choice";
+    case FieldType::Rgb: return "rgb";
+    case FieldType::Prompts: return "prompts";
+  }
+  return "text";
 }
 
 bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {

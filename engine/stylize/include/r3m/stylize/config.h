@@ -59,7 +59,7 @@ struct StylizeConfig {
 
   // Remeshing (section 3.4).
   bool remesh = true;          ///< run remesh passes during optimization
-  int64_t remesh_every = 10;   ///< n_r
+  int64_t remesh_every = 10;   ///< n_r: iterations between remesh passes
   int64_t prior_every = 10;    ///< n_iter: iterations between refreshes of the density prior M'
   NsfOptions nsf;              ///< the style field (its seed is overridden by `seed`)
   RemeshOptions remesh_options;  ///< split / collapse / flip thresholds

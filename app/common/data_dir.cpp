@@ -1,0 +1,36 @@
+#include "data_dir.h"
+
+#include <system_error>
+
+#include "r3m/core/errors.h"
+
+#if !defined(R3M_BUILD_DIR) || !defined(R3M_ASSETS_DIR)
+#error "R3M_BUILD_DIR and R3M_ASSETS_DIR must name the build tree and the source tree's assets/"
+#endif
+
+namespace r3m::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool is_inside(const fs::path& path, const fs::path& folder) {
+  const fs::path rel = path.lexically_relative(folder);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+}  // namespace
+
+fs::path data_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::canonical("/proc/self/exe", ec);
+  const fs::path build = fs::weakly_canonical(R3M_BUILD_DIR, ec);
+  if (exe.empty() || is_inside(exe, build)) return R3M_ASSETS_DIR;
+  const fs::path installed = (exe.parent_path().parent_path() / "share" / "textr3mesh").lexically_normal();
+  if (!fs::is_regular_file(installed / "default_config.json", ec))
+    throw FileNotFoundError("data folder '" + installed.string() +
+                            "' is missing or incomplete (no default_config.json); reinstall textr3mesh");
+  return installed;
+}
+
+}  // namespace r3m::app

@@ -1,0 +1,134 @@
+// The config field table (config_fields()): one entry per JSON field, with
+// the group, description, default, range and choices the CLI and the viewer show.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+
+#include "r3m/stylize/config.h"
+#include "r3m/stylize/config_fields.h"
+
+namespace r3m {
+namespace {
+
+using nlohmann::json;
+
+json at_path(const json& j, const std::string& dotted) {
+  std::string path = "/" + dotted;
+  std::replace(path.begin(), path.end(), '.', '/');
+  return j.at(json::json_pointer(path));
+}
+
+TEST(ConfigFields, OneEntryPerJsonFieldInTheSameOrder) {
+  std::vector<std::string> names;
+  for (const ConfigFieldInfo& f : config_fields()) names.push_back(f.name);
+  EXPECT_EQ(names, config_field_names());
+}
+
+TEST(ConfigFields, DefaultsAreTheStructDefaults) {
+  const json defaults = json::parse(config_to_json(StylizeConfig{}));
+  for (const ConfigFieldInfo& f : config_fields()) {
+    EXPECT_EQ(json::parse(f.default_json), at_path(defaults, f.name)) << f.name;
+  }
+}
+
+TEST(ConfigFields, EveryFieldHasAGroupAOneLineDescriptionAndAType) {
+  const std::vector<std::string> groups = config_field_groups();
+  EXPECT_EQ(groups, (std::vector<std::string>{"Guidance", "Optimization", "Views", "Loss weights", "Remeshing",
+                                              "Neural style field", "Outputs"}));
+  std::string previous;
+  std::set<std::string> closed;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    EXPECT_FALSE(f.description.empty()) << f.name;
+    EXPECT_EQ(f.description.find('\n'), std::string::npos) << f.name;
+    EXPECT_LE(f.description.size(), 80u) << f.name << ": one line in --help-all";
+    if (f.group != previous) {
+      EXPECT_FALSE(closed.count(f.group)) << f.group << " is split: " << f.name << " comes after another group";
+      closed.insert(previous);
+      previous = f.group;
+    }
+    const json value = json::parse(f.default_json);
+    switch (f.type) {
+      case FieldType::Bool: EXPECT_TRUE(value.is_boolean()) << f.name; break;
+      case FieldType::Integer: EXPECT_TRUE(value.is_number_integer()) << f.name; break;
+      case FieldType::Number: EXPECT_TRUE(value.is_number()) << f.name; break;
+      case FieldType::Choice:
+        ASSERT_TRUE(value.is_string()) << f.name;
+        EXPECT_NE(std::find(f.choices.begin(), f.choices.end(), value.get<std::string>()), f.choices.end()) << f.name;
+        break;
+      case FieldType::Rgb: EXPECT_EQ(value.size(), 3u) << f.name; break;
+      case FieldType::Text: EXPECT_TRUE(value.is_string()) << f.name; break;
+      case FieldType::Prompts: EXPECT_TRUE(value.is_array()) << f.name; break;
+    }
+    EXPECT_EQ(f.type == FieldType::Choice, !f.choices.empty()) << f.name;
+  }
+}
+
+TEST(ConfigFields, RangesHoldTheDefaultAndAreValid) {
+  int with_range = 0;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    if (!f.range) continue;
+    ++with_range;
+    ASSERT_TRUE(f.type == FieldType::Integer || f.type == FieldType::Number) << f.name;
+    EXPECT_LT(f.range->min, f.range->max) << f.name;
+    if (f.range->logarithmic) {
+      EXPECT_GT(f.range->min, 0) << f.name << ": a log slider needs min > 0";
+    }
+    const double v = json::parse(f.default_json).get<double>();
+    EXPECT_GE(v, f.range->min) << f.name;
+    EXPECT_LE(v, f.range->max) << f.name;
+    // Both ends are values a user may set: the viewer's slider reaches them.
+    for (const double end : {f.range->min, f.range->max}) {
+      StylizeConfig c;
+      const std::string text = f.type == FieldType::Integer ? std::to_string(static_cast<long long>(end))
+                                                            : json(end).dump();
+      // Bounded by another field (radius, collapse_rule) that has its own widget.
+      if ((f.name == "local_min_radius" && end > c.radius) || (f.name == "radius" && end < c.local_min_radius) ||
+          f.name == "remesh_options.beta")
+        continue;
+      EXPECT_NO_THROW(set_config_field(c, f.name, text)) << f.name << " = " << text;
+    }
+  }
+  EXPECT_GE(with_range, 40);
+}
+
+TEST(ConfigFields, GuidanceInputsAreTheFiveWithTheirOwnOptions) {
+  std::set<std::string> inputs;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    if (f.guidance_input) inputs.insert(f.name);
+  }
+  EXPECT_EQ(inputs, (std::set<std::string>{"prompts", "image_prompt", "target_mesh", "model", "vocab"}));
+}
+
+// The descriptions are config.h's (and style_field.h's) one-line comments:
+// a field whose comment changes there must change in the table too.
+TEST(ConfigFields, DescriptionsMatchTheHeaderComments) {
+  std::map<std::string, std::string> comments;  // member name -> its ///< comment
+  const std::regex member(R"(^\s*[\w:<>, ]+?\s+(\w+)(\s*=[^;]*|\{[^;]*\})?;\s*///<\s*(.*?)\s*$)");
+  for (const char* header : {"/engine/stylize/include/r3m/stylize/config.h", "/engine/nsf/include/r3m/nsf/style_field.h"}) {
+    std::ifstream in(std::string(R3M_SOURCE_DIR) + header);
+    ASSERT_TRUE(in) << header;
+    std::smatch m;
+    for (std::string line; std::getline(in, line);) {
+      if (std::regex_match(line, m, member)) comments.emplace(m[1].str(), m[3].str());
+    }
+  }
+  int checked = 0;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    if (f.name.rfind("remesh_options.", 0) == 0) continue;  // remesh.h documents them in paragraphs
+    const std::string member = f.name.substr(f.name.find('.') == std::string::npos ? 0 : f.name.find('.') + 1);
+    const auto it = comments.find(member);
+    if (it == comments.end()) continue;
+    ++checked;
+    EXPECT_EQ(f.description, it->second) << f.name;
+  }
+  EXPECT_GE(checked, 35) << "the header comments were not found";
+}
+
+}  // namespace
+}  // namespace r3m
