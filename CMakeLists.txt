@@ -19,6 +19,7 @@ include(R3MDependencies)
 add_subdirectory(engine)
 if(R3M_BUILD_APP)
   add_subdirectory(app)
+  include(app/packaging.cmake)
 endif()
 if(R3M_BUILD_TESTS)  # benchmarks live beside the tests and need them on
   enable_testing()

@@ -6,6 +6,9 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
+  # The package: man pages from --help, and file(1), which cpack -G DEB's
+  # dependency scan (dpkg-shlibdeps) needs to find the ELF binaries.
+  help2man file
   libtorch-dev
   # libtorch is satisfied by the reference libblas3 (about 30x slower); name
   # OpenBLAS explicitly. The OpenMP flavour matches libtorch's own threading.

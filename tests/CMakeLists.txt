@@ -21,6 +21,13 @@ add_test(NAME fixtures.manifest_test_data
          COMMAND ${CMAKE_COMMAND} -DMANIFEST=${r3m_manifest} -DDATA=${R3M_SHARED_DATA}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fixture_manifest.cmake)
 
+# cmake --install into a temporary prefix, then the installed binaries run
+# with no source tree: tests/install/check_install.sh (CI also runs it on the .deb).
+if(R3M_BUILD_APP AND TARGET textr3mesh)
+  add_test(NAME install.layout_and_binaries
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR})
+endif()
+
 function(r3m_add_test_suite name)
   if(NOT R3M_BUILD_TESTS)
     return()
