@@ -56,8 +56,8 @@ std::unique_ptr<Guidance> guidance_of_checkpoint(const fs::path& checkpoint) {
 void check_out_writable(const fs::path& out) {
   std::error_code ec;
   fs::path existing = out.empty() ? fs::path(".") : out;
-  while (!fs::exists(existing, ec) && existing.has_parent_path() && existing.parent_path() != existing)
-    existing = existing.parent_path();
+  while (!fs::exists(existing, ec) && existing.parent_path() != existing)  // "runs/x" ends at "." when runs/ is new
+    existing = existing.has_parent_path() ? existing.parent_path() : fs::path(".");
   if (!fs::is_directory(existing, ec))
     throw NotAFileError("--out '" + out.string() + "': '" + existing.string() + "' is not a folder");
   const fs::path probe = existing / ".textr3mesh-write-test";

@@ -77,6 +77,17 @@ TEST(CliHelp, AFieldOptionSetsTheField) {
   EXPECT_NE(config.find("\"remesh\": false"), std::string::npos) << config;
 }
 
+// README's walkthrough on a fresh clone: --out runs/candle where no runs/ exists yet.
+TEST(CliHelp, ARelativeOutInANewFolderIsCreated) {
+  testing::TempDir dir;
+  const std::string cube = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
+  const auto r = testing::run_command("cd '" + dir.path().string() + "' && '" + R3M_CLI + "' stylize --mesh '" + cube +
+                                      "' --target '" + cube + "' --out runs/first --iterations 1 --render-size 32" +
+                                      " --n-views 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "runs" / "first" / "mesh.ply"));
+}
+
 TEST(CliHelp, VersionIsTheProjectVersion) {
   const auto r = run_cli("--version");
   ASSERT_EQ(r.exit_code, 0) << r.err;
