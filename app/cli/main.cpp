@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   r3m::tune_allocator();
   CLI::App app{"TextR3Mesh: stylize 3D meshes from text, headless.", "textr3mesh-cli"};
   app.require_subcommand(1);
-  app.set_help_all_flag("--help-all", "Print every option, config fields included, and exit");
+  app.set_help_all_flag("--help-all", "Print the full help (for stylize and ablate: every config field) and exit");
   int threads = 0;
   app.add_option("--threads", threads, "libtorch threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   const std::vector<r3m::cli::Command> commands = {
