@@ -55,6 +55,7 @@ const std::map<std::string, Range>& ranges() {
       {"remesh_options.collapse_short_factor", {0.1, 0.95}},
       {"remesh_options.max_collapse_fraction", {0, 0.2}},
       {"remesh_options.curvature_floor", {0.01, 10, true}},
+      {"remesh_options.sizing_exponent", {0, 2, false}},
       {"remesh_options.sizing_sweeps", {0, 10}},
       {"remesh_options.min_target_length", {1e-4, 0.05, true}},
       {"remesh_options.min_angle_degrees", {0, 45}},

@@ -86,6 +86,9 @@ void validate(const SizingOptions& o) {
   if (!(o.curvature_floor > 0.f && o.curvature_floor <= 100.f)) {
     throw ConfigError("sizing curvature_floor must be in (0, 100], got " + std::to_string(o.curvature_floor));
   }
+  if (!(o.exponent >= 0.f && o.exponent <= 2.f)) {
+    throw ConfigError("sizing exponent must be in [0, 2], got " + std::to_string(o.exponent));
+  }
   if (o.smoothing_sweeps < 0 || o.smoothing_sweeps > 100) {
     throw ConfigError("sizing smoothing_sweeps must be in [0, 100], got " + std::to_string(o.smoothing_sweeps));
   }
@@ -123,16 +126,17 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   const double floor = mean_kappa > 0 ? options.curvature_floor * mean_kappa : 1.0 / side;
 
   // An isotropic mesh with edge length h has 2 / (sqrt(3) h^2) vertices per
-  // unit area; with h = c / sqrt(kappa + floor) the count is
-  // (2 / sqrt(3)) sum_f A_f (kappa_f + floor) / c^2: solve for c.
+  // unit area; with h = c / (kappa + floor)^e the count is
+  // (2 / sqrt(3)) sum_f A_f (kappa_f + floor)^(2e) / c^2: solve for c.
+  const double e = options.exponent;
   double weighted = 0;
-  for (auto f : tri.faces()) weighted += g.area[f.idx()] * (face_kappa[f.idx()] + floor);
+  for (auto f : tri.faces()) weighted += g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e);
   const double c = std::sqrt(2.0 / std::sqrt(3.0) * weighted / static_cast<double>(std::max<std::size_t>(1, target_vertices)));
   const double min_length = options.min_length * side;
   for (auto v : handles) {
     field.ids.push_back(mesh.id(v));
     field.curvature.push_back(static_cast<float>(kappa[v.idx()]));
-    field.target_length.push_back(static_cast<float>(std::max(min_length, c / std::sqrt(kappa[v.idx()] + floor))));
+    field.target_length.push_back(static_cast<float>(std::max(min_length, c / std::pow(kappa[v.idx()] + floor, e))));
   }
   return field;
 }

@@ -89,6 +89,7 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit("remesh_options.collapse_short_factor", c.remesh_options.collapse_short_factor);
   visit("remesh_options.max_collapse_fraction", c.remesh_options.max_collapse_fraction);
   visit("remesh_options.curvature_floor", c.remesh_options.sizing.curvature_floor);
+  visit("remesh_options.sizing_exponent", c.remesh_options.sizing.exponent);
   visit("remesh_options.sizing_sweeps", c.remesh_options.sizing.smoothing_sweeps);
   visit("remesh_options.min_target_length", c.remesh_options.sizing.min_length);
   visit("remesh_options.alpha", c.remesh_options.alpha);

@@ -38,9 +38,10 @@ struct RemeshOptions {
   /// Curvature floor, smoothing and shortest target of the sizing field.
   SizingOptions sizing;
   /// Vertex budget as a multiple of the input mesh's vertex count (default
-  /// 3.5, in [1, 64]), capped by max_vertices: adaptive remeshing spends at
-  /// most what a uniform 1:4 subdivision (about 4x) would.
-  float budget_factor = 3.5f;
+  /// 3.95, in [1, 64]), capped by max_vertices: adaptive remeshing spends at
+  /// most what a uniform 1:4 subdivision would (V + E = 4V - 6 on a closed
+  /// mesh, above 3.95 V from 120 vertices up).
+  float budget_factor = 3.95f;
   /// Largest growth of the vertex count in one pass, as a fraction of the
   /// current count (default 0.25, in (0, 4]): detail is added as it develops
   /// instead of all in the first pass.
@@ -93,9 +94,13 @@ struct RemeshOptions {
   /// in degrees (default 30): flipping across a crease cuts the feature off
   /// (a cube's edge) and changes the surface area.
   float max_flip_dihedral_degrees = 30.f;
-  bool split = true;     ///< run the split operation
-  bool collapse = true;  ///< run the collapse operation
-  bool flip = true;      ///< run the flip operation
+  bool split = true;  ///< run the split operation
+  /// Run the collapse operation (default off: measured on the issue-11
+  /// ablation, collapses and flips during a run change the triangulation the
+  /// style field has fitted, and cost the horse 0.007 normal consistency;
+  /// docs/method.md). The static `remesh` command and kPaper may turn them on.
+  bool collapse = false;
+  bool flip = false;  ///< run the flip operation (default off, see collapse)
   /// kTargetLength: move the pass's new vertices towards the centroid of
   /// their one-ring within the tangent plane, after the flips (default true):
   /// a midpoint split halves the opposite angles; this restores them

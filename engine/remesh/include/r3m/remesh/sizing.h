@@ -1,9 +1,11 @@
 #pragma once
 /// The edge-length target field of adaptive remeshing: how long an edge of
 /// the stylized mesh M^S should be around each vertex so that a vertex
-/// budget is spent where the surface bends. The linear interpolation error of
-/// an edge of length h on curvature kappa is about kappa h^2 / 8; equal error
-/// everywhere gives h = c / sqrt(kappa), with c set by the vertex count.
+/// budget is spent where the surface bends. On curvature kappa an edge of
+/// length h deviates from the surface by about kappa h^2 / 8 in position and
+/// kappa h / 2 in normal. Minimizing the area-integrated normal error at a
+/// fixed vertex count (sum A / h^2) gives h = c / kappa^(1/3); equalizing it
+/// instead would give kappa^(-1), equalizing the position error kappa^(-1/2).
 #include <ATen/core/Tensor.h>
 
 #include <cstddef>
@@ -15,10 +17,15 @@ namespace r3m {
 
 /// How the sizing field is built.
 struct SizingOptions {
-  /// Curvature floor as a fraction of the mean curvature (default 0.25): flat
-  /// regions still get edges at most 1/sqrt(0.25) = 2x the length of average
-  /// ones, so a budget never starves them.
-  float curvature_floor = 0.25f;
+  /// Curvature floor as a fraction of the mean curvature (default 0.1): flat
+  /// regions still get edges at most (1/0.1)^(1/3) = 2.2x the length of
+  /// average ones, so a budget never starves them.
+  float curvature_floor = 0.1f;
+  /// h = c / (kappa + floor)^exponent (default 1/3, in [0, 2]): 1/3 spends
+  /// vertices to minimize the mean normal error (what shading and normal
+  /// consistency see); larger is more adaptive, 0 uniform. Measured on the
+  /// issue-11 ablation against 1/2 (docs/method.md).
+  float exponent = 1.f / 3.f;
   /// Neighbour-averaging half steps over the curvature (default 2): a single
   /// edge's normal change is noisy on a coarse mesh.
   int smoothing_sweeps = 2;
@@ -31,7 +38,7 @@ struct SizingOptions {
 struct SizingField {
   std::vector<VertexId> ids;         ///< stable vertex ids
   std::vector<float> curvature;      ///< kappa_p: normal change per unit length along the edges, smoothed
-  std::vector<float> target_length;  ///< h_p = c / sqrt(kappa_p + floor), clamped below by min_length
+  std::vector<float> target_length;  ///< h_p = c / (kappa_p + floor)^exponent, clamped below by min_length
   std::size_t target_vertices = 0;   ///< the vertex count c was solved for
 };
 
