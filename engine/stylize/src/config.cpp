@@ -104,6 +104,8 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
         r.max_collapse_fraction, FieldRange{0, 0.2});
   field("remesh_options.curvature_floor", "sizing: curvature floor as a fraction of the mean curvature",
         r.sizing.curvature_floor, FieldRange{0.01, 10, true});
+  field("remesh_options.sizing_exponent", "sizing: h = c / (kappa + floor)^exponent (1/3: least mean normal error)",
+        r.sizing.exponent, FieldRange{0, 2});
   field("remesh_options.sizing_sweeps", "sizing: neighbour-averaging half steps over the curvature",
         r.sizing.smoothing_sweeps, FieldRange{0, 10});
   field("remesh_options.min_target_length", "sizing: shortest target, fraction of the largest box side",
