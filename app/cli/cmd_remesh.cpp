@@ -73,10 +73,10 @@ int run_remesh(const RemeshArgs& args) {
     throw UnsupportedFormatError("--out " + args.out + ": remesh writes .obj or .ply, not '." + ext + "'");
   }
   Mesh mesh = load_mesh(args.mesh).mesh;
-  const std::size_t input_vertices = mesh.n_vertices();
+  const std::size_t input_vertices = mesh.n_vertices(), input_edges = mesh.n_edges();
   nlohmann::json passes = nlohmann::json::array();
   for (int pass = 0; pass < args.passes; ++pass) {
-    passes.push_back(report_json(remesh(mesh, to_tensors(mesh).vertices, args.options, input_vertices)));
+    passes.push_back(report_json(remesh(mesh, to_tensors(mesh).vertices, args.options, input_vertices, input_edges)));
   }
   save_mesh(mesh, args.out);
   const nlohmann::json final_stats = final_json(mesh);
@@ -105,7 +105,8 @@ Command add_remesh_command(CLI::App& app) {
           std::map<std::string, SizingRule>{{"target_length", SizingRule::kTargetLength}, {"paper", SizingRule::kPaper}},
           CLI::ignore_case));
   sub->add_option("--budget", args->options.budget_factor,
-                  "target_length: vertex budget as a multiple of the input's vertices (default 3.5)");
+                  "target_length: vertex budget as a multiple of the input's vertices (default 3.95; "
+                  "at most a 1:4 subdivision's V + E)");
   sub->add_option("--alpha", args->options.alpha, "paper: split where Kbar/K <= alpha, in (0,1) (default 0.5)");
   sub->add_option("--beta", args->options.beta, "paper: collapse where Kbar/K >= beta, > 1 (default 2)");
   sub->add_flag("--json", args->json, "Print the pass reports and final statistics as one JSON object");

@@ -99,9 +99,14 @@ TEST(VertexBudget, IsAMultipleOfTheInputCappedByMaxVertices) {
   EXPECT_EQ(vertex_budget(300, o), 1050u);
   o.max_vertices = 1000;
   EXPECT_EQ(vertex_budget(300, o), 1000u);
-  // The default spends no more than a 1:4 subdivision: V + E = 4V - 6 on a closed mesh.
+  // The default spends no more than a 1:4 subdivision: V + E = 4V - 6 on a
+  // closed mesh, less on an open one (a 300-vertex disc with 40 boundary
+  // edges has 300 + 857 = 1157).
   EXPECT_LE(vertex_budget(300, RemeshOptions{}), 4u * 300u - 6u);
   EXPECT_GE(vertex_budget(300, RemeshOptions{}), 1150u);
+  EXPECT_EQ(vertex_budget(300, RemeshOptions{}, 894), 1186u);  // ceil of float 3.95 x 300
+  EXPECT_EQ(vertex_budget(300, RemeshOptions{}, 857), 1157u);
+  EXPECT_EQ(pass_target_vertices(1100, 300, RemeshOptions{}, 857), 1157u);
   o = {};
   o.budget_factor = 3.5f;
   o.growth_per_pass = 0.25f;

@@ -487,15 +487,16 @@ void validate(const RemeshOptions& o) {
                 "max_flip_dihedral_degrees must be in [0, 180], got " + std::to_string(o.max_flip_dihedral_degrees));
 }
 
-std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options) {
+std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options, std::size_t input_edges) {
   const double budget = std::ceil(static_cast<double>(options.budget_factor) * static_cast<double>(input_vertices));
-  return std::min(options.max_vertices, static_cast<std::size_t>(budget));
+  const std::size_t capped = std::min(options.max_vertices, static_cast<std::size_t>(budget));
+  return input_edges > 0 ? std::min(capped, input_vertices + input_edges) : capped;
 }
 
 std::size_t pass_target_vertices(std::size_t current_vertices, std::size_t input_vertices,
-                                 const RemeshOptions& options) {
+                                 const RemeshOptions& options, std::size_t input_edges) {
   const double grown = std::ceil(static_cast<double>(current_vertices) * (1.0 + options.growth_per_pass));
-  return std::min(vertex_budget(input_vertices, options), static_cast<std::size_t>(grown));
+  return std::min(vertex_budget(input_vertices, options, input_edges), static_cast<std::size_t>(grown));
 }
 
 namespace {
@@ -503,10 +504,10 @@ namespace {
 // kTargetLength: collapses first (they free budget), then splits up to the
 // pass's target count, then flips.
 void target_length_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
-                        std::size_t input_vertices, RemeshReport& report) {
+                        std::size_t input_vertices, std::size_t input_edges, RemeshReport& report) {
   const std::size_t n = base.n_vertices();
-  report.vertex_budget = vertex_budget(input_vertices, options);
-  report.target_vertices = pass_target_vertices(n, input_vertices, options);
+  report.vertex_budget = vertex_budget(input_vertices, options, input_edges);
+  report.target_vertices = pass_target_vertices(n, input_vertices, options, input_edges);
   const SizingField sizing = compute_sizing(base, stylized_positions, report.target_vertices, options.sizing);
   const std::vector<Vec3> stylized =
       remesh_detail::positions_by_handle(base.tri(), stylized_positions, "stylized positions");
@@ -535,16 +536,16 @@ void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOp
 }  // namespace
 
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
-                    std::size_t input_vertices) {
+                    std::size_t input_vertices, std::size_t input_edges) {
   const auto start = std::chrono::steady_clock::now();
   validate(options);
   remesh_detail::require_finite_points(base.tri(), "base mesh");
   RemeshReport report;
   report.vertices_before = base.n_vertices();
   report.faces_before = base.n_faces();
-  if (input_vertices == 0) input_vertices = base.n_vertices();
+  if (input_vertices == 0) input_vertices = base.n_vertices(), input_edges = base.n_edges();
   if (options.sizing_rule == SizingRule::kTargetLength) {
-    target_length_pass(base, stylized_positions, options, input_vertices, report);
+    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, report);
   } else {
     paper_pass(base, stylized_positions, options, report);
   }

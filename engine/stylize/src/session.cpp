@@ -224,6 +224,7 @@ struct Session::Optimizer {
   at::Tensor stylized, colors;  // of the latest iteration, detached
   EdgeTopology topology;        // of the base mesh's faces; rebuilt after each remesh
   std::size_t input_vertices;   // of the run's input: the base of the vertex budget
+  std::size_t input_edges;      // of the run's input: caps the budget (0 = no cap, old checkpoints)
 
   void refresh_topology() {
     const MeshTensors t = to_tensors(base);
@@ -235,7 +236,8 @@ struct Session::Optimizer {
         nsf(nsf_options(config)),
         adam(nsf.parameters(), torch::optim::AdamOptions(config.learning_rate)),
         guidance(std::move(g)),
-        input_vertices(base.n_vertices()) {
+        input_vertices(base.n_vertices()),
+        input_edges(base.n_edges()) {
     refresh_topology();
   }
 
@@ -368,7 +370,7 @@ IterationLog Session::step() {
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
     const PositionsById before = positions_by_id(o.base, o.stylized);
-    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices);
+    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices, o.input_edges);
     o.last_remesh_iteration = log.iteration;
     carry_over(o.prior, o.last_remesh);
     if (o.last_remesh.changed()) {
@@ -410,11 +412,11 @@ void Session::publish(const IterationLog* log, const at::Tensor& views) {
   snap->ratio = at::tensor(field.ratio, at::kFloat);
   const RemeshOptions& remesh_options = config_.remesh_options;
   const SizingField sizing = compute_sizing(
-      o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options),
+      o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options, o.input_edges),
       remesh_options.sizing);
   snap->target_length = at::tensor(sizing.target_length, at::kFloat);
   snap->relative_length = snap->mean_length / snap->target_length.clamp_min(1e-12);
-  snap->vertex_budget = vertex_budget(o.input_vertices, remesh_options);
+  snap->vertex_budget = vertex_budget(o.input_vertices, remesh_options, o.input_edges);
   snap->input_vertices = o.input_vertices;
   snap->last_remesh = o.last_remesh;
   snap->last_remesh_iteration = o.last_remesh_iteration;
@@ -693,7 +695,7 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   archive.write("prior.ids", ids_tensor(o.prior.ids));
   archive.write("prior.lengths", at::tensor(o.prior.lengths, at::kFloat));
   archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0,
-                                     static_cast<double>(o.input_vertices)},
+                                     static_cast<double>(o.input_vertices), static_cast<double>(o.input_edges)},
                                     at::kDouble));
   // Serialized in memory first: libtorch's zip writer throws from its
   // destructor when the stream fails mid-way (std::terminate on a full disk).
@@ -742,7 +744,7 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   const at::Tensor prior_lengths = reader.tensor("prior.lengths", at::kFloat, {prior_ids.numel()});
   // 3 values before the vertex budget existed, 4 since (the input's vertex count).
   const at::Tensor state = reader.tensor("state", at::kDouble, {-1});
-  if (state.numel() != 3 && state.numel() != 4) reader.fail("has a 'state' record of " + shape_text(state));
+  if (state.numel() < 3 || state.numel() > 5) reader.fail("has a 'state' record of " + shape_text(state));
   require_finite(reader, state, "state");
   o.prior.ids.assign(prior_ids.data_ptr<int64_t>(), prior_ids.data_ptr<int64_t>() + prior_ids.numel());
   o.prior.lengths.assign(prior_lengths.data_ptr<float>(), prior_lengths.data_ptr<float>() + prior_lengths.numel());
@@ -757,6 +759,12 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     const double input = state[3].item<double>();
     if (input < 1 || input > 1e12 || input != std::floor(input)) reader.fail("has an input vertex count that is not a positive integer");
     o.input_vertices = static_cast<std::size_t>(input);
+    o.input_edges = 0;  // a 4-value state predates the subdivision cap
+  }
+  if (state.numel() > 4) {
+    const double edges = state[4].item<double>();
+    if (edges < 0 || edges > 1e12 || edges != std::floor(edges)) reader.fail("has an input edge count that is not a non-negative integer");
+    o.input_edges = static_cast<std::size_t>(edges);
   }
   try {
     o.history = parse_log_jsonl(history);

@@ -163,19 +163,22 @@ void validate(const RemeshOptions& options);
 /// handles change; ids stay with their vertices. Throws InputError (shape,
 /// dtype, row count), NonFiniteError (NaN in either mesh) or ConfigError; an
 /// empty mesh or an empty selection gives a report with no operation.
-/// `input_vertices` is the vertex count of the run's input (the budget's
-/// base; 0 = the current count).
+/// `input_vertices` and `input_edges` are the counts of the run's input (the
+/// budget's base; 0 = the current mesh's).
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {},
-                    std::size_t input_vertices = 0);
+                    std::size_t input_vertices = 0, std::size_t input_edges = 0);
 
-/// The run's vertex budget: budget_factor x input_vertices, capped by max_vertices.
-std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options);
+/// The run's vertex budget: budget_factor x input_vertices, capped by
+/// max_vertices and, where input_edges > 0, by input_vertices + input_edges:
+/// the count of the input's 1:4 subdivision, which an open mesh reaches well
+/// below 4 V (adaptive refinement never spends more than uniform would).
+std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options, std::size_t input_edges = 0);
 
 /// The count the next kTargetLength pass aims at: the current count grown by
 /// growth_per_pass, capped by the budget (never below the current count's
 /// share of it).
 std::size_t pass_target_vertices(std::size_t current_vertices, std::size_t input_vertices,
-                                 const RemeshOptions& options);
+                                 const RemeshOptions& options, std::size_t input_edges = 0);
 
 /// Carries per-vertex target lengths across a pass: each split vertex gets the
 /// mean of its parents' targets (when both have one). Collapsed ids simply

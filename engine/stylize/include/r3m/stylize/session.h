@@ -38,7 +38,7 @@ struct Snapshot {
   at::Tensor ratio;         ///< [n] float32 Kbar/K_p
   at::Tensor target_length; ///< [n] float32 edge-length target of the next remesh pass (sizing field)
   at::Tensor relative_length; ///< [n] float32 l_p / target_length: > 4/3 splits, < 4/5 collapses
-  std::size_t vertex_budget = 0;   ///< the run's vertex budget (remesh_options.budget_factor x input)
+  std::size_t vertex_budget = 0;   ///< the run's vertex budget (budget_factor x input, at most its 1:4 subdivision)
   std::size_t input_vertices = 0;  ///< vertices of the run's input
   RemeshReport last_remesh; ///< markers of the latest pass
   int64_t last_remesh_iteration = 0;  ///< iteration of that pass (0 = none yet)
