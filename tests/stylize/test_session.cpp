@@ -188,6 +188,10 @@ TEST(Session, CheckpointAndResumeEqualAnUninterruptedRun) {
   EXPECT_TRUE(at::equal(a->colors, b->colors));
   EXPECT_TRUE(at::equal(a->faces, b->faces));
   EXPECT_TRUE(at::equal(a->ids, b->ids));
+  // The budget counts from the run's input (the cube's 8 + 18 of a 1:4
+  // subdivision), not from the remeshed mesh the checkpoint holds.
+  EXPECT_EQ(b->vertex_budget, 26u);
+  EXPECT_EQ(a->vertex_budget, b->vertex_budget);
   ASSERT_EQ(b->history.size(), 12u);
   EXPECT_EQ(a->history.back().loss, b->history.back().loss);
   EXPECT_GT(a->vertices.size(0), 8) << "the run remeshed, so ids and topology were restored too";
