@@ -2,7 +2,11 @@
 #include <ATen/ATen.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <unordered_map>
+#include <vector>
 
 #include "r3m/clip/clip.h"
 #include "r3m/eval/coarsen.h"
@@ -63,6 +67,48 @@ TEST(DensityEnergyInARun, DoesNotCostAccuracy) {
   const RunResult without = run_towards(coarse, vase, c);
   EXPECT_LE(with_energy.chamfer, 1.05 * without.chamfer)
       << "Chamfer with E_a " << with_energy.chamfer << ", without " << without.chamfer;
+}
+
+// An n x n vertex grid on z = 0 in [-0.5, 0.5]^2, lifted by `bump` x a
+// cosine hill (0: flat).
+Mesh grid(int n, float bump) {
+  std::vector<Vec3> p;
+  std::vector<std::array<int, 3>> f;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const float x = static_cast<float>(i) / (n - 1) - 0.5f, y = static_cast<float>(j) / (n - 1) - 0.5f;
+      const float r2 = x * x + y * y;
+      p.push_back(Vec3(x, y, r2 < 0.16f ? bump * (1 + std::cos(7.85f * std::sqrt(r2))) : 0.f));
+    }
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i;
+      f.push_back({a, a + 1, a + n + 1});
+      f.push_back({a, a + n + 1, a + n});
+    }
+  }
+  return Mesh::from_arrays(p, f);
+}
+
+// Surface continuation moves a split vertex along the base surface where
+// that surface is flat: the displacement towards a bumpy target lives in the
+// style field, never in the base mesh (a flat-faceted mesh kept NC 1.0000
+// this way, 0.9883 when the move also went along the normal).
+TEST(SurfaceContinuation, KeepsAFlatBaseFlat) {
+  StylizeConfig c = small_config(40);
+  const Mesh flat = grid(6, 0.f);
+  Session session(flat, c, std::make_unique<TargetMeshGuidance>(grid(40, 0.1f)));
+  for (int64_t i = 0; i < c.iterations; ++i) session.step();
+  const Mesh base = session.base_mesh();
+  ASSERT_GT(base.n_vertices(), flat.n_vertices()) << "the run split edges";
+  float highest = 0;
+  for (auto v : base.tri().vertices()) highest = std::max(highest, std::abs(base.tri().point(v)[2]));
+  EXPECT_LT(highest, 1e-6f) << "a base vertex left the plane";
+  float bent = 0;
+  const Mesh stylized = session.stylized_mesh();
+  for (auto v : stylized.tri().vertices()) bent = std::max(bent, std::abs(stylized.tri().point(v)[2]));
+  EXPECT_GT(bent, 0.01f) << "the stylized surface followed the target's hill";
 }
 
 // The sizing curvature of the stylized mesh at the ends of the edges the

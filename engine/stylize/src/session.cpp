@@ -120,29 +120,62 @@ PositionsById positions_by_id(const Mesh& base, const at::Tensor& stylized) {
 // stylized surface grows a spike where it should gain a vertex. Three
 // fixed-point steps move the new base vertex so that it lands where the
 // surface already was: the parents' stylized midpoint plus the same offset.
+// How much of a split vertex's move may leave the base surface: 0 where its
+// faces are coplanar, rising to 1 at a 5-degree bend. On a flat face a move
+// along the normal only bakes today's (untrained) displacement into the base
+// geometry, and the bump stays when the field moves on (woody, flat-faceted,
+// fell from NC 0.9999 to 0.9883 with full moves); where the base bends the
+// normal part is what lands the vertex on the surface (the horse's Chamfer
+// was 11.2 with tangential moves only, 10.2 with full ones).
+float normal_share(const TriMesh& tri, TriMesh::VertexHandle v) {
+  constexpr double kFullBendDegrees = 5.0;
+  std::vector<OpenMesh::Vec3d> normals;
+  for (auto f : tri.vf_range(v)) {
+    OpenMesh::Vec3d c[3];
+    int k = 0;
+    for (auto x : tri.fv_range(f)) {
+      const Vec3 p = tri.point(x);
+      c[k++] = OpenMesh::Vec3d(p[0], p[1], p[2]);
+    }
+    const OpenMesh::Vec3d n = OpenMesh::cross(c[1] - c[0], c[2] - c[0]);
+    if (n.norm() > 0) normals.push_back(n / n.norm());
+  }
+  double smallest_cos = 1.0;
+  for (const auto& a : normals) {
+    for (const auto& b : normals) smallest_cos = std::min(smallest_cos, OpenMesh::dot(a, b));
+  }
+  const double bend = std::acos(std::clamp(smallest_cos, -1.0, 1.0)) * 180.0 / M_PI;
+  return static_cast<float>(std::min(1.0, bend / kFullBendDegrees));
+}
+
 void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const RemeshReport& report,
                                const PositionsById& before, int64_t iteration, int64_t total, double lambda) {
-  std::unordered_map<VertexId, int64_t> row_of;
+  std::unordered_map<VertexId, std::pair<int64_t, TriMesh::VertexHandle>> row_of;
   int64_t row = 0;
-  for (auto v : base.tri().vertices()) row_of.emplace(base.id(v), row++);
+  for (auto v : base.tri().vertices()) row_of.emplace(base.id(v), std::make_pair(row++, v));
   std::vector<int64_t> rows;
-  std::vector<float> goal;
+  std::vector<float> goal, share;
   for (const SplitRecord& split : report.splits) {
     const auto a = before.of.find(split.parents[0]), b = before.of.find(split.parents[1]);
     const auto r = row_of.find(split.id);
     if (a == before.of.end() || b == before.of.end() || r == row_of.end()) continue;
     const Vec3 offset = split.position - (a->second.first + b->second.first) * 0.5f;
     const Vec3 g = (a->second.second + b->second.second) * 0.5f + offset;
-    rows.push_back(r->second);
+    rows.push_back(r->second.first);
     goal.insert(goal.end(), {g[0], g[1], g[2]});
+    share.push_back(normal_share(base.tri(), r->second.second));
   }
   if (rows.empty()) return;
   const at::Tensor index = at::tensor(rows, at::kLong);
   const at::Tensor target = at::tensor(goal, at::kFloat).view({-1, 3});
+  const at::Tensor normal_weight = at::tensor(share, at::kFloat).view({-1, 1});
   MeshTensors t = to_tensors(base);
+  const at::Tensor normal = vertex_normals(t.vertices, t.faces).index_select(0, index);
   for (int step = 0; step < 3; ++step) {
     const at::Tensor styled = stylize(nsf, t, iteration, total, lambda).vertices.index_select(0, index);
-    t.vertices.index_add_(0, index, target - styled);
+    const at::Tensor move = target - styled;
+    const at::Tensor along_normal = normal * (move * normal).sum(1, true);
+    t.vertices.index_add_(0, index, move - (1 - normal_weight) * along_normal);
   }
   set_positions(base, t.vertices);
 }

@@ -108,8 +108,9 @@ struct RemeshOptions {
   /// the NSF's inputs elsewhere stay where it learned them).
   bool relocate = true;
   /// During a run: place each split vertex's base position so that the
-  /// style field puts it on the stylized surface its parents spanned
-  /// (default true; the Session applies it, a static pass ignores it).
+  /// style field puts it on the stylized surface its parents spanned, moving
+  /// along the base normal only where the base bends there (default true;
+  /// the Session applies it, a static pass ignores it; docs/method.md 15).
   bool continue_surface = true;
 };
 
