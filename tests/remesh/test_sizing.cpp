@@ -104,9 +104,13 @@ TEST(VertexBudget, IsAMultipleOfTheInputCappedByMaxVertices) {
   // edges has 300 + 857 = 1157).
   EXPECT_LE(vertex_budget(300, RemeshOptions{}), 4u * 300u - 6u);
   EXPECT_GE(vertex_budget(300, RemeshOptions{}), 1150u);
-  EXPECT_EQ(vertex_budget(300, RemeshOptions{}, 894), 1186u);  // ceil of float 3.95 x 300
-  EXPECT_EQ(vertex_budget(300, RemeshOptions{}, 857), 1157u);
-  EXPECT_EQ(pass_target_vertices(1100, 300, RemeshOptions{}, 857), 1157u);
+  EXPECT_EQ(vertex_budget(300, RemeshOptions{}, 894), 1180u);   // 3.95 / 4 x 1194
+  EXPECT_EQ(vertex_budget(300, RemeshOptions{}, 857), 1143u);   // 3.95 / 4 x 1157
+  EXPECT_EQ(pass_target_vertices(1100, 300, RemeshOptions{}, 857), 1143u);
+  // A larger factor still buys more: the cap scales with it (a cube, 8 + 18).
+  o = {};
+  o.budget_factor = 8.f;
+  EXPECT_EQ(vertex_budget(8, o, 18), 52u);
   o = {};
   o.budget_factor = 3.5f;
   o.growth_per_pass = 0.25f;

@@ -489,8 +489,14 @@ void validate(const RemeshOptions& o) {
 
 std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options, std::size_t input_edges) {
   const double budget = std::ceil(static_cast<double>(options.budget_factor) * static_cast<double>(input_vertices));
-  const std::size_t capped = std::min(options.max_vertices, static_cast<std::size_t>(budget));
-  return input_edges > 0 ? std::min(capped, input_vertices + input_edges) : capped;
+  std::size_t capped = std::min(options.max_vertices, static_cast<std::size_t>(budget));
+  if (input_edges > 0) {
+    // factor / 4 of the input's 1:4 subdivision count: factor x V on a closed
+    // mesh (V + E = 4V - 6), proportionally less on an open one.
+    const double subdivided = static_cast<double>(input_vertices + input_edges);
+    capped = std::min(capped, static_cast<std::size_t>(std::ceil(options.budget_factor / 4.0 * subdivided)));
+  }
+  return capped;
 }
 
 std::size_t pass_target_vertices(std::size_t current_vertices, std::size_t input_vertices,

@@ -38,9 +38,9 @@ struct RemeshOptions {
   /// Curvature floor, smoothing and shortest target of the sizing field.
   SizingOptions sizing;
   /// Vertex budget as a multiple of the input mesh's vertex count (default
-  /// 3.95, in [1, 64]), capped by max_vertices: adaptive remeshing spends at
-  /// most what a uniform 1:4 subdivision would (V + E = 4V - 6 on a closed
-  /// mesh, above 3.95 V from 120 vertices up).
+  /// 3.95, in [1, 64]), capped by max_vertices and scaled down on open
+  /// meshes (see vertex_budget): at the default, adaptive remeshing spends
+  /// a little less than a uniform 1:4 subdivision (V + E) would.
   float budget_factor = 3.95f;
   /// Largest growth of the vertex count in one pass, as a fraction of the
   /// current count (default 0.25, in (0, 4]): detail is added as it develops
@@ -170,9 +170,10 @@ RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const Reme
                     std::size_t input_vertices = 0, std::size_t input_edges = 0);
 
 /// The run's vertex budget: budget_factor x input_vertices, capped by
-/// max_vertices and, where input_edges > 0, by input_vertices + input_edges:
-/// the count of the input's 1:4 subdivision, which an open mesh reaches well
-/// below 4 V (adaptive refinement never spends more than uniform would).
+/// max_vertices and, where input_edges > 0, by budget_factor / 4 x
+/// (input_vertices + input_edges), the count of the input's 1:4
+/// subdivision: an open mesh reaches that well below 4 V, and a factor up
+/// to 4 never spends more than uniform refinement would.
 std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& options, std::size_t input_edges = 0);
 
 /// The count the next kTargetLength pass aims at: the current count grown by
