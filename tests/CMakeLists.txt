@@ -2,14 +2,9 @@
 # are separate programs (a test never times anything).
 include(GoogleTest)
 # The fixtures (meshes with LICENSE.text2mesh, the tiny CLIP with its goldens
-# and LICENSE.clip) are in tests/data/shared, so a fresh clone tests alone; a
-# ../shared/data beside the checkout (the team's machines) is used where present.
-if(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/clip/tiny-clip.pt")
-  set(r3m_default_shared_data "${PROJECT_SOURCE_DIR}/../shared/data")
-else()
-  set(r3m_default_shared_data "${PROJECT_SOURCE_DIR}/tests/data/shared")
-endif()
-set(R3M_SHARED_DATA "${r3m_default_shared_data}" CACHE PATH "Read-only test fixtures (meshes, tiny CLIP)")
+# and LICENSE.clip) are in tests/data/shared: every checkout tests the same
+# files, nothing outside the repository (override with -DR3M_SHARED_DATA=...).
+set(R3M_SHARED_DATA "${PROJECT_SOURCE_DIR}/tests/data/shared" CACHE PATH "Read-only test fixtures (meshes, tiny CLIP)")
 
 # The in-repository fixtures are exactly their manifest; the folder the tests
 # read (R3M_SHARED_DATA) holds the same bytes for every listed file.

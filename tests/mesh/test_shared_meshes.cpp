@@ -1,4 +1,4 @@
-// Loads every mesh in ../shared/data/meshes and checks counts and invariants
+// Loads every mesh in the fixtures (tests/data/shared/meshes) and checks counts and invariants
 // against values this test computes itself from the raw OBJ text.
 #include <gtest/gtest.h>
 
