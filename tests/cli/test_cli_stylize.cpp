@@ -1,11 +1,17 @@
 // textr3mesh-cli stylize, run as a subprocess on tiny budgets.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
+#include <thread>
 #include <vector>
 
 #include "../common/temp_dir.h"
@@ -128,6 +134,69 @@ void expect_failed_checkpoint_keeps_the_previous(const std::string& limit_prefix
   EXPECT_EQ(r.err.find("textr3mesh-cli"), r.err.rfind("textr3mesh-cli")) << "one error line: " << r.err;
   EXPECT_EQ(testing::slurp(run / "checkpoint.pt"), before) << "the previous checkpoint is intact";
   EXPECT_TRUE(temporaries_in(run).empty()) << "no temporary left";
+}
+
+// Starts the CLI with `args` (shell words) in the background; its pid.
+pid_t spawn_cli(const std::string& args) {
+  const std::string command = std::string("exec '") + R3M_CLI + "' " + args + " >/dev/null 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+bool wait_for_file(const std::filesystem::path& path, std::chrono::seconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!std::filesystem::exists(path)) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+// Each log line without its wall time, which differs between runs.
+std::vector<nlohmann::json> log_without_seconds(const std::filesystem::path& run) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream log(testing::slurp(run / "log.jsonl"));
+  for (std::string line; std::getline(log, line);) {
+    auto j = nlohmann::json::parse(line);
+    j.erase("seconds");
+    lines.push_back(j);
+  }
+  return lines;
+}
+
+TEST(CliStylize, KilledRunLeavesCompleteFilesAndResumesToTheUninterruptedResult) {
+  // Issue 13: kill -9 at any point; the folder then holds complete files only,
+  // and --resume ends where the uninterrupted run ends, each iteration logged once.
+  TempDir dir;
+  const std::string run_args = " --mesh '" + kSphere + "' --target '" + kCube +
+                               "' --iters 24 --checkpoint-every 2 --render-size 32 --n-views 2 --nsf-width 32"
+                               " --nsf-fourier-features 16 --render-every 0";
+  const auto reference = dir / "reference";
+  ASSERT_EQ(run_cli("--threads 1 stylize" + run_args + " --out '" + reference.string() + "'").exit_code, 0);
+  const auto expected = log_without_seconds(reference);
+  ASSERT_EQ(expected.size(), 24u);
+  for (const int delay_ms : {0, 15, 60}) {
+    const auto run = dir / ("killed-" + std::to_string(delay_ms));
+    const pid_t pid = spawn_cli("--threads 1 stylize" + run_args + " --out '" + run.string() + "'");
+    ASSERT_GT(pid, 0);
+    const bool checkpointed = wait_for_file(run / "checkpoint.pt", std::chrono::seconds(120));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    ASSERT_TRUE(checkpointed) << delay_ms;
+    EXPECT_FALSE(std::filesystem::exists(run / "log.jsonl")) << "killed before the end, " << delay_ms << " ms";
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(run))
+      EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+
+    const auto r = run_cli("--threads 1 stylize --resume '" + run.string() + "' --out '" + run.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(log_without_seconds(run), expected) << "killed after " << delay_ms << " ms";
+    EXPECT_EQ(testing::slurp(run / "mesh.obj"), testing::slurp(reference / "mesh.obj")) << delay_ms;
+  }
 }
 
 TEST(CliStylize, CorruptCheckpointExits2WithOneLine) {

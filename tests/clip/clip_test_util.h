@@ -11,12 +11,19 @@
 #include <string>
 
 #include "r3m/clip/clip.h"
+#include "r3m/clip/weights.h"
 
 namespace r3m::clip::test {
 
 inline std::filesystem::path data_dir() { return std::filesystem::path(R3M_SHARED_DATA) / "clip"; }
 inline std::filesystem::path tiny_weights() { return data_dir() / "tiny-clip.pt"; }
 inline std::filesystem::path vocab_path() { return data_dir() / "bpe_simple_vocab_16e6.txt.gz"; }
+
+/// The tiny model's weights, read once.
+inline const StateDict& tiny_state_dict() {
+  static const StateDict w = read_torch_save(tiny_weights());
+  return w;
+}
 
 inline const nlohmann::json& golden() {
   static const nlohmann::json g = [] {

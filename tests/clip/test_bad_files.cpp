@@ -11,11 +11,6 @@
 namespace r3m::clip {
 namespace {
 
-const StateDict& weights() {
-  static const StateDict w = read_torch_save(test::tiny_weights());
-  return w;
-}
-
 // Runs `load` and returns the ModelError message ("" if nothing was thrown).
 template <typename F>
 std::string model_error(F&& load) {
@@ -44,7 +39,7 @@ TEST(ClipBadFiles, TruncatedArchiveIsReported) {
 
 TEST(ClipBadFiles, TruncatedSafetensorsIsReported) {
   test::TempDir dir;
-  test::write_safetensors(weights(), dir / "full.safetensors");
+  test::write_safetensors(test::tiny_state_dict(), dir / "full.safetensors");
   const std::string bytes = test::read_file(dir / "full.safetensors");
   test::write_file(dir / "cut.safetensors", bytes.substr(0, bytes.size() - 1000));
   const std::string msg = model_error([&] { load_weights(dir / "cut.safetensors"); });
@@ -59,7 +54,7 @@ TEST(ClipBadFiles, TextFileIsNotAModel) {
 }
 
 TEST(ClipBadFiles, MisShapedTensorIsNamed) {
-  StateDict w = weights();
+  StateDict w = test::tiny_state_dict();
   w["visual.transformer.resblocks.1.mlp.c_fc.bias"] = at::zeros({17});
   const std::string msg = model_error([&] { ClipModel::from_state_dict(w); });
   EXPECT_TRUE(contains(msg, "visual.transformer.resblocks.1.mlp.c_fc.bias")) << msg;
@@ -68,14 +63,14 @@ TEST(ClipBadFiles, MisShapedTensorIsNamed) {
 }
 
 TEST(ClipBadFiles, MissingTensorIsNamed) {
-  StateDict w = weights();
+  StateDict w = test::tiny_state_dict();
   w.erase("transformer.resblocks.0.ln_2.bias");
   const std::string msg = model_error([&] { ClipModel::from_state_dict(w); });
   EXPECT_TRUE(contains(msg, "transformer.resblocks.0.ln_2.bias")) << msg;
 }
 
 TEST(ClipBadFiles, MisShapedTensorInSafetensorsIsNamed) {
-  StateDict w = weights();
+  StateDict w = test::tiny_state_dict();
   w["ln_final.weight"] = at::ones({128, 2});
   test::TempDir dir;
   test::write_safetensors(w, dir / "bad.safetensors");

@@ -17,11 +17,6 @@ namespace {
 
 using namespace std::string_literals;
 
-const StateDict& weights() {
-  static const StateDict w = read_torch_save(test::tiny_weights());
-  return w;
-}
-
 // The ModelError message of load_weights(path); fails the test on success.
 std::string refusal(const std::filesystem::path& path) {
   try {
@@ -112,12 +107,12 @@ TEST(ClipHostileFiles, SafetensorsHolesOverlapsAndShiftedHeadersAreRefused) {
 
 TEST(ClipHostileFiles, NonFiniteWeightsAreRefused) {
   test::TempDir dir;
-  StateDict w = weights();
+  StateDict w = test::tiny_state_dict();
   w["positional_embedding"] = w["positional_embedding"].clone();
   w["positional_embedding"][3][1] = std::numeric_limits<float>::quiet_NaN();
   test::write_hf_safetensors(w, dir / "nan.safetensors");
   EXPECT_REFUSED(dir / "nan.safetensors", "tensor positional_embedding holds NaN or infinite values");
-  w = weights();
+  w = test::tiny_state_dict();
   w["visual.ln_post.bias"] = at::full_like(w["visual.ln_post.bias"], std::numeric_limits<float>::infinity());
   test::write_torchscript(w, dir / "inf.pt");
   EXPECT_REFUSED(dir / "inf.pt", "visual.ln_post.bias holds NaN or infinite");
@@ -130,14 +125,14 @@ TEST(ClipHostileFiles, NonFiniteWeightsAreRefused) {
 TEST(ClipHostileFiles, FlippedBitInATensorRecordFailsItsCrc) {
   test::TempDir dir;
   std::string bytes = test::read_file(test::tiny_weights());
-  const at::Tensor t = weights().at("positional_embedding").contiguous();
+  const at::Tensor t = test::tiny_state_dict().at("positional_embedding").contiguous();
   const std::string raw(static_cast<const char*>(t.data_ptr()), t.numel() * t.element_size());
   const size_t at = bytes.find(raw);
   ASSERT_NE(at, std::string::npos);
   bytes[at + raw.size() / 2] ^= 0x01;  // a low mantissa bit: finite, plausible, wrong
   test::write_file(dir / "flipped.pt", bytes);
   EXPECT_REFUSED(dir / "flipped.pt", "fails its CRC check");
-  test::write_torchscript(weights(), dir / "ts.pt");
+  test::write_torchscript(test::tiny_state_dict(), dir / "ts.pt");
   bytes = test::read_file(dir / "ts.pt");
   const size_t ts_at = bytes.find(raw);
   ASSERT_NE(ts_at, std::string::npos);

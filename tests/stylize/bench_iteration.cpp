@@ -5,8 +5,13 @@
 // also report their FLOP floor: the matmul FLOPs of CLIP (15 images, forward
 // + backward to the input) and the NSF (forward + backward at the mesh's
 // vertex count) over the same run's matmul GFLOP/s in the same dtype, and
-// the iteration's ratio to it.
+// the iteration's ratio to it. BM_RunMemory: resident and peak memory of
+// 50- and 1000-iteration runs.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <fstream>
 
 #include "../clip/flop_count.h"
 #include "../clip/random_vit.h"
@@ -88,5 +93,45 @@ BENCHMARK(BM_IterationClipCandle)
     ->Args({1, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// MiB resident now.
+double resident_mib() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// MiB of the process's peak resident memory so far.
+double peak_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+// range(0) iterations of a small remeshing run (icosphere, target guidance,
+// 2 views at 64 px, a snapshot published every iteration as the viewer sees
+// them). Issue 13 asks the 1000-iteration run to stay within a stated bound
+// of the 50-iteration one: the counters give the memory the run added
+// (grow_MiB, resident after the run minus before) and the process's peak;
+// run 50 first, so peak_MiB of the 1000 row is what the longer run added on
+// top. The bound (docs/stylize.md): grow_MiB of 1000 within 2x of 50.
+void BM_RunMemory(benchmark::State& state) {
+  r3m::set_compute_threads(1);
+  r3m::StylizeConfig c;
+  c.iterations = state.range(0);
+  c.render_size = 64;
+  c.n_views = 2;
+  for (auto _ : state) {
+    const double before = resident_mib();
+    r3m::Session session(r3m::make_icosphere(2), c, std::make_unique<r3m::TargetMeshGuidance>(r3m::make_cube()));
+    for (int64_t i = 0; i < c.iterations; ++i) session.step();
+    benchmark::DoNotOptimize(session.snapshot());
+    state.counters["grow_MiB"] = resident_mib() - before;
+    state.counters["peak_MiB"] = peak_mib();
+    state.counters["vertices"] = static_cast<double>(session.snapshot()->ids.size(0));
+  }
+}
+BENCHMARK(BM_RunMemory)->Arg(50)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

@@ -20,13 +20,14 @@
 #include "r3m/remesh/remesh.h"
 #include "r3m/remesh/sizing.h"
 #include "r3m/stylize/session.h"
+#include "../common/shared_data.h"
 
 namespace r3m {
 namespace {
 
-const std::string kData = R3M_SHARED_DATA;
+using testing::kData;
 
-StylizeConfig small_config(int64_t iterations) {
+StylizeConfig remesh_run_config(int64_t iterations) {
   StylizeConfig c;
   c.iterations = iterations;
   c.n_views = 3;
@@ -60,7 +61,7 @@ RunResult run_towards(const Mesh& start, const Mesh& target, StylizeConfig c) {
 TEST(DensityEnergyInARun, DoesNotCostAccuracy) {
   const Mesh vase = load_mesh(kData + "/meshes/vase.obj").mesh;
   const Mesh coarse = decimate(vase, 300);
-  StylizeConfig c = small_config(100);
+  StylizeConfig c = remesh_run_config(100);
   c.remesh = false;  // the energy alone moves vertices
   const RunResult with_energy = run_towards(coarse, vase, c);
   c.density_weight = 0;
@@ -96,7 +97,7 @@ Mesh grid(int n, float bump) {
 // style field, never in the base mesh (a flat-faceted mesh kept NC 1.0000
 // this way, 0.9883 when the move also went along the normal).
 TEST(SurfaceContinuation, KeepsAFlatBaseFlat) {
-  StylizeConfig c = small_config(40);
+  StylizeConfig c = remesh_run_config(40);
   const Mesh flat = grid(6, 0.f);
   Session session(flat, c, std::make_unique<TargetMeshGuidance>(grid(40, 0.1f)));
   for (int64_t i = 0; i < c.iterations; ++i) session.step();
@@ -149,7 +150,7 @@ void step_through_pass(Session& session, const StylizeConfig& c, SplitSites& sit
 SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations) {
   const clip::Clip model =
       clip::Clip::load(kData + "/clip/tiny-clip.pt", kData + "/clip/bpe_simple_vocab_16e6.txt.gz");
-  StylizeConfig c = small_config(iterations);
+  StylizeConfig c = remesh_run_config(iterations);
   c.learning_rate = 1e-2;
   Session session(start, c, ClipGuidance::from_text(model, "a candle made of colorful crochet"));
   SplitSites sites;

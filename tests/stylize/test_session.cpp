@@ -3,6 +3,7 @@
 
 #include <ATen/ATen.h>
 
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -17,12 +18,13 @@
 #include "r3m/mesh/stats.h"
 #include "r3m/render/views.h"
 #include "r3m/stylize/session.h"
+#include "../common/shared_data.h"
 #include "../common/temp_dir.h"
 
 namespace r3m {
 namespace {
 
-const std::string kData = R3M_SHARED_DATA;
+using testing::kData;
 
 // A small, fast configuration: the method, scaled down for CI.
 StylizeConfig small_config(int64_t iterations) {
@@ -142,6 +144,30 @@ TEST(Session, WorkerPausesResumesAndStopsWithoutBlockingReaders) {
   EXPECT_GE(snap->iteration, before_step + 3);
   EXPECT_DOUBLE_EQ(session.config().learning_rate, 0.001) << "applied at the next iteration";
   EXPECT_EQ(snap->vertices.size(0), snap->colors.size(0));
+}
+
+// Issue 13: the viewer reads config() every frame and sets fields and the
+// iteration callback while the worker applies them; ThreadSanitizer (scripts/
+// sanitizers.sh thread) checks these accesses, this checks the values.
+TEST(Session, LiveEditsWhileTheWorkerRunsAndAReaderPolls) {
+  Session session(make_icosphere(1), small_config(40), std::make_unique<TargetMeshGuidance>(make_cube()));
+  std::atomic<int64_t> seen{0};
+  session.on_iteration([&](const IterationLog& log) { seen = log.iteration; });
+  session.start();
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    while (!done) EXPECT_GE(session.config().learning_rate, 1e-4);
+  });
+  for (int i = 1; i <= 20; ++i) {
+    session.set_field("learning_rate", std::to_string(1e-4 * i));
+    session.on_iteration([&](const IterationLog& log) { seen = log.iteration; });  // replaced while called
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  session.wait();
+  done = true;
+  reader.join();
+  EXPECT_DOUBLE_EQ(session.config().learning_rate, 2e-3) << "the last edit is the one in force";
+  EXPECT_EQ(seen, 40) << "the callback in force saw the last iteration";
 }
 
 // The viewer stops a run to write its folder and starts it again.

@@ -111,7 +111,7 @@ void draw_progress(AppState& state) {
     help_marker("Vertex budget: remesh_options.budget_factor x the input's vertices, capped by max_vertices.");
   }
   if (state.run.has_session()) {  // the precision that runs (auto resolved), and the preset
-    const StylizeConfig& running = state.run.session()->config();
+    const StylizeConfig running = state.run.session()->config();
     ImGui::TextDisabled("precision %s%s", precision_name(running.precision), running.draft ? "  draft" : "");
   }
 }

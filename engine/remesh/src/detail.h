@@ -9,6 +9,9 @@
 
 namespace r3m::remesh_detail {
 
+/// A point in double precision, where the module's geometry is computed.
+inline OpenMesh::Vec3d to_d(const Vec3& p) { return OpenMesh::Vec3d(p[0], p[1], p[2]); }
+
 /// Live vertex handles in handle order: row i of to_tensors is handles[i].
 std::vector<TriMesh::VertexHandle> live_vertices(const TriMesh& tri);
 

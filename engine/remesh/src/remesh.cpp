@@ -24,8 +24,7 @@ using FH = TriMesh::FaceHandle;
 using Vec3d = OpenMesh::Vec3d;
 
 constexpr double kDegrees = M_PI / 180.0;
-
-Vec3d to_d(const Vec3& p) { return Vec3d(p[0], p[1], p[2]); }
+using remesh_detail::to_d;
 
 // Twice the area, along the face normal, of the counter-clockwise triangle (a, b, c).
 Vec3d area_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) { return OpenMesh::cross(b - a, c - a); }

@@ -12,8 +12,7 @@ namespace r3m {
 namespace {
 
 using Vec3d = OpenMesh::Vec3d;
-
-Vec3d to_d(const Vec3& p) { return Vec3d(p[0], p[1], p[2]); }
+using remesh_detail::to_d;
 
 // Area-weighted vertex normals (unit, zero where undefined) and face areas.
 struct Geometry {

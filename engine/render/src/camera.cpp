@@ -11,8 +11,6 @@ namespace r3m {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 void check_perspective(const PerspectiveOptions& o) {
   if (!(o.fov_y_deg > 0.0 && o.fov_y_deg < 180.0))
     throw ConfigError("camera fov must be in (0, 180) degrees, got " + std::to_string(o.fov_y_deg));
@@ -59,7 +57,7 @@ at::Tensor Cameras::mvp() const { return at::matmul(proj, view); }
 
 at::Tensor perspective_matrix(const PerspectiveOptions& o) {
   check_perspective(o);
-  const double f = 1.0 / std::tan(o.fov_y_deg * kPi / 360.0);
+  const double f = 1.0 / std::tan(o.fov_y_deg * M_PI / 360.0);
   at::Tensor p = at::zeros({4, 4}, at::kDouble);
   auto a = p.accessor<double, 2>();
   a[0][0] = f / o.aspect;

@@ -12,8 +12,6 @@ namespace r3m {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Box-Muller over mt19937_64: same numbers on every platform, unlike
 // std::normal_distribution whose algorithm is implementation-defined.
 class NormalStream {
@@ -22,7 +20,7 @@ class NormalStream {
   double uniform() { return (static_cast<double>(engine_() >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
   double normal() {
     const double u1 = uniform(), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
   }
 
  private:
@@ -48,8 +46,8 @@ ViewSet sample_front_views(const FrontViewOptions& o, std::uint64_t seed) {
   elev[0] = static_cast<float>(o.center_elev);
   azim[0] = static_cast<float>(o.center_azim);
   // Text2Mesh draws all elevations, then all azimuths.
-  for (int i = 1; i < o.n_views; ++i) elev[i] = static_cast<float>(o.center_elev + rng.normal() * kPi / o.std);
-  for (int i = 1; i < o.n_views; ++i) azim[i] = static_cast<float>(o.center_azim + rng.normal() * 2.0 * kPi / o.std);
+  for (int i = 1; i < o.n_views; ++i) elev[i] = static_cast<float>(o.center_elev + rng.normal() * M_PI / o.std);
+  for (int i = 1; i < o.n_views; ++i) azim[i] = static_cast<float>(o.center_azim + rng.normal() * 2.0 * M_PI / o.std);
   return {to_tensor(azim), to_tensor(elev), to_tensor(radius), false};
 }
 

@@ -455,13 +455,15 @@ void Session::publish(const IterationLog* log, const at::Tensor& views) {
   snap->last_remesh_iteration = o.last_remesh_iteration;
   snap->history = o.history;
   snap->views = views.defined() ? views.clone() : views;
+  std::function<void(const IterationLog&)> callback;
   {
     std::lock_guard<std::mutex> lock(control_mutex_);
     snap->running = running_;
     snap->paused = paused_;
     snap->finished = finished_ || o.iteration >= config_.iterations;
+    callback = callback_;
   }
-  if (log && callback_) callback_(*log);
+  if (log && callback) callback(*log);
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_ = std::move(snap);
 }
@@ -473,7 +475,15 @@ std::shared_ptr<const Snapshot> Session::snapshot() const {
 
 int64_t Session::iteration() const { return snapshot()->iteration; }
 
-void Session::on_iteration(std::function<void(const IterationLog&)> callback) { callback_ = std::move(callback); }
+void Session::on_iteration(std::function<void(const IterationLog&)> callback) {
+  std::lock_guard<std::mutex> lock(control_mutex_);
+  callback_ = std::move(callback);
+}
+
+StylizeConfig Session::config() const {
+  std::lock_guard<std::mutex> lock(control_mutex_);
+  return config_;
+}
 
 // ---------------------------------------------------------------------------
 // Worker control
@@ -556,7 +566,7 @@ void Session::wait() {
 }
 
 bool Session::set_field(const std::string& field, const std::string& json_value) {
-  StylizeConfig probe = config_;
+  StylizeConfig probe = config();
   const bool restart = set_config_field(probe, field, json_value);  // throws ConfigError now, not later
   std::lock_guard<std::mutex> lock(control_mutex_);
   pending_fields_.emplace_back(field, json_value);

@@ -1,7 +1,8 @@
 #pragma once
-/// Atomic file output: content goes to a temporary file beside the target,
-/// which is renamed over the target only once it is complete, so a reader (or
-/// a crash) never sees a half-written file.
+/// Atomic file output: content goes to an unnamed file in the target's folder
+/// (Linux O_TMPFILE; a named temporary where the system has none), which gets
+/// a temporary name and is renamed over the target only once it is complete,
+/// so a reader never sees a half-written file and a killed writer leaves none.
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -20,7 +21,8 @@ void write_file_atomically(const std::filesystem::path& path,
 /// Convenience overload for content already in memory.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
-/// Removes the temporary files a killed writer left in `folder` (only names
+/// Removes the temporary files a killed writer left in `folder` (possible only
+/// between linking and renaming, or without O_TMPFILE; only names
 /// of write_file_atomically's own pattern, ".<name>.tmp-<digits>"; nothing
 /// else is touched) and returns how many. Call it when resuming in a folder
 /// no other process is writing to.

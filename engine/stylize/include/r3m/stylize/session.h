@@ -93,7 +93,8 @@ class Session {
   /// Called on the worker after each iteration (progress bars, logs).
   void on_iteration(std::function<void(const IterationLog&)> callback);
 
-  const StylizeConfig& config() const { return config_; }
+  /// The config in force (a copy: the worker rewrites it between iterations).
+  StylizeConfig config() const;
   const NormalizeTransform& transform() const { return transform_; }
   int64_t iteration() const;
 
@@ -122,7 +123,7 @@ class Session {
   void apply_pending();
   void publish(const IterationLog* log, const at::Tensor& views);
 
-  StylizeConfig config_;
+  StylizeConfig config_;  // written by the stepping thread under control_mutex_, read elsewhere under it
   NormalizeTransform transform_;
   std::unique_ptr<Optimizer> opt_;  // mesh, NSF, Adam, prior: touched only by the stepping thread
 
@@ -132,7 +133,7 @@ class Session {
   std::string error_;  // a worker iteration's exception
   std::vector<std::pair<std::string, std::string>> pending_fields_;
   std::unique_ptr<Guidance> pending_guidance_;
-  std::function<void(const IterationLog&)> callback_;
+  std::function<void(const IterationLog&)> callback_;  // under control_mutex_; called outside it
   std::thread worker_;
 
   mutable std::mutex snapshot_mutex_;  // held only to swap or copy the pointer
