@@ -21,6 +21,10 @@ packages=(
   zlib1g-dev libpcre2-dev
   libcurl4-openssl-dev
   googletest libgtest-dev libbenchmark-dev
+  # scripts/fuzz.sh: clang-14 and libFuzzer's runtime (libclang-rt-14-dev is
+  # only recommended by clang, and recommends are not installed), ccache for
+  # its rebuilds, llvm for llvm-symbolizer (readable sanitizer stack traces).
+  clang libclang-rt-14-dev llvm ccache
   # The viewer's window under Xvfb: GLX and Mesa's software (llvmpipe) driver.
   xvfb xauth libglx-mesa0 libgl1-mesa-dri
 )
