@@ -132,6 +132,57 @@ TEST(ZipCheck, DotDotAndAbsoluteNamesAreRefused) {
       << "'..' inside a name is fine";
 }
 
+TEST(ZipCheck, ControlBytesInRecordNamesKeepTheMessageOneLine) {
+  // Broke r3m_fuzz_zip's one-line contract (tests/data/fuzz_regressions/zip/):
+  // a record name is the file's bytes, and a newline in it split the message.
+  TempDir dir;
+  const std::string name = "archive/data\n.pkl\r\x1b";
+  std::string zip = handmade_zip(name, "data", 4);
+  zip[30 + name.size()] ^= 0x01;  // the record's first byte, after its local header and name
+  const std::string msg = zip_error(dir.write("nl.zip", zip));
+  EXPECT_NE(msg.find("record archive/data\\x0a.pkl\\x0d\\x1b fails its CRC check"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find_first_of("\n\r\x1b"), std::string::npos) << msg;
+  const std::string checked_in = R3M_SOURCE_DIR "/tests/data/fuzz_regressions/zip/newline_in_record_name.zip";
+  const std::string found = zip_error(checked_in);
+  EXPECT_NE(found, "");
+  EXPECT_EQ(found.find_first_of("\n\r"), std::string::npos) << found;
+}
+
+std::filesystem::path pickle_archive(const TempDir& dir, const std::string& record, const std::string& pickle) {
+  const auto path = dir / "p.pt";
+  caffe2::serialize::PyTorchStreamWriter writer(path.string());
+  writer.writeRecord(record, pickle.data(), pickle.size());
+  writer.writeEndOfFile();
+  return path;
+}
+
+TEST(ZipCheck, PicklesThatMakeLibtorchAllocateWhatTheyDeclareAreRefused) {
+  // Found by r3m_fuzz_weights (tests/data/fuzz_regressions/weights/debug_pkl_declares_2gib.records):
+  // libtorch's Unpickler, rendering an error in a TorchScript archive, read
+  // code/__torch__.py.debug_pkl and reserved the 2.4 GB its BINUNICODE
+  // declared; a LONG_BINPUT index grows its memo to that many entries.
+  TempDir dir;
+  const std::string huge_string = std::string("\x80\x02X\xff\xff\xff\x7f", 7) + "abc.";
+  std::string msg = zip_error(pickle_archive(dir, "code/__torch__.py.debug_pkl", huge_string));
+  EXPECT_NE(msg.find("record p/code/__torch__.py.debug_pkl is a damaged pickle: an item declares 2147483647 bytes "
+                     "where 4 are left at byte 7"),
+            std::string::npos)
+      << msg;
+  const std::string huge_memo = std::string("\x80\x02Nr\xff\xff\xff\xff.", 9);
+  msg = zip_error(pickle_archive(dir, "data.pkl", huge_memo));
+  EXPECT_NE(msg.find("memo index 4294967295 skips ahead of the 0 stored"), std::string::npos) << msg;
+  for (const std::string& tail : {std::string("\x8d") + std::string(8, '\xff'), std::string("\x8a\x09", 2),
+                                  std::string("B\x10\x00\x00\x00", 5), std::string("\x8c\x05" "ab", 4)})
+    EXPECT_NE(zip_error(pickle_archive(dir, "constants.pkl", "\x80\x02" + tail)).find("damaged pickle"), std::string::npos)
+        << "opcode " << static_cast<int>(static_cast<unsigned char>(tail[0]));
+  // What picklers write passes: sequential memo, lengths that fit, text
+  // opcodes; the same bytes outside a .pkl record are not scanned.
+  const std::string fine = std::string("\x80\x02}q\x00(X\x01\x00\x00\x00" "aq\x01" "ccollections\nOrderedDict\nq\x02)Rq\x03"
+                                       "h\x01\x94\x8c\x02" "hiu.", 54);
+  EXPECT_EQ(zip_error(pickle_archive(dir, "data.pkl", fine)), "");
+  EXPECT_EQ(zip_error(pickle_archive(dir, "data/0", huge_string)), "") << "tensor bytes are not pickles";
+}
+
 TEST(ZipCheck, AbsurdDeclaredSizesAreRefusedBeforeReading) {
   TempDir dir;
   for (uint64_t declared : {uint64_t{5}, uint64_t{1} << 31, uint64_t{1} << 40, ~uint64_t{0} - 8}) {

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 
 namespace r3m {
 
@@ -57,7 +58,7 @@ Precision parse_precision(const std::string& name) {
   for (Precision p : {Precision::Auto, Precision::Float32, Precision::BFloat16}) {
     if (name == precision_name(p)) return p;
   }
-  throw ConfigError("precision must be auto, fp32 or bf16, got '" + name + "'");
+  throw ConfigError("precision must be auto, fp32 or bf16, got '" + printable(name, 40) + "'");
 }
 
 }  // namespace r3m

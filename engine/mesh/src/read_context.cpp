@@ -1,24 +1,6 @@
 #include "read_context.h"
 
-#include <cstdio>
-
 namespace r3m::mesh_io {
-
-std::string printable(std::string_view text, std::size_t max_shown) {
-  std::string out;
-  for (std::size_t i = 0; i < text.size() && i < max_shown; ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", c);
-      out += hex;
-    }
-  }
-  if (text.size() > max_shown) out += "...";
-  return out;
-}
 
 std::string ReadContext::where(std::size_t line, std::size_t column) const {
   if (line == 0) return file();

@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 
 namespace r3m::mesh_io {
 
 /// `text` for a one-line message: printable ASCII kept, other bytes as \xNN,
 /// cut after `max_shown` characters ("..." marks the cut).
-std::string printable(std::string_view text, std::size_t max_shown = std::string_view::npos);
+using r3m::printable;
 
 /// A token quoted for a message: printable, at most 40 characters.
 inline std::string quote(std::string_view token) { return "'" + printable(token, 40) + "'"; }

@@ -19,7 +19,11 @@ struct ZipCheck {
 /// path (no "..", no leading '/'), it is stored or deflated (TorchScript
 /// deflates its code/ records), its bytes lie inside the file, and their
 /// CRC-32 matches the directory (deflated records are inflated in chunks, never
-/// past their declared size). Memory use is two small buffers. Throws ParseError naming the file and the
+/// past their declared size). Records named *.pkl / *.debug_pkl, which
+/// libtorch's own unpickler reads, are scanned too: no item may declare more
+/// bytes than the record has left, and memo indices come in order (libtorch
+/// allocates what they declare before reading). Memory use is two small
+/// buffers plus the pickle records. Throws ParseError naming the file and the
 /// record ("record archive/data/3 fails its CRC check: the file is damaged").
 ZipCheck verify_zip_archive(const std::filesystem::path& path);
 
