@@ -33,6 +33,22 @@ TEST(ClipTokenizer, CaseWhitespaceAndEntitiesAreNormalized) {
   EXPECT_TRUE(tok.encode("   ").empty());
 }
 
+TEST(ClipTokenizer, HugeNumericReferencesBecomeReplacementCharacters) {
+  // Broke r3m_fuzz_tokenizer's contract (tests/data/fuzz_regressions/tokenizer/):
+  // a reference past 2^64 made std::stoul throw std::out_of_range out of
+  // encode(). Python's html.unescape gives U+FFFD for anything past U+10FFFF.
+  const Tokenizer& tok = shared_tokenizer();
+  const std::vector<int64_t> replacement = tok.encode("a \xEF\xBF\xBD b");
+  for (const char* text : {"a &#999999999999999999999999; b", "a &#x1FFFFFFFFFFFFFFFFFFFFFFFF; b", "a &#x110000; b",
+                           "a &#1114112; b"})
+    EXPECT_EQ(tok.encode(text), replacement) << text;
+  EXPECT_EQ(tok.encode("&#x10FFFF;&#1114111;").size(), tok.encode("\xF4\x8F\xBF\xBF\xF4\x8F\xBF\xBF").size());
+  const std::string checked_in =
+      test::read_file(R3M_SOURCE_DIR "/tests/data/fuzz_regressions/tokenizer/numeric_reference_past_2_64.txt");
+  ASSERT_FALSE(checked_in.empty());
+  EXPECT_NO_THROW(tok.tokenize(checked_in));
+}
+
 TEST(ClipTokenizer, PreTokenizerSplitsDigitsAndContractions) {
   const Tokenizer& tok = shared_tokenizer();
   // Digits are single tokens: "1920" is four pieces.

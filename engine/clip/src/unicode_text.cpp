@@ -5,6 +5,7 @@
 
 #include <pcre2.h>
 
+#include <cctype>
 #include <locale>
 #include <map>
 #include <memory>
@@ -85,7 +86,15 @@ std::pair<char32_t, size_t> parse_reference(const std::string& text, size_t i) {
     const std::string digits = body.substr(hex ? 2 : 1);
     if (digits.empty() || digits.find_first_not_of(hex ? "0123456789abcdefABCDEF" : "0123456789") != std::string::npos)
       return {0, 0};
-    const unsigned long cp = std::stoul(digits, nullptr, hex ? 16 : 10);
+    // Saturating: "&#99999999999999999999;" is U+FFFD, as in Python, not an
+    // exception (std::stoul threw std::out_of_range on it).
+    unsigned long cp = 0;
+    for (char d : digits) {
+      cp = cp * (hex ? 16 : 10) + static_cast<unsigned long>(std::isdigit(static_cast<unsigned char>(d))
+                                                                 ? d - '0'
+                                                                 : std::tolower(static_cast<unsigned char>(d)) - 'a' + 10);
+      if (cp > 0x10FFFF) break;
+    }
     const bool valid = cp != 0 && cp <= 0x10FFFF && (cp < 0xD800 || cp > 0xDFFF);
     return {valid ? static_cast<char32_t>(cp) : 0xFFFD, semi - i + 1};
   }
