@@ -8,6 +8,7 @@
 
 #include <limits>
 
+#include "../fuzz/zip_records.h"
 #include "clip_test_util.h"
 #include "format_writers.h"
 #include "r3m/core/errors.h"
@@ -16,6 +17,11 @@ namespace r3m::clip {
 namespace {
 
 using namespace std::string_literals;
+
+// Inputs the fuzzers of tests/fuzz failed on (each is also in their corpora).
+std::filesystem::path regression(const std::string& target, const std::string& name) {
+  return std::filesystem::path(R3M_SOURCE_DIR) / "tests/data/fuzz_regressions" / target / name;
+}
 
 const StateDict& weights() {
   static const StateDict w = read_torch_save(test::tiny_weights());
@@ -28,7 +34,7 @@ std::string refusal(const std::filesystem::path& path) {
     load_weights(path);
   } catch (const ModelError& e) {
     const std::string msg = e.what();
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+    EXPECT_EQ(msg.find_first_of("\n\r"), std::string::npos) << "one line: " << msg;
     return msg;
   }
   ADD_FAILURE() << path << " was accepted";
@@ -110,6 +116,41 @@ TEST(ClipHostileFiles, SafetensorsHolesOverlapsAndShiftedHeadersAreRefused) {
   EXPECT_REFUSED(dir / "short.safetensors", "wrong header length");
 }
 
+TEST(ClipHostileFiles, HfTensorsOfTheWrongShapeAreRefused) {
+  // at::cat and Tensor::t() threw c10::Error out of load_weights (exit 1,
+  // "internal error") for q/k/v parts that differ in size or have no
+  // dimension, and for projections that are not 2-D.
+  test::TempDir dir;
+  const std::string q = "text_model.encoder.layers.0.self_attn.q_proj.weight";
+  const std::string k = "text_model.encoder.layers.0.self_attn.k_proj.weight";
+  const std::string v = "text_model.encoder.layers.0.self_attn.v_proj.weight";
+  auto entry = [](const std::string& name, const std::string& shape, size_t begin, size_t end) {
+    return "\"" + name + "\":{\"dtype\":\"F32\",\"shape\":" + shape + ",\"data_offsets\":[" + std::to_string(begin) +
+           "," + std::to_string(end) + "]}";
+  };
+  EXPECT_REFUSED(safetensors(dir, "{" + entry(q, "[2,2]", 0, 16) + "," + entry(k, "[2,1]", 16, 24) + "," +
+                                      entry(v, "[2,2]", 24, 40) + "}", 40),
+                 "self_attn.{q,k,v}_proj.weight must share one shape and dtype of at least 1 dimension, got [2,2], [2,1]");
+  EXPECT_REFUSED(safetensors(dir, "{" + entry(q, "[]", 0, 4) + "," + entry(k, "[]", 4, 8) + "," + entry(v, "[]", 8, 12) +
+                                      "}", 12),
+                 "got [], [], []");
+  EXPECT_REFUSED(safetensors(dir, "{" + entry("text_projection.weight", "[2,2,2]", 0, 32) + "}", 32),
+                 "text_projection.weight must be 2-D [embed, width], got [2,2,2]");
+  EXPECT_REFUSED(safetensors(dir, "{" + entry("visual_projection.weight", "[4]", 0, 16) + "}", 16),
+                 "visual_projection.weight must be 2-D");
+  for (const char* name : {"qkv_sizes_differ.safetensors", "qkv_zero_dim.safetensors", "projection_3d.safetensors"})
+    EXPECT_REFUSED(regression("safetensors", name), "must");
+}
+
+TEST(ClipHostileFiles, NamesWithControlBytesKeepMessagesOneLine) {
+  // A tensor name is the file's bytes: a newline in it split the message.
+  test::TempDir dir;
+  EXPECT_REFUSED(safetensors(dir, R"({"a\nb":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})", 12),
+                 "tensor a\\x0ab starts at byte 4");
+  EXPECT_REFUSED(safetensors(dir, R"({"a":{"dtype":"F\r32","shape":[2],"data_offsets":[0,8]}})", 8),
+                 "unsupported safetensors dtype F\\x0d32");
+}
+
 TEST(ClipHostileFiles, NonFiniteWeightsAreRefused) {
   test::TempDir dir;
   StateDict w = weights();
@@ -144,6 +185,36 @@ TEST(ClipHostileFiles, FlippedBitInATensorRecordFailsItsCrc) {
   bytes[ts_at + 7] ^= 0x01;
   test::write_file(dir / "ts-flipped.pt", bytes);
   EXPECT_REFUSED(dir / "ts-flipped.pt", "fails its CRC check");
+}
+
+TEST(ClipHostileFiles, TorchScriptWithDamagedCodeIsRefused) {
+  // A TorchScript archive with valid CRCs whose code/ does not compile:
+  // libtorch's jit frontend threw its ErrorReport (a std::runtime_error with
+  // a multi-line source excerpt) past read_torchscript's catch of c10::Error.
+  test::TempDir dir;
+  test::write_torchscript(weights(), dir / "ts.pt");
+  std::vector<fuzz::ZipRecord> records = fuzz::read_zip((dir / "ts.pt").string());
+  bool damaged = false;
+  for (auto& r : records) {
+    if (r.name != "code/__torch__.py") continue;
+    r.bytes.insert(0, "\xff\xfe )(\n");
+    damaged = true;
+  }
+  ASSERT_TRUE(damaged);
+  ASSERT_TRUE(fuzz::write_zip((dir / "bad-code.pt").string(), records));
+  EXPECT_REFUSED(dir / "bad-code.pt", "is not a loadable TorchScript archive");
+
+  std::vector<fuzz::ZipRecord> found;
+  ASSERT_TRUE(fuzz::parse_records(test::read_file(regression("weights", "torchscript_bad_token.records")), found));
+  ASSERT_TRUE(fuzz::write_zip((dir / "found.pt").string(), found));
+  EXPECT_REFUSED(dir / "found.pt", "is not a loadable TorchScript archive");
+
+  // Its debug_pkl declaring a 2.4 GB string made libtorch reserve that much
+  // (out of memory under the fuzzer); the zip check refuses it first.
+  found.clear();
+  ASSERT_TRUE(fuzz::parse_records(test::read_file(regression("weights", "debug_pkl_declares_2gib.records")), found));
+  ASSERT_TRUE(fuzz::write_zip((dir / "oom.pt").string(), found));
+  EXPECT_REFUSED(dir / "oom.pt", "code/__torch__.py.debug_pkl is a damaged pickle: an item declares 2394030104 bytes");
 }
 
 // ---------------------------------------------------------------------------
@@ -261,6 +332,18 @@ TEST(ClipHostileFiles, GlobalsOutsideTheAllowListAreRefused) {
        "os.system"},  // NEWOBJ
   };
   for (const auto& [pickle, part] : cases) EXPECT_REFUSED(pickle_archive(dir, pickle), part);
+}
+
+TEST(ClipHostileFiles, GlobalNamesWithControlBytesKeepMessagesOneLine) {
+  // Module and storage names are the file's bytes (GLOBAL reads up to a
+  // newline, so a carriage return gets through; STACK_GLOBAL takes any).
+  test::TempDir dir;
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" "cos\r\nsystem\n" "(" + str("ls") + "tR."), "os\\x0d.system");
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" + str("os\nx") + str("sys\ntem") + "\x93."), "os\\x0ax.sys\\x0atem");
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02" "ctorch\nA\rStorage\n" "(" + str("ls") + "tR."),
+                 "calls torch.A\\x0dStorage");
+  EXPECT_REFUSED(pickle_archive(dir, test::read_file(regression("pickle", "global_name_with_control_bytes.pkl"))),
+                 "refers to");
 }
 
 TEST(ClipHostileFiles, SelfReferencingAndDeeplyNestedPicklesAreBounded) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 
 namespace r3m::clip::detail {
 
@@ -69,7 +70,7 @@ at::ScalarType storage_dtype(const std::string& name, const std::string& where) 
       {"ShortStorage", at::kShort}, {"CharStorage", at::kChar},   {"ByteStorage", at::kByte},
       {"BoolStorage", at::kBool}};
   const auto it = types.find(name);
-  if (it == types.end()) throw ModelError(where + ": unsupported tensor storage type torch." + name);
+  if (it == types.end()) throw ModelError(where + ": unsupported tensor storage type torch." + printable(name, 80));
   return it->second;
 }
 
@@ -123,7 +124,7 @@ class Machine {
   }
   Global global(std::string module, std::string name) const {
     if (!allowed_global(module, name))
-      throw ModelError(where_ + ": data.pkl refers to " + module + "." + name +
+      throw ModelError(where_ + ": data.pkl refers to " + printable(module + "." + name, 80) +
                        ", which a weights file of tensors does not contain (refused; is this a CLIP state dict?)");
     return Global{std::move(module), std::move(name)};
   }
@@ -218,7 +219,7 @@ ValuePtr Machine::persistent_load(const ValuePtr& pid) {
   // torch.save names storages 0, 1, ...; a key is never a path to follow.
   if (key->empty() || key->find('/') != std::string::npos || key->find('\\') != std::string::npos ||
       key->find("..") != std::string::npos)
-    fail("storage key '" + *key + "' is not a plain record name (refused)");
+    fail("storage key '" + printable(*key, 80) + "' is not a plain record name (refused)");
   const at::ScalarType dtype = storage_dtype(type->name, where_);
   const int64_t numel = as_int(t->items[4]);
   if (numel < 0) fail("negative storage size " + std::to_string(numel));
@@ -227,7 +228,7 @@ ValuePtr Machine::persistent_load(const ValuePtr& pid) {
     const std::string bytes = records_(*key);
     // Compared by division: numel * element size can overflow.
     if (static_cast<uint64_t>(numel) > bytes.size() / at::elementSize(dtype))
-      throw ModelError(where_ + ": storage data/" + *key + " holds " + std::to_string(bytes.size()) +
+      throw ModelError(where_ + ": storage data/" + printable(*key, 80) + " holds " + std::to_string(bytes.size()) +
                        " bytes, too few for the " + std::to_string(numel) + " elements data.pkl declares" +
                        " (truncated or damaged file?)");
     at::Tensor flat = at::empty({numel}, at::TensorOptions().dtype(dtype));
@@ -273,7 +274,7 @@ ValuePtr Machine::reduce(const ValuePtr& callable, const ValuePtr& args) {
     if (a->items.empty() || !std::holds_alternative<at::Tensor>(a->items[0]->v)) fail("malformed parameter");
     return a->items[0];
   }
-  throw ModelError(where_ + ": data.pkl calls " + name +
+  throw ModelError(where_ + ": data.pkl calls " + printable(name, 80) +
                    ", which a weights file of tensors does not contain; is this a CLIP state dict?");
 }
 

@@ -10,6 +10,7 @@
 
 #include "r3m/clip/weights.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 
 namespace r3m::clip {
 
@@ -21,7 +22,7 @@ at::ScalarType safetensors_dtype(const std::string& dtype, const std::string& wh
       {"I64", at::kLong},  {"I32", at::kInt},  {"I16", at::kShort},     {"I8", at::kChar},
       {"U8", at::kByte},   {"BOOL", at::kBool}};
   const auto it = types.find(dtype);
-  if (it == types.end()) throw ModelError(where + ": unsupported safetensors dtype " + dtype);
+  if (it == types.end()) throw ModelError(where + ": unsupported safetensors dtype " + printable(dtype, 40));
   return it->second;
 }
 
@@ -43,7 +44,7 @@ struct TensorEntry {
 
 TensorEntry parse_entry(const std::string& name, const nlohmann::json& info, uint64_t data_size,
                         const std::string& where) {
-  const std::string what = where + ": tensor " + name;
+  const std::string what = where + ": tensor " + printable(name, 80);
   if (!info.is_object()) throw ModelError(what + " has a header entry that is not an object");
   TensorEntry e{name, safetensors_dtype(info.at("dtype").get<std::string>(), where), {}, 0, 0};
   const nlohmann::json& shape = info.at("shape");
@@ -78,7 +79,7 @@ void check_layout(std::vector<TensorEntry> entries, uint64_t data_size, const st
   uint64_t expected = 0;
   for (const TensorEntry& e : entries) {
     if (e.begin != expected)
-      throw ModelError(where + ": tensor " + e.name + " starts at byte " + std::to_string(e.begin) +
+      throw ModelError(where + ": tensor " + printable(e.name, 80) + " starts at byte " + std::to_string(e.begin) +
                        " of the data section, expected " + std::to_string(expected) +
                        " (overlapping tensors or a wrong header length; the file is damaged)");
     expected = e.end;
@@ -119,7 +120,7 @@ StateDict read_safetensors(const std::filesystem::path& path) {
     try {
       entries.push_back(parse_entry(name, info, data_size, where));
     } catch (const nlohmann::json::exception& e) {
-      throw ModelError(where + ": tensor " + name + " has a malformed header entry (" + e.what() + ")");
+      throw ModelError(where + ": tensor " + printable(name, 80) + " has a malformed header entry (" + e.what() + ")");
     }
   }
   check_layout(entries, data_size, where);

@@ -12,6 +12,7 @@
 
 #include "pickle_reader.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 #include "r3m/core/zip_check.h"
 
 namespace r3m::clip {
@@ -69,7 +70,7 @@ bool all_finite(const at::Tensor& t) {
 void require_finite(const StateDict& tensors, const std::filesystem::path& path) {
   for (const auto& [name, t] : tensors) {
     if (!all_finite(t))
-      throw ModelError("weights file " + path.string() + ": tensor " + name +
+      throw ModelError("weights file " + path.string() + ": tensor " + printable(name, 80) +
                        " holds NaN or infinite values; the file is damaged, fetch or export it again");
   }
 }
@@ -80,19 +81,22 @@ std::unique_ptr<caffe2::serialize::PyTorchStreamReader> open_zip(const std::file
     return std::make_unique<caffe2::serialize::PyTorchStreamReader>(path.string());
   } catch (const c10::Error& e) {
     throw ModelError("weights file " + path.string() +
-                     " is a damaged or truncated zip archive (" + std::string(e.what_without_backtrace()) + ")");
+                     " is a damaged or truncated zip archive (" + first_line(e.what_without_backtrace()) + ")");
+  } catch (const std::exception& e) {  // e.g. std::out_of_range for a version record past 2^64
+    throw ModelError("weights file " + path.string() + " is a damaged or truncated zip archive (" +
+                     first_line(e.what()) + ")");
   }
 }
 
 std::string record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
                    const std::filesystem::path& path) {
   try {
-    if (!zip.hasRecord(name)) throw ModelError("weights file " + path.string() + " has no record " + name);
+    if (!zip.hasRecord(name)) throw ModelError("weights file " + path.string() + " has no record " + printable(name, 80));
     auto [data, size] = zip.getRecord(name);
     return std::string(static_cast<const char*>(data.get()), size);
   } catch (const c10::Error& e) {
-    throw ModelError("weights file " + path.string() + ": cannot read record " + name + " (" +
-                     std::string(e.what_without_backtrace()) + "); the file may be truncated");
+    throw ModelError("weights file " + path.string() + ": cannot read record " + printable(name, 80) + " (" +
+                     first_line(e.what_without_backtrace()) + "); the file may be truncated");
   }
 }
 
@@ -139,7 +143,24 @@ const std::map<std::string, std::string>& hf_plain_names() {
   return names;
 }
 
-// q/k/v projections of one block, fused in the order nn.MultiheadAttention uses.
+std::string shape_text(const at::Tensor& t) {
+  std::string out = "[";
+  for (int64_t d = 0; d < t.dim(); ++d) out += (d ? "," : "") + std::to_string(t.size(d));
+  return out + "]";
+}
+
+// HF stores Linear [embed, width]; OpenAI the transpose. Anything but 2-D
+// made at::Tensor::t() throw c10::Error out of the loader.
+at::Tensor transposed_projection(const at::Tensor& t, const std::string& name) {
+  if (t.dim() != 2)
+    throw ModelError("safetensors tensor " + name + " must be 2-D [embed, width], got " + shape_text(t) +
+                     "; is this a CLIPModel checkpoint?");
+  return t.t().contiguous();
+}
+
+// q/k/v projections of one block, fused in the order nn.MultiheadAttention
+// uses; they must agree in shape and dtype for at::cat (which threw
+// c10::Error on parts of different sizes, or of no dimension).
 void fuse_qkv(const StateDict& hf, const std::string& hf_block, const std::string& openai_block, StateDict& out) {
   for (const char* kind : {"weight", "bias"}) {
     std::vector<at::Tensor> parts;
@@ -149,6 +170,12 @@ void fuse_qkv(const StateDict& hf, const std::string& hf_block, const std::strin
         throw ModelError("safetensors weights lack " + hf_block + "self_attn." + proj + "." + kind +
                          "; is this a complete CLIPModel checkpoint?");
       parts.push_back(it->second);
+    }
+    for (const at::Tensor& p : parts) {
+      if (p.dim() == 0 || !p.sizes().equals(parts[0].sizes()) || p.scalar_type() != parts[0].scalar_type())
+        throw ModelError("safetensors tensors " + hf_block + "self_attn.{q,k,v}_proj." + kind +
+                         " must share one shape and dtype of at least 1 dimension, got " + shape_text(parts[0]) +
+                         ", " + shape_text(parts[1]) + ", " + shape_text(parts[2]) + "; the file is damaged");
     }
     out[openai_block + "attn.in_proj_" + kind] = at::cat(parts, 0).contiguous();
   }
@@ -213,9 +240,9 @@ StateDict from_hf_clip(const StateDict& hf) {
     if (const auto plain = hf_plain_names().find(name); plain != hf_plain_names().end()) {
       out[plain->second] = tensor;
     } else if (name == "text_projection.weight") {
-      out["text_projection"] = tensor.t().contiguous();  // HF stores Linear [embed, width]
+      out["text_projection"] = transposed_projection(tensor, name);
     } else if (name == "visual_projection.weight") {
-      out["visual.proj"] = tensor.t().contiguous();
+      out["visual.proj"] = transposed_projection(tensor, name);
     } else if (std::regex_match(name, m, block)) {
       const std::string hf_block = m[1].str() + ".encoder.layers." + m[2].str() + ".";
       const std::string openai_block =

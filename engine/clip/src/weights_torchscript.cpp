@@ -5,6 +5,7 @@
 
 #include "r3m/clip/weights.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 
 namespace r3m::clip {
 
@@ -14,7 +15,10 @@ StateDict read_torchscript(const std::filesystem::path& path) {
     module = torch::jit::load(path.string(), torch::kCPU);
   } catch (const c10::Error& e) {
     throw ModelError("weights file " + path.string() + " is not a loadable TorchScript archive (" +
-                     std::string(e.what_without_backtrace()) + ")");
+                     first_line(e.what_without_backtrace()) + ")");
+  } catch (const std::exception& e) {  // the jit frontend's ErrorReport on damaged code/ records, std::out_of_range, ...
+    throw ModelError("weights file " + path.string() + " is not a loadable TorchScript archive (" +
+                     first_line(e.what()) + ")");
   }
   StateDict out;
   for (const auto& p : module.named_parameters(/*recurse=*/true)) out[p.name] = p.value.detach().contiguous();
