@@ -8,6 +8,7 @@
 #include <torch/serialize/archive.h>
 
 #include "../common/temp_dir.h"
+#include "../fuzz/zip_records.h"
 #include "r3m/core/errors.h"
 #include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/primitives.h"
@@ -168,6 +169,36 @@ TEST(CheckpointFaults, CorruptedBytesFailTheCrcCheck) {
   spit(path, bytes);
   EXPECT_REFUSED(path, "fails its CRC check");
   EXPECT_THROW(Session::checkpoint_config(path), InputError);
+}
+
+TEST(CheckpointFaults, ArchivesLibtorchCannotReadAreRefusedInOneLine) {
+  // Records rezipped with valid CRCs (as r3m_fuzz_checkpoint does): code/
+  // that does not compile made libtorch's jit frontend throw its ErrorReport,
+  // a std::runtime_error with a multi-line source excerpt, past the catch of
+  // c10::Error; a pickle declaring 2^32 memo entries made it allocate them.
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  const std::vector<fuzz::ZipRecord> original = fuzz::read_zip(path.string());
+  auto rezip = [&](const std::string& record, const std::function<void(std::string&)>& change) {
+    std::vector<fuzz::ZipRecord> records = original;
+    bool found = false;
+    for (auto& r : records) {
+      if (r.name != record) continue;
+      change(r.bytes);
+      found = true;
+    }
+    EXPECT_TRUE(found) << record;
+    const fs::path out = dir / "rezipped.pt";
+    EXPECT_TRUE(fuzz::write_zip(out.string(), records));
+    return out;
+  };
+  EXPECT_REFUSED(rezip("code/__torch__.py", [](std::string& b) { b.insert(b.size() / 2, "\xff )("); }),
+                 "is not a TextR3Mesh checkpoint (or it is damaged: ");
+  EXPECT_REFUSED(rezip("data.pkl", [](std::string& b) { b.insert(2, std::string("Nr\xff\xff\xff\xff" "0", 7)); }),
+                 "data.pkl is a damaged pickle: memo index 4294967295");
+  EXPECT_REFUSED(rezip("constants.pkl", [](std::string& b) { b = std::string("\x80\x02X\x00\x00\x00\x80.", 8); }),
+                 "an item declares 2147483648 bytes");
+  EXPECT_NO_THROW(Session::resume(rezip("data.pkl", [](std::string&) {}), guidance())) << "rezipping alone is fine";
 }
 
 TEST(CheckpointFaults, ResumeRemovesStaleTemporariesOfOurNaming) {

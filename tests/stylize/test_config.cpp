@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
 
 #include "r3m/core/errors.h"
 #include "r3m/stylize/config.h"
@@ -103,6 +106,46 @@ TEST(Config, SetFieldSaysWhenARestartIsNeeded) {
   EXPECT_DOUBLE_EQ(c.background[2], 0.0);
   EXPECT_THROW(set_config_field(c, "radius", "-3"), ConfigError);
   EXPECT_DOUBLE_EQ(c.radius, 1.5) << "a rejected change leaves the config as it was";
+}
+
+// r3m_fuzz_config: a field name or value is the user's text (a JSON key, a
+// viewer edit, a CLI argument); it broke the one-line message, or escaped as
+// nlohmann's own exceptions instead of ConfigError.
+TEST(Config, HostileFieldNamesAndValuesGiveOneConfigErrorLine) {
+  auto config_error = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.find_first_of("\n\r"), std::string::npos) << msg;
+      return msg;
+    }
+    ADD_FAILURE() << "accepted";
+    return std::string();
+  };
+  EXPECT_NE(config_error([] { config_from_json("{\"a\\nb\": 1}"); }).find("unknown config field 'a\\x0ab'"),
+            std::string::npos);
+  EXPECT_NE(config_error([] { config_from_json(R"({"precision": "f\rp"})"); }).find("got 'f\\x0dp'"),
+            std::string::npos);
+  StylizeConfig c;
+  EXPECT_NE(config_error([&] { set_config_field(c, "learning\nrate", "1"); }).find("unknown config field 'learning\\x0arate'"),
+            std::string::npos);
+  EXPECT_NE(config_error([&] { set_config_field(c, "a~b", "1"); }).find("unknown config field 'a~b'"), std::string::npos)
+      << "was nlohmann's json_pointer parse_error";
+  EXPECT_NE(config_error([&] { set_config_field(c, "nsf", R"({"width": 8})"); }).find("unknown config field 'nsf'"),
+            std::string::npos)
+      << "only single fields, as the viewer and the CLI set them";
+  EXPECT_NE(config_error([&] { set_config_field(c, "image_prompt", "cat\xff.png"); }).find("must be UTF-8 text"),
+            std::string::npos)
+      << "was nlohmann's type_error 316 from dump()";
+  config_error([&] { set_config_field(c, "bf16", "ma\nybe"); });
+  config_error([&] { set_config_field(c, "radius", "1e400\n"); });
+  EXPECT_EQ(config_to_json(c), config_to_json(StylizeConfig{})) << "every refusal left the config as it was";
+  std::ifstream in(R3M_SOURCE_DIR "/tests/data/fuzz_regressions/config/field_name_with_newlines", std::ios::binary);
+  const std::string found{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const size_t nul = found.find('\0');
+  ASSERT_NE(nul, std::string::npos);
+  config_error([&] { set_config_field(c, found.substr(0, nul), found.substr(nul + 1)); });
 }
 
 // Issue 18: values JSON's own conversions used to coerce silently.

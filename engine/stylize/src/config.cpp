@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -11,6 +12,7 @@
 #include <type_traits>
 
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 #include "r3m/stylize/config_fields.h"
 
 namespace r3m {
@@ -406,7 +408,7 @@ StylizeConfig config_from_json(const std::string& text) {
   std::vector<std::string> leaves;
   collect_leaves(j, "", leaves);
   for (const auto& leaf : leaves) {
-    if (!known.count(leaf)) throw ConfigError("unknown config field '" + leaf + "'");
+    if (!known.count(leaf)) throw ConfigError("unknown config field '" + printable(leaf, 80) + "'");
   }
   validate(config);
   return config;
@@ -501,15 +503,21 @@ const char* field_type_name(FieldType type) {
 bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {
   if (field == "bf16") {  // replaced by precision; old callers keep working
     if (json_value != "true" && json_value != "false")
-      throw ConfigError("bf16 must be true or false, got " + json_value + "; prefer precision auto|fp32|bf16");
+      throw ConfigError("bf16 must be true or false, got " + printable(json_value, 80) +
+                        "; prefer precision auto|fp32|bf16");
     return set_config_field(config, "precision", json_value == "true" ? "bf16" : "fp32");
   }
+  // Only leaves of the struct: any other name, once a JSON pointer, could
+  // patch a whole group or be no pointer at all ("a~b").
+  static const std::vector<std::string> names = config_field_names();
+  if (std::find(names.begin(), names.end(), field) == names.end())
+    throw ConfigError("unknown config field '" + printable(field, 80) + "'; `stylize --help-all` lists them");
   json patch = json::object();
   json value;
   try {
     value = json::parse(json_value);
   } catch (const json::out_of_range&) {  // 1e400
-    throw ConfigError("config field " + field + " must be a number a double can hold, got " + json_value);
+    throw ConfigError("config field " + field + " must be a number a double can hold, got " + printable(json_value, 80));
   } catch (const json::parse_error&) {
     // "0,0,0" for an array field, or a bare string such as a prompt.
     value = json_value.find(',') != std::string::npos ? json::parse("[" + json_value + "]", nullptr, false)
@@ -519,7 +527,13 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
   patch[pointer_of(field)] = value;
   json merged = json::parse(config_to_json(config));
   merged.merge_patch(patch);
-  config = config_from_json(merged.dump());  // validates; on error `config` is untouched
+  std::string text;
+  try {
+    text = merged.dump();
+  } catch (const json::type_error&) {  // a bare string that is not UTF-8
+    throw ConfigError("config field " + field + " must be UTF-8 text, got " + printable(json_value, 80));
+  }
+  config = config_from_json(text);  // validates; on error `config` is untouched
   return field_needs_restart(field);
 }
 

@@ -10,6 +10,7 @@
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 #include "r3m/core/zip_check.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/nsf/displacement.h"
@@ -607,8 +608,10 @@ class CheckpointReader {
     }
     try {
       archive_.load_from(path.string());
-    } catch (const c10::Error&) {
-      fail("is not a TextR3Mesh checkpoint (or it is damaged)");
+    } catch (const c10::Error& e) {
+      fail("is not a TextR3Mesh checkpoint (or it is damaged: " + first_line(e.what_without_backtrace()) + ")");
+    } catch (const std::exception& e) {  // the jit frontend's ErrorReport on damaged code/ records, ...
+      fail("is not a TextR3Mesh checkpoint (or it is damaged: " + first_line(e.what()) + ")");
     }
   }
 
@@ -766,12 +769,12 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     reader.archive().read("adam", adam);
     o.adam.load(adam);
   } catch (const c10::Error& e) {
-    reader.fail(std::string("has a style field or optimizer state that cannot be restored (") +
-                e.what_without_backtrace() + ")");
+    reader.fail("has a style field or optimizer state that cannot be restored (" +
+                first_line(e.what_without_backtrace()) + ")");
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    reader.fail(std::string("has a style field or optimizer state that cannot be restored (") + e.what() + ")");
+    reader.fail("has a style field or optimizer state that cannot be restored (" + first_line(e.what()) + ")");
   }
   const at::Tensor prior_ids = reader.tensor("prior.ids", at::kLong, {-1});
   const at::Tensor prior_lengths = reader.tensor("prior.lengths", at::kFloat, {prior_ids.numel()});
@@ -802,7 +805,7 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   try {
     o.history = parse_log_jsonl(history);
   } catch (const std::exception& e) {
-    reader.fail(std::string("has a history that cannot be parsed (") + e.what() + ")");
+    reader.fail("has a history that cannot be parsed (" + first_line(e.what()) + ")");
   }
   check_history(reader, o.history, o.iteration, o.base);
   remove_stale_temporaries(path.parent_path().empty() ? fs::path(".") : path.parent_path());
