@@ -263,6 +263,21 @@ TEST(ClipHostileFiles, HandBuiltTensorPickleLoads) {
   EXPECT_TRUE(at::equal(w, at::tensor({1.f, 3.f, 2.f, 4.f}).view({2, 2})));
 }
 
+TEST(ClipHostileFiles, EmptyStoragesLoadAsEmptyTensors) {
+  // Found by r3m_fuzz_pickle under UBSan (tests/data/fuzz_regressions/pickle/empty_storage.pkl):
+  // a 0-element storage memcpy'd to the null data pointer of an empty tensor.
+  test::TempDir dir;
+  const at::Tensor w = read_torch_save(pickle_archive(dir, tensor_pickle("0", 0, 0, {0}, {1}), {{"0", ""}})).at("w");
+  EXPECT_EQ(w.numel(), 0);
+  std::map<std::string, std::string> records;  // what r3m_fuzz_pickle's loader gives
+  for (int i = 0; i < 16; ++i) records[std::to_string(i)] = std::string(4096, '\0');
+  try {
+    read_torch_save(pickle_archive(dir, test::read_file(regression("pickle", "empty_storage.pkl")), records));
+  } catch (const ModelError&) {
+    // loads or is refused, never UB
+  }
+}
+
 TEST(ClipHostileFiles, TensorDescriptionsThatOverflowAreRefused) {
   test::TempDir dir;
   const std::map<std::string, std::string> four = {{"0", floats({1, 2, 3, 4})}};

@@ -232,7 +232,8 @@ ValuePtr Machine::persistent_load(const ValuePtr& pid) {
                        " bytes, too few for the " + std::to_string(numel) + " elements data.pkl declares" +
                        " (truncated or damaged file?)");
     at::Tensor flat = at::empty({numel}, at::TensorOptions().dtype(dtype));
-    std::memcpy(flat.data_ptr(), bytes.data(), static_cast<size_t>(numel) * at::elementSize(dtype));
+    // An empty storage has no data pointer, and memcpy's may not be null (UBSan, r3m_fuzz_pickle).
+    if (numel > 0) std::memcpy(flat.data_ptr(), bytes.data(), static_cast<size_t>(numel) * at::elementSize(dtype));
     found = storages_.emplace(*key, flat).first;
   }
   return make(Storage{found->second});
