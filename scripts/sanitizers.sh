@@ -28,7 +28,8 @@ TSAN_ONLY="Session.Worker*:Session.StartsAgain*:Session.LiveEdits*:Session.Snaps
 
 configure() {  # build-dir sanitizers
   cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-        -DR3M_SANITIZE="$2" -DR3M_BUILD_BENCHMARKS=OFF -DR3M_WERROR=ON -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16
+        -DR3M_SANITIZE="$2" -DR3M_BUILD_BENCHMARKS=OFF -DR3M_WERROR=ON -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16 \
+        -DCMAKE_GTEST_DISCOVER_TESTS_DISCOVERY_MODE=PRE_TEST  # no test run at build time
 }
 
 # Runs each executable (in its build folder, as ctest does) with the gtest

@@ -14,3 +14,9 @@ list(APPEND R3M_ENGINE_SOURCES
 # The fused loops vectorize only when GCC may if-convert float compares
 # (no FP-exception semantics are relied on anywhere in the engine).
 set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/src/fused_ops.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# target_clones' resolvers run while the dynamic loader relocates, before
+# ThreadSanitizer's runtime exists (a segfault at start-up); these loops
+# share no state across threads.
+if(R3M_SANITIZE MATCHES "thread")
+  set_property(SOURCE ${CMAKE_CURRENT_LIST_DIR}/src/fused_ops.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=thread)
+endif()
