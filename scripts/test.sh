@@ -25,3 +25,8 @@ dpkg-deb -x "$deb" "$pkg_root"
 rm -rf "$pkg_root"
 
 ./scripts/sanitizers.sh address thread
+
+# Fuzzing: the harnesses without libtorch, 30 s each. The five over the weight,
+# checkpoint and config readers need a clang build of the engine (about 10
+# more minutes on 2 cores): `scripts/fuzz.sh` runs all eight.
+FUZZ_TARGETS="mesh zip tokenizer" ./scripts/fuzz.sh

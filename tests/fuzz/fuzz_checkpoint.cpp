@@ -40,12 +40,7 @@ void check(const r3m::Session& session) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const r3m::fuzz::ScratchFile file("checkpoint.pt");
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-  std::vector<r3m::fuzz::ZipRecord> records;
-  if (r3m::fuzz::parse_records(bytes, records)) {
-    if (!r3m::fuzz::write_zip(file.path().string(), records)) return -1;  // not usable: keep it out of the corpus
-  } else {
-    file.write(bytes);
-  }
+  if (!r3m::fuzz::write_archive_input(file, bytes)) return -1;
   const bool has_config =
       r3m::fuzz::succeeds_or_refuses<r3m::InputError>([&] { r3m::Session::checkpoint_config(file.path()); });
   const bool resumed = r3m::fuzz::succeeds_or_refuses<r3m::InputError>(

@@ -9,6 +9,8 @@
 // repeated name keeps the first record.
 #include <caffe2/serialize/inline_container.h>
 
+#include "fuzz_util.h"
+
 #include <cstdint>
 #include <set>
 #include <string>
@@ -75,6 +77,18 @@ inline bool write_zip(const std::string& path, const std::vector<ZipRecord>& rec
   } catch (const c10::Error&) {
     return false;
   }
+}
+
+/// Writes a harness input to `file` as an archive: record mode zips the
+/// records it lists, anything else is written as it is. False for an input
+/// that is not usable (keep it out of the corpus).
+inline bool write_archive_input(const ScratchFile& file, std::string_view bytes) {
+  std::vector<ZipRecord> records;
+  if (!parse_records(bytes, records)) {
+    file.write(bytes);
+    return true;
+  }
+  return write_zip(file.path().string(), records);
 }
 
 /// The records of an archive on disk, names without the archive folder.
