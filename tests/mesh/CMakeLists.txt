@@ -8,7 +8,7 @@ r3m_add_test_suite(r3m_tests_mesh
   test_mesh_corpus.cpp)
 r3m_add_benchmark(r3m_bench_mesh bench_mesh.cpp)
 if(TARGET r3m_bench_mesh)
-  find_package(tinyobjloader REQUIRED)  # the same-run baseline of the OBJ reader
+  find_package(tinyobjloader REQUIRED)  # only the same-run baseline of the OBJ reader links it ("2rc10": no version)
   target_link_libraries(r3m_bench_mesh PRIVATE tinyobjloader::tinyobjloader)
 endif()
 

@@ -10,6 +10,7 @@
 #include <regex>
 #include <set>
 
+#include "r3m/core/errors.h"
 #include "r3m/stylize/config.h"
 #include "r3m/stylize/config_fields.h"
 
@@ -95,6 +96,70 @@ TEST(ConfigFields, RangesHoldTheDefaultAndAreValid) {
     }
   }
   EXPECT_GE(with_range, 40);
+}
+
+// Values of `f` other than its default, in the order to try them (a range's
+// ends first: another field may bound one of them).
+std::vector<std::string> other_values(const ConfigFieldInfo& f) {
+  const json d = json::parse(f.default_json);
+  std::vector<std::string> out;
+  auto number = [&](double v) {
+    out.push_back(f.type == FieldType::Integer ? std::to_string(static_cast<long long>(v)) : json(v).dump());
+  };
+  switch (f.type) {
+    case FieldType::Bool: out.push_back(d.get<bool>() ? "false" : "true"); break;
+    case FieldType::Integer:
+    case FieldType::Number:
+      if (f.range) {
+        number(f.range->min);
+        number(f.range->max);
+        number(0.5 * (f.range->min + f.range->max));
+      }
+      number(d.get<double>() + 1);
+      break;
+    case FieldType::Choice:
+      for (const std::string& c : f.choices) out.push_back(json(c).dump());
+      break;
+    case FieldType::Text: out.push_back(R"("custom.value")"); break;
+    case FieldType::Rgb: out.push_back("[0.25, 0.5, 0.75]"); break;
+    case FieldType::Prompts: out.push_back(R"([{"text": "a vase", "weight": 0.5}])"); break;
+  }
+  return out;
+}
+
+// Issue 13: each field of the table, set alone to a value other than its
+// default, changes its own JSON path and no other, and survives the JSON
+// round trip: every entry is a distinct member that the struct's reader,
+// writer and setter all know (a table entry without its member, or two
+// entries on one member, fails here).
+TEST(ConfigFields, EachFieldSetToAnotherValueChangesOnlyItselfAndRoundTrips) {
+  for (const ConfigFieldInfo& f : config_fields()) {
+    StylizeConfig base;
+    if (f.name == "remesh_options.collapse_rule") base.remesh_options.beta = 0.25f;  // literal needs beta <= alpha
+    const json defaults = json::parse(config_to_json(base)).flatten();
+    std::string path = "/" + f.name;
+    std::replace(path.begin(), path.end(), '.', '/');
+    bool changed = false;
+    for (const std::string& value : other_values(f)) {
+      StylizeConfig c = base;
+      try {
+        set_config_field(c, f.name, value);
+      } catch (const ConfigError&) {
+        continue;  // out of bounds given the other fields' defaults: try the next value
+      }
+      const std::string text = config_to_json(c);
+      const json flat = json::parse(text).flatten();
+      if (flat == defaults) continue;  // the value was the default after all
+      changed = true;
+      for (const auto& [key, v] : flat.items()) {
+        if (key.rfind(path, 0) == 0) continue;
+        EXPECT_EQ(v, defaults.value(key, json())) << f.name << " = " << value << " also changed " << key;
+      }
+      EXPECT_EQ(config_to_json(config_from_json(text)), text) << f.name << " = " << value;
+      break;
+    }
+    EXPECT_TRUE(changed) << f.name << ": no value other than the default could be set";
+  }
 }
 
 TEST(ConfigFields, GuidanceInputsAreTheFiveWithTheirOwnOptions) {
