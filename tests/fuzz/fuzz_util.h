@@ -3,7 +3,6 @@
 // allowed, typed exception with a one-line message, or success) and a scratch
 // file for the readers that only take a path.
 #include <cxxabi.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +13,8 @@
 #include <string>
 #include <string_view>
 #include <typeinfo>
+
+#include "../common/temp_dir.h"
 
 namespace r3m::fuzz {
 
@@ -67,24 +68,13 @@ bool succeeds_or_refuses(F&& f) {
   }
 }
 
-/// One file per process under $TMPDIR (scripts/fuzz.sh points it at /dev/shm
-/// when it can), rewritten for every input, removed at exit.
+/// One file per process in a scratch folder under $TMPDIR (scripts/fuzz.sh
+/// points it at /dev/shm when it can), rewritten for every input, removed at exit.
 class ScratchFile {
  public:
-  explicit ScratchFile(const std::string& name) {
-    dir_ = std::filesystem::temp_directory_path() / ("r3m-fuzz-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-    path_ = dir_ / name;
-  }
-  ~ScratchFile() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
-  ScratchFile(const ScratchFile&) = delete;
-  ScratchFile& operator=(const ScratchFile&) = delete;
+  explicit ScratchFile(const std::string& name) : path_(folder_ / name) {}
 
   const std::filesystem::path& path() const { return path_; }
-  const std::filesystem::path& dir() const { return dir_; }
 
   const std::filesystem::path& write(std::string_view bytes) const {
     std::ofstream out(path_, std::ios::binary | std::ios::trunc);
@@ -94,7 +84,8 @@ class ScratchFile {
   }
 
  private:
-  std::filesystem::path dir_, path_;
+  testing::TempDir folder_;  // before path_, which is built from it
+  std::filesystem::path path_;
 };
 
 }  // namespace r3m::fuzz
