@@ -112,9 +112,10 @@ TEST(CliStylize, CoercedValuesAndBadPathsExit2BeforeAnyWork) {
   }
 }
 
+// Temporary files anywhere under `folder` (renders/ included).
 std::vector<std::string> temporaries_in(const std::filesystem::path& folder) {
   std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(folder)) {
     const std::string name = entry.path().filename().string();
     if (name.find(".tmp-") != std::string::npos) names.push_back(name);
   }
@@ -189,8 +190,7 @@ TEST(CliStylize, KilledRunLeavesCompleteFilesAndResumesToTheUninterruptedResult)
     waitpid(pid, nullptr, 0);
     ASSERT_TRUE(checkpointed) << delay_ms;
     EXPECT_FALSE(std::filesystem::exists(run / "log.jsonl")) << "killed before the end, " << delay_ms << " ms";
-    for (const auto& entry : std::filesystem::recursive_directory_iterator(run))
-      EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+    EXPECT_TRUE(temporaries_in(run).empty()) << "killed after " << delay_ms << " ms";
 
     const auto r = run_cli("--threads 1 stylize --resume '" + run.string() + "' --out '" + run.string() + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
