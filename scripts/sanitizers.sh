@@ -11,7 +11,7 @@
 # Usage: scripts/sanitizers.sh [address] [thread]   (default: both)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-jobs=$(nproc)
+parallel=$(nproc)
 supp="$PWD/tests/sanitizers"
 
 # Long under ASan (tens of seconds to minutes each): whole optimization runs,
@@ -33,13 +33,13 @@ configure() {  # build-dir sanitizers
 }
 
 # Runs each executable (in its build folder, as ctest does) with the gtest
-# filter, $jobs at a time; prints the log of each that fails.
+# filter, $parallel at a time; prints the log of each that fails.
 run_executables() {  # filter executable...
   local filter=$1 failed=0 logs
   shift
   logs=$(mktemp -d)
   for exe in "$@"; do
-    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || failed=1; done
+    while [ "$(jobs -rp | wc -l)" -ge "$parallel" ]; do wait -n || failed=1; done
     (cd "$(dirname "$exe")" && "./$(basename "$exe")" --gtest_brief=1 --gtest_filter="$filter" \
        > "$logs/$(basename "$exe").log" 2>&1 \
        && echo "sanitizers: $(basename "$exe") passed" \
@@ -52,7 +52,7 @@ run_executables() {  # filter executable...
 
 address() {
   configure build-asan address,undefined
-  cmake --build build-asan -j"$jobs"
+  cmake --build build-asan -j"$parallel"
   mapfile -t exes < <(find build-asan/tests -name 'r3m_*test*' -type f -executable | sort)
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS="suppressions=$supp/lsan.supp" \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -61,11 +61,10 @@ address() {
 
 thread() {
   configure build-tsan thread
-  cmake --build build-tsan -j"$jobs" --target r3m_tests_stylize r3m_viewer_app_tests
+  cmake --build build-tsan -j"$parallel" --target r3m_tests_stylize r3m_viewer_app_tests
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" \
     run_executables "$TSAN_ONLY" build-tsan/tests/stylize/r3m_tests_stylize build-tsan/tests/viewer/r3m_viewer_app_tests
 }
 
-for job in "${@:-address thread}"; do
-  for j in $job; do "$j"; done
-done
+[ $# -gt 0 ] || set -- address thread
+for job in "$@"; do "$job"; done
