@@ -46,7 +46,7 @@ endfunction()
 set(r3m_mesh_src ${PROJECT_SOURCE_DIR}/engine/mesh/src)
 r3m_add_fuzzer(r3m_fuzz_mesh fuzz_mesh.cpp ${r3m_mesh_src}/read_context.cpp ${r3m_mesh_src}/text_scan.cpp
                ${r3m_mesh_src}/read_obj.cpp ${r3m_mesh_src}/read_ply.cpp ${r3m_mesh_src}/read_off.cpp
-               ${r3m_mesh_src}/read_stl.cpp)
+               ${r3m_mesh_src}/read_stl.cpp ${r3m_mesh_src}/corner_merge.cpp)
 target_include_directories(r3m_fuzz_mesh PRIVATE ${PROJECT_SOURCE_DIR}/engine/mesh/include)
 target_link_libraries(r3m_fuzz_mesh PRIVATE OpenMeshCore)
 

@@ -6,6 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <random>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +17,7 @@
 #include <sstream>
 
 #include "../common/mesh_corpus.h"
+#include "../common/temp_dir.h"
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
 
@@ -197,6 +202,44 @@ TEST(MeshCorpus, DeviceFilesAreRefusedBeforeOpening) {
   const std::string message = load_error(link, false);
   fs::remove(link);
   EXPECT_NE(message.find("not a regular file"), std::string::npos) << message;
+}
+
+// Corner merging works bucket by bucket above 2048 corners: at every size,
+// a binary STL of shuffled triangles over a small pool of points (with -0
+// beside 0) merges exactly as a map from point to first appearance does.
+TEST(MeshCorpus, BinaryStlCornersMergeLikeAMapAtEverySize) {
+  testing::TempDir dir;
+  std::mt19937 rng(7);
+  for (const std::uint32_t triangles : {1u, 700u, 40000u}) {
+    std::vector<std::array<float, 3>> pool(std::max(3u, triangles / 2));
+    std::uniform_real_distribution<float> coordinate(-1.f, 1.f);
+    for (auto& p : pool) p = {coordinate(rng), coordinate(rng), rng() % 4 ? coordinate(rng) : -0.f};
+    pool[1] = {pool[0][0], pool[0][1], 0.f};  // pool[0] may hold -0: the same point
+    std::string bytes(80, ' ');
+    bytes.append(reinterpret_cast<const char*>(&triangles), 4);
+    std::vector<std::array<float, 3>> corners;
+    for (std::uint32_t t = 0; t < triangles; ++t) {
+      bytes.append(12, '\0');  // normal
+      for (int k = 0; k < 3; ++k) {
+        corners.push_back(pool[(t + (k + 1) * rng()) % pool.size()]);
+        bytes.append(reinterpret_cast<const char*>(corners.back().data()), 12);
+      }
+      bytes.append(2, '\0');
+    }
+    const fs::path path = dir.path() / "soup.stl";
+    std::ofstream(path, std::ios::binary) << bytes;
+
+    std::map<std::array<float, 3>, std::int64_t> first_id;  // 0.f == -0.f in the map's ordering too
+    std::vector<std::int64_t> expected;
+    for (const auto& c : corners) expected.push_back(first_id.emplace(c, first_id.size()).first->second);
+    const MeshSoup soup = read_mesh_soup(path);
+    ASSERT_EQ(soup.positions.size(), first_id.size()) << triangles;
+    EXPECT_EQ(soup.indices, expected) << triangles;
+    for (const auto& [point, id] : first_id) {
+      EXPECT_EQ(soup.positions[id], Vec3(point[0], point[1], point[2]));
+      for (int a = 0; a < 3; ++a) EXPECT_FALSE(std::signbit(soup.positions[id][a]) && point[a] == 0.f);
+    }
+  }
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 // normal n / outer loop / vertex x3 / endloop / endfacet / endsolid, token
 // by token (keywords case-insensitive). Binary: the triangle count must
 // match the file size. Corners with bit-identical coordinates are merged
-// into one vertex (STL stores triangle soup).
+// into one vertex (STL stores triangle soup; corner_merge.cpp).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "corner_merge.h"
 #include "readers.h"
 #include "text_scan.h"
 
@@ -17,73 +18,18 @@ namespace r3m::mesh_io {
 
 namespace {
 
-// Merges corners by exact coordinates (-0 and 0 are the same point), in an
-// open-addressing table whose slots hold the coordinates' bits and the vertex
-// number: one cache line per lookup (a node-based map was 3x slower at 50 MB).
-class VertexMerger {
- public:
-  explicit VertexMerger(MeshSoup& soup) : soup_(soup), slots_(1024) {}
+// merge_corners numbers corners in 32 bits (the all-ones value is its sentinel).
+constexpr std::size_t kMaxCorners = 0xffffffffu;
 
-  /// `corners`: how many add() calls are coming (binary STL knows).
-  void reserve(std::size_t corners) {
-    soup_.indices.reserve(corners);
-    std::size_t size = slots_.size();
-    while (size < corners / 2) size *= 2;  // a closed mesh has about corners / 6 distinct vertices
-    if (size > slots_.size()) rehash(size);
-  }
-
-  void add(Vec3 p) {
-    for (int a = 0; a < 3; ++a) p[a] = p[a] == 0.f ? 0.f : p[a];
-    Slot key;
-    std::memcpy(key.bits, &p, sizeof key.bits);
-    if (2 * (soup_.positions.size() + 1) > slots_.size()) rehash(2 * slots_.size());
-    const std::size_t mask = slots_.size() - 1;
-    for (std::size_t s = hash(key) & mask;; s = (s + 1) & mask) {
-      Slot& slot = slots_[s];
-      if (slot.vertex == kEmpty) {
-        key.vertex = static_cast<std::uint32_t>(soup_.positions.size());
-        slot = key;
-        soup_.positions.push_back(p);
-        soup_.indices.push_back(key.vertex);
-        return;
-      }
-      if (slot.bits[0] == key.bits[0] && slot.bits[1] == key.bits[1] && slot.bits[2] == key.bits[2]) {
-        soup_.indices.push_back(slot.vertex);
-        return;
-      }
-    }
-  }
-
- private:
-  static constexpr std::uint32_t kEmpty = 0xffffffffu;
-  struct Slot {
-    std::uint32_t bits[3] = {0, 0, 0};
-    std::uint32_t vertex = kEmpty;
-  };
-
-  static std::size_t hash(const Slot& k) {
-    std::uint64_t h =
-        k.bits[0] * 0x9E3779B97F4A7C15ull ^ k.bits[1] * 0xC2B2AE3D27D4EB4Full ^ k.bits[2] * 0x165667B19E3779F9ull;
-    h ^= h >> 33;
-    h *= 0xff51afd7ed558ccdull;
-    return static_cast<std::size_t>(h ^ (h >> 33));
-  }
-
-  void rehash(std::size_t size) {
-    std::vector<Slot> old(size);
-    old.swap(slots_);
-    const std::size_t mask = size - 1;
-    for (const Slot& slot : old) {
-      if (slot.vertex == kEmpty) continue;
-      std::size_t s = hash(slot) & mask;
-      while (slots_[s].vertex != kEmpty) s = (s + 1) & mask;
-      slots_[s] = slot;
-    }
-  }
-
-  MeshSoup& soup_;
-  std::vector<Slot> slots_;  // size a power of two, at most half full
-};
+// STL stores every corner separately: they become shared vertices here.
+void merge_into(MeshSoup& soup, const std::vector<Vec3>& corners, ReadContext& ctx) {
+  if (corners.size() >= kMaxCorners)
+    ctx.fail(0, 0, "the STL holds " + std::to_string(corners.size() / 3) + " triangles, more than the " +
+                       std::to_string(kMaxCorners / 3) + " the engine supports");
+  MergedCorners merged = merge_corners(corners);
+  soup.positions = std::move(merged.positions);
+  soup.indices = std::move(merged.indices);
+}
 
 bool same_word(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
@@ -97,7 +43,7 @@ bool same_word(std::string_view a, std::string_view b) {
 
 class AsciiStlReader {
  public:
-  AsciiStlReader(std::string_view text, ReadContext& ctx) : scan_(text, ctx), ctx_(ctx), merger_(soup_) {}
+  AsciiStlReader(std::string_view text, ReadContext& ctx) : scan_(text, ctx), ctx_(ctx) {}
 
   MeshSoup read() {
     expect(next("'solid'"), "solid");
@@ -110,16 +56,21 @@ class AsciiStlReader {
         continue;
       }
       scan_.rest();
-      if (!advance()) return std::move(soup_);
+      if (!advance()) return finish();
       const std::string_view solid = scan_.token("'solid'");
       if (!same_word(solid, "solid")) scan_.fail_at(solid, "unexpected " + quote(solid) + " after 'endsolid'");
       scan_.rest();
     }
     ctx_.defect(scan_.line(), "ascii STL without 'endsolid' (truncated?)", "", "accepted");
-    return std::move(soup_);
+    return finish();
   }
 
  private:
+  MeshSoup finish() {
+    merge_into(soup_, corners_, ctx_);
+    return std::move(soup_);
+  }
+
   // Moves to the next token, crossing line ends; false at the end of the text.
   bool advance() {
     while (!scan_.has_token()) {
@@ -153,7 +104,7 @@ class AsciiStlReader {
     expect(next("'loop'"), "loop");
     for (int k = 0; k < 3; ++k) {
       expect(next("'vertex'"), "vertex");
-      merger_.add(triple("a vertex coordinate"));
+      corners_.push_back(triple("a vertex coordinate"));
     }
     expect(next("'endloop'"), "endloop");
     expect(next("'endfacet'"), "endfacet");
@@ -163,7 +114,7 @@ class AsciiStlReader {
   TextScanner scan_;
   ReadContext& ctx_;
   MeshSoup soup_;
-  VertexMerger merger_;
+  std::vector<Vec3> corners_;
 };
 
 // ---------------------------------------------------------------------------
@@ -193,10 +144,8 @@ MeshSoup read_binary_stl(std::string_view bytes, ReadContext& ctx) {
     ctx.defect(0, "bytes after the last binary STL triangle", " (" + std::to_string(bytes.size() - needed) + " bytes)",
                "ignored");
   }
-  MeshSoup soup;
-  VertexMerger merger(soup);
-  merger.reserve(3ull * n);
-  soup.polygon_sizes.assign(n, 3);
+  std::vector<Vec3> corners(3ull * n);
+
   for (std::uint32_t t = 0; t < n; ++t) {
     const char* record = bytes.data() + 84 + 50ull * t + 12;  // the normal is recomputed downstream
     for (int k = 0; k < 3; ++k) {
@@ -206,9 +155,12 @@ MeshSoup read_binary_stl(std::string_view bytes, ReadContext& ctx) {
         throw NonFiniteError(ctx.file() + "triangle " + std::to_string(t) + " corner " + std::to_string(k) +
                              " has a non-finite coordinate; fix or remove it");
       }
-      merger.add(p);
+      corners[3ull * t + k] = p;
     }
   }
+  MeshSoup soup;
+  soup.polygon_sizes.assign(n, 3);
+  merge_into(soup, corners, ctx);
   return soup;
 }
 
