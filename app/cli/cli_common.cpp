@@ -15,6 +15,11 @@ int run_chosen(const std::vector<Command>& commands) {
     const std::string name = command.parser->get_name();
     try {
       return command.run();
+    } catch (const RecoverableDefectError& e) {
+      const bool has_flag = command.parser->get_option_no_throw("--lenient") != nullptr;
+      std::fprintf(stderr, "textr3mesh-cli %s: %s (%s)\n", name.c_str(), e.what(),
+                   has_flag ? "--lenient accepts it with a warning" : "info --lenient reads it, with a warning");
+      return 2;
     } catch (const r3m::Error& e) {
       std::fprintf(stderr, "textr3mesh-cli %s: %s\n", name.c_str(), e.what());
       return 2;
@@ -25,6 +30,12 @@ int run_chosen(const std::vector<Command>& commands) {
   }
   std::fprintf(stderr, "textr3mesh-cli: no subcommand given; run textr3mesh-cli --help\n");
   return 2;
+}
+
+void add_lenient_flag(CLI::App* sub, bool& lenient) {
+  sub->add_flag("--lenient", lenient,
+                "Accept recoverable mesh file defects (lone CR line endings, missing endsolid, unknown OBJ "
+                "directives, short faces, trailing data), each listed as a warning");
 }
 
 namespace {

@@ -20,6 +20,10 @@ struct Command {
 /// Runs the chosen command and maps errors to one line on stderr.
 int run_chosen(const std::vector<Command>& commands);
 
+/// Adds `--lenient` (LoadOptions::lenient) to a command that reads a mesh;
+/// its refusals of recoverable defects then name the flag.
+void add_lenient_flag(CLI::App* sub, bool& lenient);
+
 /// Writes `text` to stdout in one piece.
 void print(const std::string& text);
 

@@ -74,9 +74,7 @@ Command add_info_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("info", "Mesh statistics and validation findings");
   sub->add_option("mesh", args->mesh, "Mesh file (.obj, .ply, .off, .stl)")->required();
   sub->add_flag("--json", args->json, "Print one JSON object");
-  sub->add_flag("--lenient", args->load.lenient,
-                "Accept recoverable file defects (lone CR line endings, missing endsolid, unknown OBJ "
-                "directives, short faces, trailing data), each listed as a warning");
+  add_lenient_flag(sub, args->load.lenient);
   return {sub, [args] {
             if (args->json && !valid_utf8(args->mesh))
               throw InputError(

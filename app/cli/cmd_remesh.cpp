@@ -23,6 +23,7 @@ struct RemeshArgs {
   int passes = 1;
   RemeshOptions options;
   bool json = false;
+  bool lenient = false;
 };
 
 nlohmann::json report_json(const RemeshReport& r) {
@@ -72,7 +73,7 @@ int run_remesh(const RemeshArgs& args) {
   if (ext != "obj" && ext != "ply") {
     throw UnsupportedFormatError("--out " + args.out + ": remesh writes .obj or .ply, not '." + ext + "'");
   }
-  Mesh mesh = load_mesh(args.mesh).mesh;
+  Mesh mesh = load_mesh(args.mesh, LoadOptions{args.lenient}).mesh;
   const std::size_t input_vertices = mesh.n_vertices(), input_edges = mesh.n_edges();
   nlohmann::json passes = nlohmann::json::array();
   for (int pass = 0; pass < args.passes; ++pass) {
@@ -97,6 +98,7 @@ Command add_remesh_command(CLI::App& app) {
   auto args = std::make_shared<RemeshArgs>();
   CLI::App* sub = app.add_subcommand("remesh", "Adaptive remesh passes (split / collapse / flip) on a static mesh");
   sub->add_option("mesh", args->mesh, "Input mesh (.obj, .ply, .off, .stl)")->required();
+  add_lenient_flag(sub, args->lenient);
   sub->add_option("--out", args->out, "Output mesh (.obj or .ply), written atomically")->required();
   sub->add_option("--passes", args->passes, "Number of passes (default 1)")->check(CLI::Range(0, 1000));
   sub->add_option("--rule", args->options.sizing_rule,

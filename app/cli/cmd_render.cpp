@@ -25,6 +25,7 @@ constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 struct RenderArgs {
   std::string mesh;
+  bool lenient = false;
   std::string out;
   int size = 224;
   int views = 0;  // 0: one view, or as many as --azim/--elev list
@@ -126,7 +127,7 @@ int run_render(const RenderArgs& a) {
   po.fov_y_deg = a.fov;
   const Cameras cams = orbit_cameras(vs.radius, vs.elev, vs.azim, po);
   check_out_dir(a.out);
-  BuiltMesh built = load_mesh(a.mesh);
+  BuiltMesh built = load_mesh(a.mesh, LoadOptions{a.lenient});
   if (!a.no_normalize) normalize(built.mesh);
   const MeshTensors t = to_tensors(built.mesh);
   at::NoGradGuard no_grad;
@@ -144,6 +145,7 @@ Command add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* sub = app.add_subcommand("render", "Render a mesh through the differentiable rasterizer");
   sub->add_option("mesh", args->mesh, "Mesh file (.obj, .ply, .off, .stl)")->required();
+  add_lenient_flag(sub, args->lenient);
   sub->add_option("--out", args->out, "Output folder for view_NNN.png and views.json")->required();
   sub->add_option("--size", args->size, "Image width and height in pixels")->check(CLI::Range(1, 4096));
   sub->add_option("--views", args->views, "Number of views (sampled around the front view unless --azim/--elev)");

@@ -31,6 +31,7 @@ struct StylizeArgs {
   std::vector<std::string> prompts;
   std::vector<std::pair<std::string, std::string>> fields;  // dotted name, raw value
   bool overwrite = false;
+  bool lenient = false;
 };
 
 StylizeConfig make_config(const StylizeArgs& a) {
@@ -109,7 +110,7 @@ bool gives_iterations(const StylizeArgs& args) {
 std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& config) {
   if (args.resume.empty()) {
     check_out_dir(args.out, args.overwrite);
-    BuiltMesh input = load_mesh(args.mesh);
+    BuiltMesh input = load_mesh(args.mesh, LoadOptions{args.lenient});
     std::unique_ptr<Guidance> guidance = make_guidance(config);
     create_out_dirs(args.out);
     return std::make_unique<Session>(std::move(input.mesh), config, std::move(guidance));
@@ -171,6 +172,7 @@ Command add_stylize_command(CLI::App& app) {
   auto args = std::make_shared<StylizeArgs>();
   CLI::App* sub = app.add_subcommand("stylize", "Stylize a mesh from a text prompt, an image or a target mesh");
   sub->add_option("--mesh", args->mesh, "Input mesh (.obj, .ply, .off, .stl); not with --resume");
+  add_lenient_flag(sub, args->lenient);
   sub->add_option("--out", args->out, "Output folder")->required();
   sub->add_option("--prompt", args->prompts, "Text prompt (repeatable)");
   sub->add_option("--image", args->image, "Image prompt (PNG/JPEG)");

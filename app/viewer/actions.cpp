@@ -33,13 +33,33 @@ std::shared_ptr<const Snapshot> AppState::current_snapshot() const {
   return document ? document->preview : nullptr;
 }
 
+namespace {
+
+// Before an action ends the run: its unwritten iterations go to its folder.
+// False (and the banner says why) when that failed: the action must not go on.
+bool save_before_ending(AppState& state, const std::string& action) {
+  if (!has_unwritten_iterations(state)) return true;
+  if (write_run_folder(state)) return true;
+  state.banner_error += " (the run was kept: " + action + " would have lost it; fix the Export panel's folder)";
+  return false;
+}
+
+void forget_run(AppState& state) {
+  state.run.reset();
+  state.markers.clear();
+  state.run_folder.clear();
+  state.written_iteration = -1;
+}
+
+}  // namespace
+
 bool open_mesh(AppState& state, const std::string& path) {
   try {
-    auto doc = open_document(path);
-    state.run.reset();
+    auto doc = open_document(path, LoadOptions{state.settings.lenient_read});
+    if (!save_before_ending(state, "opening " + path)) return false;
+    forget_run(state);
+    state.banner_error.clear();  // the action the banner was about succeeded or was superseded
     state.document = std::move(doc);
-    state.markers.clear();
-    state.run_folder.clear();
     state.mesh_path_input = path;
     state.settings.remember_mesh(path);
     const MeshStats& s = state.document->stats;
@@ -48,6 +68,9 @@ bool open_mesh(AppState& state, const std::string& path) {
     if (!state.document->load_report.empty()) state.log.warning(state.document->load_report);
     frame_mesh(state);
     return true;
+  } catch (const RecoverableDefectError& e) {
+    report_error(state, std::string(e.what()) + " (tick Lenient read in the Mesh panel to accept it with a warning)");
+    return false;
   } catch (const std::exception& e) {
     report_error(state, e.what());
     return false;
@@ -109,8 +132,9 @@ void start_run(AppState& state) {
     usable.prompts.clear();
     usable.image_prompt.clear();
   }
-  state.markers.clear();
-  state.run_folder.clear();
+  if (!save_before_ending(state, "restarting")) return;
+  forget_run(state);
+  state.banner_error.clear();
   state.run.start(state.document->input, usable);
   if (!state.prompt.text.empty()) state.prompt.history.insert(state.prompt.history.begin(), state.prompt.text);
   state.settings.prompt = state.prompt.text;
@@ -238,12 +262,30 @@ bool write_run_folder(AppState& state) {
     return false;
   }
   try {
-    state.run.write_outputs(run_folder(state));
+    state.written_iteration = state.run.write_outputs(fs::absolute(run_folder(state)));
+    state.written_at = std::chrono::steady_clock::now();
+    state.banner_error.clear();
     return true;
   } catch (const std::exception& e) {
-    report_error(state, e.what());
+    report_error(state, std::string("the run folder was not written: ") + e.what());
     return false;
   }
+}
+
+bool has_unwritten_iterations(const AppState& state) {
+  return state.run.has_session() && state.run.snapshot()->iteration > std::max<std::int64_t>(state.written_iteration, 0);
+}
+
+void reset_run(AppState& state) {
+  if (save_before_ending(state, "resetting")) forget_run(state);
+}
+
+bool autosave(AppState& state, std::chrono::steady_clock::time_point now) {
+  const int minutes = state.settings.autosave_minutes;
+  if (minutes <= 0 || !has_unwritten_iterations(state) || now - state.written_at < std::chrono::minutes(minutes))
+    return false;
+  state.written_at = now;  // a failing folder is retried a period later, not every frame
+  return write_run_folder(state);
 }
 
 void preview_remesh(AppState& state) {
@@ -284,7 +326,7 @@ void optimizer_view(AppState& state) {
 }
 
 void shutdown(AppState& state) {
-  if (state.run.has_session() && state.run.session()->iteration() > 0) write_run_folder(state);
+  if (has_unwritten_iterations(state)) write_run_folder(state);
   state.run.reset();
   if (!state.options.persist) return;
   try {

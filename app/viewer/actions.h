@@ -2,6 +2,7 @@
 /// What the user can do, as functions over AppState: the panels call them,
 /// the tests call them without a window. None blocks on the optimizer except
 /// where the name says so (writing a run folder, shutting down).
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -13,7 +14,8 @@ namespace r3m::viewer {
 /// Shows an error in the banner and the log.
 void report_error(AppState& state, const std::string& message);
 
-/// Opens a mesh (drops the current run); false and a banner on bad input.
+/// Opens a mesh; a run with unwritten iterations is written first (and the
+/// mesh not opened if that fails). False and a banner on bad input.
 bool open_mesh(AppState& state, const std::string& path);
 
 /// The config a run starts with: the edited config plus the Prompt panel.
@@ -21,7 +23,10 @@ StylizeConfig run_config(const AppState& state);
 /// Whether CLIP files are needed but missing (the download banner).
 bool clip_missing(const AppState& state);
 
+/// Starts a run; a run with unwritten iterations is written first.
 void start_run(AppState& state);
+/// Drops the run after writing its unwritten iterations (Reset).
+void reset_run(AppState& state);
 /// Applies the Prompt panel to the running session (new guidance).
 void apply_prompt(AppState& state, bool record_undo = true);
 
@@ -43,9 +48,14 @@ std::filesystem::path run_folder(AppState& state);
 Mesh current_mesh(const AppState& state);
 /// OBJ or PLY by extension, atomically; errors go to the banner.
 bool export_mesh(AppState& state, const std::filesystem::path& path);
-/// Stops the run and writes its outputs into run_folder() (blocks for the
-/// iteration in flight); the user resumes with Run > Resume.
+/// Writes the run's outputs and checkpoint into run_folder(); the run goes
+/// on (this blocks for the iteration in flight).
 bool write_run_folder(AppState& state);
+/// Whether the run has iterations its folder does not hold yet.
+bool has_unwritten_iterations(const AppState& state);
+/// Once per frame: rewrites a live run's folder every
+/// settings.autosave_minutes. Returns whether it wrote.
+bool autosave(AppState& state, std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
 
 /// Markers of one remesh pass of the input (before any run).
 void preview_remesh(AppState& state);

@@ -2,6 +2,8 @@
 /// Everything the panels read and edit: one AppState per viewer. Panels and
 /// the viewport only change it through the actions in actions.h, which the
 /// tests drive without a window.
+#include <chrono>
+#include <cstdint>
 #include <deque>
 #include <filesystem>
 #include <memory>
@@ -78,6 +80,8 @@ struct AppState {
   std::string banner_error;                  ///< the latest error, shown until dismissed
   std::string mesh_path_input;               ///< the Mesh panel's path field
   std::string run_folder;                    ///< where exports go ("" = a new one below output_root)
+  std::int64_t written_iteration = -1;       ///< the iteration the run folder holds (-1 = none)
+  std::chrono::steady_clock::time_point written_at = std::chrono::steady_clock::now();
   std::string pending_open;                  ///< a dropped file, opened next frame
   std::filesystem::path pending_screenshot;  ///< written after the next frame
   bool quit_requested = false;

@@ -18,8 +18,8 @@ std::string join_warnings(const ValidationReport& report) {
 
 }  // namespace
 
-std::unique_ptr<Document> open_document(const std::string& path) {
-  BuiltMesh built = load_mesh(path);
+std::unique_ptr<Document> open_document(const std::string& path, const LoadOptions& options) {
+  BuiltMesh built = load_mesh(path, options);
   auto doc = std::make_unique<Document>();
   doc->path = path;
   doc->stats = compute_stats(built.mesh);

@@ -19,12 +19,12 @@ struct Document {
   Mesh normalized;  ///< unit box (the frame of every Snapshot)
   NormalizeTransform transform;
   MeshStats stats;
-  std::string load_report;                  ///< what the loader repaired, one line ("" = nothing)
+  std::string load_report;                  ///< what the loader repaired or (lenient) accepted, one line ("" = nothing)
   std::shared_ptr<const Snapshot> preview;  ///< the input as an iteration-0 snapshot
 };
 
 /// Loads and prepares a mesh; throws r3m::Error subclasses with one line.
-std::unique_ptr<Document> open_document(const std::string& path);
+std::unique_ptr<Document> open_document(const std::string& path, const LoadOptions& options = {});
 
 /// The input as a snapshot: its own positions, grey, with its density field.
 std::shared_ptr<const Snapshot> preview_snapshot(const Mesh& normalized, const RemeshOptions& options);

@@ -183,13 +183,23 @@ bool RunController::set_field(const std::string& field, const std::string& json_
   return session_ ? session_->set_field(field, json_value) : false;
 }
 
-void RunController::write_outputs(const std::filesystem::path& dir) {
-  if (!session_) return;
-  session_->stop();
-  session_->wait();
+int64_t RunController::write_outputs(const std::filesystem::path& dir) {
+  if (!session_) return -1;
+  const bool was_running = phase() == RunPhase::Running;
+  session_->pause();
+  session_->wait_until_parked();
+  struct ResumeAfter {  // also when writing throws (a full disk): the run goes on
+    Session& session;
+    bool resume;
+    ~ResumeAfter() {
+      if (resume) session.resume();
+    }
+  } resume_after{*session_, was_running};
   r3m::write_outputs(*session_, dir);  // creates dir
   session_->save_checkpoint(dir / "checkpoint.pt");
-  log_.info("run written to " + dir.string());
+  const int64_t iteration = session_->iteration();
+  log_.info("run written to " + dir.string() + " (iteration " + std::to_string(iteration) + ")");
+  return iteration;
 }
 
 }  // namespace r3m::viewer

@@ -59,8 +59,10 @@ class RunController {
 
   /// Applies a field to the running session (returns "needs a restart").
   bool set_field(const std::string& field, const std::string& json_value);
-  /// Stops the worker, waits for it and writes the run's outputs to `dir`.
-  void write_outputs(const std::filesystem::path& dir);
+  /// Writes the run's outputs and checkpoint to `dir` between two
+  /// iterations (waits for the one in flight); a running run goes on.
+  /// Returns the iteration written.
+  int64_t write_outputs(const std::filesystem::path& dir);
 
  private:
   const clip::Clip* clip_for(const StylizeConfig& config);  // job thread only

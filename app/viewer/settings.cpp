@@ -36,7 +36,9 @@ json to_json(const AppSettings& s) {
           {"vocab", s.vocab},
           {"recent_meshes", s.recent_meshes},
           {"window", {{"x", s.window_x}, {"y", s.window_y}, {"width", s.window_width}, {"height", s.window_height}}},
-          {"output_root", s.output_root}};
+          {"output_root", s.output_root},
+          {"autosave_minutes", s.autosave_minutes},
+          {"lenient_read", s.lenient_read}};
 }
 
 template <typename T>
@@ -53,6 +55,8 @@ AppSettings from_json(const json& j) {
   read(j, "vocab", s.vocab);
   read(j, "recent_meshes", s.recent_meshes);
   read(j, "output_root", s.output_root);
+  read(j, "autosave_minutes", s.autosave_minutes);
+  read(j, "lenient_read", s.lenient_read);
   if (j.contains("window")) {
     const json& w = j.at("window");
     read(w, "x", s.window_x);
@@ -62,6 +66,7 @@ AppSettings from_json(const json& j) {
   }
   s.window_width = std::clamp(s.window_width, 320, 16384);
   s.window_height = std::clamp(s.window_height, 240, 16384);
+  s.autosave_minutes = std::clamp(s.autosave_minutes, 0, 24 * 60);
   if (s.recent_meshes.size() > AppSettings::kMaxRecent) s.recent_meshes.resize(AppSettings::kMaxRecent);
   return s;
 }

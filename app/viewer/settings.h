@@ -16,6 +16,8 @@ struct AppSettings {
   int window_x = -1, window_y = -1;        ///< -1 = let the window manager place it
   int window_width = 1280, window_height = 800;
   std::string output_root = "runs";  ///< run folders go below it
+  int autosave_minutes = 10;         ///< a live run's folder is rewritten this often (0 = never)
+  bool lenient_read = false;         ///< accept recoverable file defects, listing each (docs/mesh.md)
 
   static constexpr std::size_t kMaxRecent = 8;
   /// Moves `path` to the front of recent_meshes.

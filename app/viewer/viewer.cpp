@@ -292,6 +292,7 @@ void Viewer::frame(int fb_width, int fb_height) {
     download_error.empty() ? state_.log.info("CLIP ViT-B/32 downloaded") : report_error(state_, download_error);
   }
   if (!state_.pending_open.empty()) open_mesh(state_, std::exchange(state_.pending_open, {}));
+  autosave(state_);
   sync_gpu();
   const ImGuiIO& io = ImGui::GetIO();
   scale_ = io.DisplaySize.x > 0 ? static_cast<float>(fb_width) / io.DisplaySize.x : 1.0f;  // HiDPI

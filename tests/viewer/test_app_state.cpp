@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <thread>
 
@@ -249,6 +250,88 @@ TEST(Actions, ANonFiniteIterationReachesTheBanner) {
   }
   EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
   state.run.reset();
+}
+
+// Polls the run (as frames do) until `done`; false after about two minutes.
+template <typename Done>
+bool poll_until(AppState& state, Done done) {
+  for (int i = 0; i < 12000; ++i) {
+    if (const std::string e = state.run.poll(); !e.empty()) ADD_FAILURE() << e;
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+std::size_t log_lines(const std::filesystem::path& folder) {
+  std::ifstream in(folder / "log.jsonl");
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += !line.empty();
+  return n;
+}
+
+std::int64_t iteration_of(const AppState& state) { return state.run.has_session() ? state.run.snapshot()->iteration : 0; }
+
+// Issue 16: opening a mesh, Restart and Reset write a live run's unwritten
+// iterations first; Write run folder and autosave leave the run going.
+TEST(Actions, EndingALiveRunWritesItFirstAndWritingKeepsItGoing) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  state.settings.output_root = (dir.path() / "runs").string();
+  ASSERT_TRUE(start_target_run(state, 100000)) << state.banner_error;
+  ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) >= 2; }));
+
+  ASSERT_TRUE(write_run_folder(state)) << state.banner_error;
+  const std::filesystem::path first = state.run_folder;
+  EXPECT_EQ(log_lines(first), static_cast<std::size_t>(state.written_iteration));
+  EXPECT_EQ(state.run.phase(), RunPhase::Running);
+  ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) > state.written_iteration + 1; }))
+      << "the run goes on after the write";
+
+  EXPECT_FALSE(autosave(state)) << "not due yet";
+  const std::int64_t before_autosave = state.written_iteration;
+  EXPECT_TRUE(autosave(state, std::chrono::steady_clock::now() + std::chrono::minutes(11)));
+  EXPECT_GT(state.written_iteration, before_autosave);
+  EXPECT_EQ(log_lines(first), static_cast<std::size_t>(state.written_iteration)) << "the same folder, rewritten";
+
+  // A folder that cannot be written: the mesh is not opened, the run is kept.
+  state.run_folder = dir.write("a-file", "x").string() + "/run";
+  ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) > state.written_iteration; }));
+  EXPECT_FALSE(open_mesh(state, kMeshes + "suzanne.obj"));
+  EXPECT_NE(state.banner_error.find("the run was kept"), std::string::npos) << state.banner_error;
+  EXPECT_TRUE(state.run.has_session());
+  EXPECT_NE(state.document->stats.vertices, 510u) << "suzanne was not opened";
+
+  state.run_folder = first.string();
+  const std::int64_t live = iteration_of(state);
+  ASSERT_TRUE(open_mesh(state, kMeshes + "suzanne.obj")) << state.banner_error;
+  EXPECT_FALSE(state.run.has_session());
+  EXPECT_GE(log_lines(first), static_cast<std::size_t>(live)) << "every iteration up to the open was written";
+
+  ASSERT_TRUE(start_target_run(state, 100000)) << state.banner_error;
+  ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) >= 1; }));
+  const std::int64_t second_live = iteration_of(state);
+  start_run(state);  // Restart
+  ASSERT_TRUE(state.banner_error.empty()) << state.banner_error;
+  std::vector<std::filesystem::path> folders;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path() / "runs")) folders.push_back(entry.path());
+  ASSERT_EQ(folders.size(), 2u) << "the restarted run got its own folder first";
+  const std::filesystem::path second = folders[0] == first ? folders[1] : folders[0];
+  EXPECT_GE(log_lines(second), static_cast<std::size_t>(second_live));
+  state.run.reset();
+}
+
+TEST(Actions, RecoverableDefectsNameTheLenientToggleAndAreListedWhenAccepted) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  const std::string cr = dir.write("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r").string();
+  EXPECT_FALSE(open_mesh(state, cr));
+  EXPECT_NE(state.banner_error.find("Lenient read"), std::string::npos) << state.banner_error;
+  EXPECT_EQ(state.banner_error.find("--lenient"), std::string::npos) << "no CLI wording: " << state.banner_error;
+  state.settings.lenient_read = true;
+  ASSERT_TRUE(open_mesh(state, cr)) << state.banner_error;
+  EXPECT_NE(state.document->load_report.find("lone CR"), std::string::npos) << state.document->load_report;
+  EXPECT_EQ(state.document->stats.faces, 1u);
 }
 
 TEST(Actions, RemeshPreviewGivesMarkersOnTheInput) {

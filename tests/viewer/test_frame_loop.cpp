@@ -222,9 +222,9 @@ TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck)
   std::ifstream config(folder / "config.json");
   const std::string text{std::istreambuf_iterator<char>(config), std::istreambuf_iterator<char>()};
   EXPECT_NE(text.find("a blue monkey"), std::string::npos) << "the applied prompt is recorded";
-  EXPECT_EQ(state_.run.phase(), RunPhase::Stopped);
-  state_.run.resume();
-  ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.phase() == RunPhase::Running; }));
+  EXPECT_EQ(state_.run.phase(), RunPhase::Running) << "writing the folder does not end the run";
+  const std::int64_t written = state_.written_iteration;
+  ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.session()->iteration() > written; }));
 }
 
 }  // namespace

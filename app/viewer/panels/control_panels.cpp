@@ -64,6 +64,11 @@ void MeshPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (ImGui::Button("Open")) open_mesh(state, state.mesh_path_input);
   ImGui::TextDisabled("or drop a mesh file onto the window");
+  ImGui::Checkbox("Lenient read", &state.settings.lenient_read);
+  help_marker(
+      "Accept recoverable file defects (lone CR line ends, unknown OBJ directives, faces with under 3 corners, "
+      "an ascii STL without endsolid, data after the last element) and list each below. Applies to the next "
+      "open.");
   if (!state.settings.recent_meshes.empty() && ImGui::TreeNode("Recent")) {
     for (const std::string& recent : state.settings.recent_meshes) {
       if (ImGui::Selectable(recent.c_str())) {
@@ -78,7 +83,11 @@ void MeshPanel::Draw(AppState& state) {
   ImGui::Text("%zu vertices, %zu faces, %zu components", s.vertices, s.faces, s.components);
   ImGui::Text("%s, genus %ld, %zu boundary loops", s.manifold ? "manifold" : "non-manifold", s.genus, s.boundary_loops);
   ImGui::Text("edge length %.4f .. %.4f (unit box)", s.edge_length.min, s.edge_length.max);
-  if (!state.document->load_report.empty()) ImGui::TextWrapped("repaired: %s", state.document->load_report.c_str());
+  if (!state.document->load_report.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.8f, 0.35f, 1.0f));
+    ImGui::TextWrapped("read with findings: %s", state.document->load_report.c_str());
+    ImGui::PopStyleColor();
+  }
   if (button("Preview remesh pass", !state.run.has_session())) preview_remesh(state);
   help_marker("Markers where one remesh pass would split, collapse and flip the input.");
 }
@@ -139,10 +148,7 @@ void RunPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (button("Stop", phase == RunPhase::Running || phase == RunPhase::Paused)) state.run.stop();
   ImGui::SameLine();
-  if (button("Reset", state.run.has_session() && idle)) {
-    state.run.reset();
-    state.markers.clear();
-  }
+  if (button("Reset", state.run.has_session() && idle)) reset_run(state);
   draw_progress(state);
 }
 
@@ -156,7 +162,14 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) state.pending_screenshot = run_folder(state) / "screenshot.png";
   if (button("Write run folder", state.run.has_session())) write_run_folder(state);
-  help_marker("Stops the run after its iteration and writes meshes, config, log, renders and a checkpoint.");
+  help_marker(
+      "Writes meshes, config, log, renders and a checkpoint after the iteration in flight; the run goes on. "
+      "Opening a mesh, Restart, Reset and closing the window write it first too.");
+  ImGui::SetNextItemWidth(120);
+  if (ImGui::InputInt("Autosave (min)", &state.settings.autosave_minutes))
+    state.settings.autosave_minutes = std::clamp(state.settings.autosave_minutes, 0, 24 * 60);
+  help_marker("A live run's folder is rewritten this often; 0 turns autosave off.");
+  if (state.written_iteration >= 0) ImGui::TextDisabled("folder holds iteration %lld", static_cast<long long>(state.written_iteration));
 }
 
 }  // namespace r3m::viewer

@@ -10,7 +10,7 @@ std::string ReadContext::where(std::size_t line, std::size_t column) const {
 }
 
 void ReadContext::defect(std::size_t line, const std::string& what, const std::string& detail, const char* action) {
-  if (!lenient_) throw ParseError(where(line) + what + detail + " (--lenient accepts it with a warning)");
+  if (!lenient_) throw RecoverableDefectError(where(line) + what + detail);
   for (Defect& d : defects_) {
     if (d.what == what) {
       ++d.count;

@@ -508,7 +508,10 @@ void Session::worker_loop() {
     apply_pending();  // a new iteration budget counts before the check below
     {
       std::unique_lock<std::mutex> lock(control_mutex_);
+      parked_ = true;  // seen by wait_until_parked only if the wait below blocks
+      control_cv_.notify_all();
       control_cv_.wait(lock, [this] { return stop_requested_ || !paused_ || step_requested_; });
+      parked_ = false;
       if (stop_requested_ || opt_->iteration >= config_.iterations) break;
       step_requested_ = false;
     }
@@ -525,7 +528,17 @@ void Session::worker_loop() {
     running_ = false;
     finished_ = opt_->iteration >= config_.iterations;
   }
+  control_cv_.notify_all();
   publish(nullptr, snapshot()->views);  // readers see running = false
+}
+
+void Session::wait_until_parked() {
+  {
+    std::unique_lock<std::mutex> lock(control_mutex_);
+    control_cv_.wait(lock, [this] { return !running_ || parked_; });
+    if (running_) return;
+  }
+  wait();  // ended: its last publish must be done too
 }
 
 Session::RunState Session::run_state() const {

@@ -49,6 +49,13 @@ class ParseError : public InputError {
   using InputError::InputError;
 };
 
+/// A defect a lenient read accepts with a warning (LoadOptions::lenient):
+/// the message says what and where; each frontend adds how to turn it on.
+class RecoverableDefectError : public ParseError {
+ public:
+  using ParseError::ParseError;
+};
+
 /// A mesh without vertices or without faces.
 class EmptyMeshError : public InputError {
  public:

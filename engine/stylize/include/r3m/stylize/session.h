@@ -65,13 +65,17 @@ class Session {
   /// One iteration on the calling thread (not while the worker runs).
   IterationLog step();
 
-  // Worker control; every call returns at once.
+  // Worker control; every call but the two waits returns at once.
   void start();         ///< run until config.iterations or stop(); again after either
   void pause();
   void resume();
   void step_once();     ///< while paused: run exactly one iteration
   void stop();          ///< finish the current iteration, then end the worker
   void wait();          ///< block until the worker has ended
+  /// After pause(): block until the worker waits between iterations (or has
+  /// ended). It stays there until resume(), step_once() or stop(), so the
+  /// caller may read the state meanwhile (save_checkpoint, stylized_mesh).
+  void wait_until_parked();
 
   /// The worker's state now (a snapshot's flags date from its iteration).
   struct RunState {
@@ -129,7 +133,7 @@ class Session {
 
   mutable std::mutex control_mutex_;
   std::condition_variable control_cv_;
-  bool running_ = false, paused_ = false, stop_requested_ = false, step_requested_ = false, finished_ = false;
+  bool running_ = false, paused_ = false, parked_ = false, stop_requested_ = false, step_requested_ = false, finished_ = false;
   std::string error_;  // a worker iteration's exception
   std::vector<std::pair<std::string, std::string>> pending_fields_;
   std::unique_ptr<Guidance> pending_guidance_;
