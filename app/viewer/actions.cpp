@@ -280,10 +280,13 @@ void reset_run(AppState& state) {
   if (save_before_ending(state, "resetting")) forget_run(state);
 }
 
-bool autosave(AppState& state, std::chrono::steady_clock::time_point now) {
+bool autosave_due(const AppState& state, std::chrono::steady_clock::time_point now) {
   const int minutes = state.settings.autosave_minutes;
-  if (minutes <= 0 || !has_unwritten_iterations(state) || now - state.written_at < std::chrono::minutes(minutes))
-    return false;
+  return minutes > 0 && has_unwritten_iterations(state) && now - state.written_at >= std::chrono::minutes(minutes);
+}
+
+bool autosave(AppState& state, std::chrono::steady_clock::time_point now) {
+  if (!autosave_due(state, now)) return false;
   state.written_at = now;  // a failing folder is retried a period later, not every frame
   return write_run_folder(state);
 }

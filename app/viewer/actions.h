@@ -53,8 +53,11 @@ bool export_mesh(AppState& state, const std::filesystem::path& path);
 bool write_run_folder(AppState& state);
 /// Whether the run has iterations its folder does not hold yet.
 bool has_unwritten_iterations(const AppState& state);
-/// Once per frame: rewrites a live run's folder every
-/// settings.autosave_minutes. Returns whether it wrote.
+/// Whether the run has unwritten iterations and its folder was last written
+/// (or tried) settings.autosave_minutes ago.
+bool autosave_due(const AppState& state,
+                  std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
+/// Once per frame: writes the run folder when autosave_due. Returns whether it wrote.
 bool autosave(AppState& state, std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
 
 /// Markers of one remesh pass of the input (before any run).

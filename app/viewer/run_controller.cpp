@@ -16,13 +16,6 @@ bool ready(const std::future<T>& f) {
   return f.valid() && f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
 }
 
-std::string describe(const IterationLog& log) {
-  char line[160];
-  std::snprintf(line, sizeof line, "iteration %lld  loss %.4f  %zu vertices%s", static_cast<long long>(log.iteration),
-                log.loss, log.vertices, log.skipped ? "  (non-finite: step skipped)" : "");
-  return line;
-}
-
 }  // namespace
 
 const char* phase_name(RunPhase phase) {
@@ -66,10 +59,9 @@ void RunController::start(const Mesh& input, const StylizeConfig& config) {
   reset();
   starting_ = true;
   start_job_ = std::async(std::launch::async, [this, input, config]() {
-    auto session = std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
-    session->on_iteration(
-        [this](const IterationLog& log) { log.skipped ? log_.warning(describe(log)) : log_.info(describe(log)); });
-    return session;
+    // No log line per iteration: the plots show them, and the Log panel keeps
+    // to events (a skipped iteration is one: poll() reports it).
+    return std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
   });
 }
 
@@ -122,6 +114,8 @@ std::string RunController::newly_skipped() {
   return "iteration " + std::to_string(iteration) +
          ": non-finite loss or gradient (NaN); the step was skipped and the learning rate halved";
 }
+
+bool RunController::job_ready() const { return ready(start_job_) || ready(guidance_job_); }
 
 void RunController::pause() {
   if (session_) session_->pause();

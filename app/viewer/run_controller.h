@@ -42,6 +42,8 @@ class RunController {
   /// Once per frame: installs finished jobs. Returns an error line when a
   /// job or the worker failed since the last call ("" otherwise).
   std::string poll();
+  /// Whether a background job has finished and poll() would install it.
+  bool job_ready() const;
 
   void pause();
   void resume();  ///< also continues a stopped or extended run

@@ -285,6 +285,18 @@ DrawOptions Viewer::draw_options() const {
   return o;
 }
 
+bool Viewer::needs_frame(bool input) {
+  if (input) settle_frames_ = kSettleFrames;
+  if (settle_frames_ > 0) return true;
+  const bool pending = !state_.pending_open.empty() || !state_.pending_screenshot.empty() || state_.closing ||
+                       state_.quit_requested;
+  const bool moved = state_.run.job_ready() || state_.run.phase() != drawn_phase_ ||
+                     state_.current_snapshot() != uploaded_ || state_.log.version() != drawn_log_version_ ||
+                     state_.banner_error != drawn_banner_;
+  if (pending || moved) settle_frames_ = kSettleFrames;
+  return pending || moved || state_.download.active() || autosave_due(state_);
+}
+
 void Viewer::frame(int fb_width, int fb_height) {
   if (const std::string error = state_.run.poll(); !error.empty()) state_.banner_error = error;
   std::string download_error;
@@ -311,6 +323,10 @@ void Viewer::frame(int fb_width, int fb_height) {
   const float aspect = static_cast<float>(vp.width) / static_cast<float>(std::max(vp.height, 1));
   mesh_renderer_.draw(state_.camera.view_projection(aspect), vp, draw_options());
   imgui_renderer_.render(ImGui::GetDrawData());
+  settle_frames_ = std::max(settle_frames_ - 1, 0);
+  drawn_phase_ = state_.run.phase();
+  drawn_log_version_ = state_.log.version();
+  drawn_banner_ = state_.banner_error;
   if (!state_.pending_screenshot.empty()) {
     const auto path = std::exchange(state_.pending_screenshot, {});
     try {

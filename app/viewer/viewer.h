@@ -46,6 +46,12 @@ class Viewer {
   /// pixels; ImGui's io.DisplaySize is the window size in points).
   void frame(int fb_width, int fb_height);
 
+  /// Whether a frame now would show anything new: `input` arrived (or did
+  /// within the last few frames, which ImGui needs to settle hover and
+  /// focus), the run or a background job moved on, or something animates.
+  /// The window waits otherwise: an idle viewer leaves the CPU to the run.
+  bool needs_frame(bool input);
+
   /// Frames drawn so far.
   std::int64_t frames() const { return frames_; }
   /// The iteration of the snapshot on the GPU (-1 before the first upload).
@@ -84,6 +90,12 @@ class Viewer {
   using MarkerKey = std::tuple<std::int64_t, std::size_t, const Snapshot*, bool, bool, bool, bool, int, bool>;
   MarkerKey uploaded_markers_{};
   std::int64_t frames_ = 0, shown_iteration_ = -1;
+  // What the last frame showed, for needs_frame().
+  static constexpr int kSettleFrames = 3;
+  int settle_frames_ = kSettleFrames;
+  RunPhase drawn_phase_ = RunPhase::Idle;
+  std::size_t drawn_log_version_ = 0;
+  std::string drawn_banner_;
   float scale_ = 1.0f;  // framebuffer pixels per ImGui point
   float heat_min_ = 0.0f, heat_max_ = 1.0f, auto_min_ = 0.0f, auto_max_ = 1.0f;
 };

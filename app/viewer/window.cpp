@@ -21,9 +21,32 @@ namespace {
 
 GlProc glfw_proc(const char* name) { return reinterpret_cast<GlProc>(glfwGetProcAddress(name)); }
 
+// The window's user pointer: where input callbacks leave their news.
+struct WindowInput {
+  AppState* state = nullptr;
+  bool arrived = false;  ///< any input since the last frame
+};
+
+WindowInput& input_of(GLFWwindow* window) { return *static_cast<WindowInput*>(glfwGetWindowUserPointer(window)); }
+
 void on_drop(GLFWwindow* window, int count, const char** paths) {
-  auto* state = static_cast<AppState*>(glfwGetWindowUserPointer(window));
-  if (count > 0) state->pending_open = paths[0];  // opened by the next frame, on the UI thread
+  input_of(window).arrived = true;
+  if (count > 0) input_of(window).state->pending_open = paths[0];  // opened by the next frame, on the UI thread
+}
+
+// Every event that can change what the window shows marks input; installed
+// before ImGui's backend, which chains its own callbacks to these.
+void track_input(GLFWwindow* window) {
+  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double, double) { input_of(w).arrived = true; });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int, int, int) { input_of(w).arrived = true; });
+  glfwSetScrollCallback(window, [](GLFWwindow* w, double, double) { input_of(w).arrived = true; });
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int, int, int, int) { input_of(w).arrived = true; });
+  glfwSetCharCallback(window, [](GLFWwindow* w, unsigned int) { input_of(w).arrived = true; });
+  glfwSetCursorEnterCallback(window, [](GLFWwindow* w, int) { input_of(w).arrived = true; });
+  glfwSetWindowFocusCallback(window, [](GLFWwindow* w, int) { input_of(w).arrived = true; });
+  glfwSetFramebufferSizeCallback(window, [](GLFWwindow* w, int, int) { input_of(w).arrived = true; });
+  glfwSetWindowRefreshCallback(window, [](GLFWwindow* w) { input_of(w).arrived = true; });
+  glfwSetDropCallback(window, on_drop);
 }
 
 // GLFW's lifetime and the window as one object, so every exit path cleans up.
@@ -68,7 +91,7 @@ struct FramebufferSize {
 
 // One frame: the window's input into ImGui, then the viewer's frame.
 FramebufferSize draw_frame(GLFWwindow* window, Viewer& viewer) {
-  glfwPollEvents();
+  input_of(window).arrived = false;
   ImGui_ImplGlfw_NewFrame();
   FramebufferSize size;
   glfwGetFramebufferSize(window, &size.width, &size.height);
@@ -95,6 +118,7 @@ void finish_iteration(GLFWwindow* window, Viewer& viewer, AppState& state) {
   state.run.stop();
   auto frame_start = std::chrono::steady_clock::now();
   while (state.run.phase() == RunPhase::Running || state.run.phase() == RunPhase::Paused) {
+    glfwPollEvents();
     draw_frame(window, viewer);
     present(window, frame_start);
   }
@@ -110,9 +134,10 @@ int run_window(AppState& state, const LaunchOptions& options) {
   const std::string ini = (state.options.settings_dir / "imgui.ini").string();
   ImGui::GetIO().IniFilename = state.options.persist ? ini.c_str() : nullptr;
   if (state.options.persist) std::filesystem::create_directories(state.options.settings_dir);
+  WindowInput input{&state};
+  glfwSetWindowUserPointer(glfw.window, &input);
+  track_input(glfw.window);
   ImGui_ImplGlfw_InitForOther(glfw.window, true);
-  glfwSetWindowUserPointer(glfw.window, &state);
-  glfwSetDropCallback(glfw.window, on_drop);
   int status = 0;
   {
     Viewer viewer(gl, state);
@@ -121,6 +146,10 @@ int run_window(AppState& state, const LaunchOptions& options) {
     std::signal(SIGINT, [](int) { interrupted() = true; });
     std::signal(SIGTERM, [](int) { interrupted() = true; });
     while (!glfwWindowShouldClose(glfw.window) && !state.quit_requested && !interrupted()) {
+      // Idle: wake 20 times a second to look at the run, draw only when
+      // something changed (a screenshot run draws every frame).
+      glfwWaitEventsTimeout(viewer.needs_frame(false) ? 0.0 : 0.05);
+      if (!shooting && !viewer.needs_frame(input.arrived)) continue;
       const FramebufferSize size = draw_frame(glfw.window, viewer);
       if (shooting && screenshot_ready(state, options, viewer.frames())) {
         write_rgb_png(options.window_screenshot, read_pixels_rgb(gl, size.width, size.height), size.width, size.height);

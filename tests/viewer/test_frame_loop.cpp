@@ -175,6 +175,44 @@ TEST_F(FrameLoop, ViewportInputOrbitsZoomsFramesAndUndoesWhilePanelsKeepTheMouse
   EXPECT_DOUBLE_EQ(state_.config.radius, 1.5) << "Ctrl+Z undoes the edit";
 }
 
+// The window's policy (window.cpp): a frame only when needs_frame says so.
+// Two seconds of 60 Hz ticks without input draw only the frames ImGui needs
+// to settle (the window used to draw all 120); input and new snapshots draw.
+TEST_F(FrameLoop, AnIdleViewerDrawsNothingUntilInputOrTheRunMovesOn) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  Viewer viewer(context_.gl(), state_);
+  auto ticks = [&](int n, bool input) {
+    int drawn = 0;
+    for (int i = 0; i < n; ++i) {
+      if (viewer.needs_frame(input && i == 0)) {
+        viewer.frame(kWidth, kHeight);
+        ++drawn;
+      }
+    }
+    return drawn;
+  };
+  const int opening = ticks(120, false);
+  EXPECT_GE(opening, 1) << "the opened mesh is drawn";
+  EXPECT_LE(opening, 4);
+  EXPECT_EQ(ticks(120, false), 0) << "idle: no frames";
+  const int after_input = ticks(120, true);
+  EXPECT_GE(after_input, 1);
+  EXPECT_LE(after_input, 4) << "input draws a frame and a few to settle";
+
+  start_run(state_);
+  ASSERT_TRUE(state_.banner_error.empty()) << state_.banner_error;
+  const auto end = Clock::now() + std::chrono::seconds(180);
+  while (viewer.shown_iteration() < 3 && Clock::now() < end) {
+    ticks(1, false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GE(viewer.shown_iteration(), 3) << "new snapshots draw frames without input";
+  state_.run.pause();
+  state_.run.session()->wait_until_parked();
+  ticks(10, false);  // the last snapshot and the phase change
+  EXPECT_EQ(ticks(120, false), 0) << "paused: no frames";
+}
+
 TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck) {
   ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
   Viewer viewer(context_.gl(), state_);
