@@ -176,8 +176,10 @@ std::string field_value(const AppState& state, const std::string& field) {
   return value_at(json::parse(config_to_json(state.config)), field);
 }
 
-std::map<std::string, std::string> field_values(const AppState& state) {
-  const json config = json::parse(config_to_json(state.config));
+std::map<std::string, std::string> field_values(const AppState& state) { return config_values(state.config); }
+
+std::map<std::string, std::string> config_values(const StylizeConfig& c) {
+  const json config = json::parse(config_to_json(c));
   std::map<std::string, std::string> values;
   for (const std::string& field : config_field_names()) values.emplace(field, value_at(config, field));
   return values;
@@ -195,6 +197,7 @@ bool edit_field(AppState& state, const std::string& field, const std::string& js
   }
   if (record_undo) state.undo.record({field, before, field_value(state, field)});
   if (restart && state.run.has_session()) state.log.warning(field + " takes effect when the run is started again");
+  state.banner_error.clear();  // e.g. the error of the value typed before this one
   return restart;
 }
 

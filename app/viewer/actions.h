@@ -39,6 +39,7 @@ std::string field_value(const AppState& state, const std::string& field);
 /// Every field's JSON value by dotted name, from one serialization of the
 /// config (what a panel drawing all fields each frame wants).
 std::map<std::string, std::string> field_values(const AppState& state);
+std::map<std::string, std::string> config_values(const StylizeConfig& config);
 void undo(AppState& state);
 void redo(AppState& state);
 

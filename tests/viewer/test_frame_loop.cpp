@@ -213,6 +213,51 @@ TEST_F(FrameLoop, AnIdleViewerDrawsNothingUntilInputOrTheRunMovesOn) {
   EXPECT_EQ(ticks(120, false), 0) << "paused: no frames";
 }
 
+// Ctrl+click on a slider types a value: the keystrokes on the way ("0",
+// "0.", "0.2") never reach the config; Enter applies "0.25" once.
+TEST_F(FrameLoop, TypedValuesApplyOnEnterNotPerKeystroke) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  ImGuiIO& io = ImGui::GetIO();
+  unsigned char* pixels = nullptr;
+  int w = 0, h = 0;
+  io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);  // no renderer here: build the atlas
+  io.KeyMap[ImGuiKey_Enter] = 13;
+  HyperparametersPanel panel;
+  auto frame = [&] {
+    ImGui::NewFrame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImVec2(700, 600));
+    ImGui::Begin("hyperparameters");
+    panel.Draw(state_);
+    ImGui::End();
+    ImGui::Render();
+  };
+  frame();
+  const double before = state_.config.image_weight;
+  ASSERT_NE(before, 0.25);
+  io.MousePos = panel.widget_center("image_weight");
+  ASSERT_GT(io.MousePos.x, 0) << "the Guidance group is open at first";
+  io.KeyCtrl = true;
+  io.MouseDown[0] = true;
+  frame();
+  io.MouseDown[0] = false;
+  io.KeyCtrl = false;
+  frame();
+  for (const char c : std::string("0.25")) {
+    io.AddInputCharacter(static_cast<unsigned int>(c));
+    frame();
+    EXPECT_EQ(state_.config.image_weight, before) << "after typing '" << c << "'";
+  }
+  io.KeysDown[13] = true;
+  frame();
+  io.KeysDown[13] = false;
+  frame();
+  EXPECT_DOUBLE_EQ(state_.config.image_weight, 0.25);
+  EXPECT_TRUE(state_.undo.can_undo());
+  undo(state_);
+  EXPECT_EQ(state_.config.image_weight, before) << "one undo step for the typed value";
+}
+
 TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck) {
   ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
   Viewer viewer(context_.gl(), state_);

@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
+#include <imgui_internal.h>  // TempInputIsActive: is a slider being typed into?
 #include <nlohmann/json.hpp>
 
 #include "actions.h"
@@ -46,17 +48,19 @@ bool number_widget(const char* label, const ConfigFieldInfo& info, json& value) 
 
 }  // namespace
 
-void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, const std::string& current) {
+void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, const std::string& current,
+                                 const std::string& running) {
   const std::string& name = info.name;
   json value = json::parse(current);
   const std::string label = name.substr(name.find('.') == std::string::npos ? 0 : name.find('.') + 1);
-  bool changed = false, instant = false;  // instant widgets record their own undo step
+  bool changed = false, instant = false, text_entry = false;  // instant widgets record their own undo step
   if (value.is_boolean()) {
     bool v = value.get<bool>();
     changed = instant = ImGui::Checkbox(label.c_str(), &v);
     value = v;
   } else if (value.is_number()) {
     changed = number_widget(label.c_str(), info, value);
+    text_entry = !info.range || ImGui::TempInputIsActive(ImGui::GetItemID());
   } else if (value.is_array() && value.size() == 3) {
     float rgb[3] = {value[0].get<float>(), value[1].get<float>(), value[2].get<float>()};
     changed = ImGui::ColorEdit3(label.c_str(), rgb, ImGuiColorEditFlags_NoInputs);
@@ -73,13 +77,40 @@ void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, c
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", name.c_str(), info.description.c_str());
   if (ImGui::IsItemActivated()) before_ = current;
-  if (changed) edit_field(state, name, value.dump(), instant);
-  if (!instant && ImGui::IsItemDeactivatedAfterEdit()) state.undo.record({name, before_, field_value(state, name)});
-  if (field_needs_restart(name)) {
-    ImGui::SameLine();
-    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "restart");
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("takes effect when a run starts");
+  centers_[name] = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
+                          0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+  // Typed text applies on Enter or focus loss ("5" on the way to "5e-4"
+  // must not reach the run); drags and clicks apply at once.
+  if (changed && text_entry) {
+    typed_[name] = value.dump();
+  } else if (changed) {
+    typed_.erase(name);
+    edit_field(state, name, value.dump(), instant);
   }
+  if (const auto typed = typed_.find(name); typed != typed_.end() && !ImGui::IsItemActive()) {
+    edit_field(state, name, typed->second, false);
+    typed_.erase(typed);
+  }
+  if (!instant && ImGui::IsItemDeactivatedAfterEdit()) state.undo.record({name, before_, field_value(state, name)});
+  if (field_needs_restart(name)) restart_note(state, current, running);
+}
+
+// A restart-only field: its note, or an action once the edit differs from
+// what the live run uses.
+void HyperparametersPanel::restart_note(AppState& state, const std::string& current, const std::string& running) {
+  ImGui::SameLine();
+  if (state.run.has_session() && !running.empty() && running != current) {
+    if (ImGui::SmallButton("Restart to apply")) restart_requested_ = true;  // after the panel: Restart ends this run
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("the live run uses %s; Restart writes it first", running.c_str());
+    return;
+  }
+  ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "restart");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("takes effect when a run starts");
+}
+
+ImVec2 HyperparametersPanel::widget_center(const std::string& field) const {
+  const auto it = centers_.find(field);
+  return it == centers_.end() ? ImVec2(-1, -1) : it->second;
 }
 
 void HyperparametersPanel::Draw(AppState& state) {
@@ -90,13 +121,15 @@ void HyperparametersPanel::Draw(AppState& state) {
     }
   }
   const std::map<std::string, std::string> values = field_values(state);
+  std::map<std::string, std::string> running;  // the live run's values, for "Restart to apply"
+  if (state.run.has_session()) running = config_values(state.run.session()->config());
   for (auto first = fields_.begin(); first != fields_.end();) {
     const auto last = std::find_if(first, fields_.end(), [&](const ConfigFieldInfo& f) { return f.group != first->group; });
     if (ImGui::TreeNodeEx(first->group.c_str(), first == fields_.begin() ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
       ImGui::PushItemWidth(-170);
       for (auto f = first; f != last; ++f) {
         ImGui::PushID(f->name.c_str());
-        field(state, *f, values.at(f->name));
+        field(state, *f, values.at(f->name), running.count(f->name) ? running.at(f->name) : "");
         ImGui::PopID();
       }
       ImGui::PopItemWidth();
@@ -104,6 +137,7 @@ void HyperparametersPanel::Draw(AppState& state) {
     }
     first = last;
   }
+  if (std::exchange(restart_requested_, false)) start_run(state);
 }
 
 }  // namespace r3m::viewer

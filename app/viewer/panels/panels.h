@@ -2,6 +2,7 @@
 /// The viewer's panels: each a struct with Draw() over the one AppState.
 /// They read state, draw widgets and call actions.h; none owns run state.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -35,14 +36,21 @@ struct DisplayPanel {
   float shown_min = 0.0f, shown_max = 1.0f;
 };
 
-/// Every StylizeConfig field, applied live; restart-only fields marked.
+/// Every StylizeConfig field, applied live (typed values on Enter or focus
+/// loss); restart-only fields marked, with "Restart to apply" once edited.
 struct HyperparametersPanel {
   void Draw(AppState& state);
+  /// Where a field's widget was last drawn (screen points; -1 if never).
+  ImVec2 widget_center(const std::string& field) const;
 
  private:
-  void field(AppState& state, const ConfigFieldInfo& info, const std::string& current);
+  void field(AppState& state, const ConfigFieldInfo& info, const std::string& current, const std::string& running);
+  void restart_note(AppState& state, const std::string& current, const std::string& running);
   std::vector<ConfigFieldInfo> fields_;  // config_fields() less the guidance inputs, filled on the first Draw
   std::string before_;  // JSON value when the active widget was grabbed (one undo step per drag)
+  std::map<std::string, std::string> typed_;  // text typed into a field, applied when it loses focus
+  std::map<std::string, ImVec2> centers_;
+  bool restart_requested_ = false;
 };
 
 /// Loss per term, E_a and vertex count over the iterations.
