@@ -114,28 +114,42 @@ bool clip_missing(const AppState& state) {
   return !clip_paths(config).exist();
 }
 
+UsableGuidance usable_guidance(const AppState& state) {
+  UsableGuidance u;
+  u.config = run_config(state);
+  const bool prompts = !u.config.prompts.empty() || !u.config.image_prompt.empty();
+  const bool target = !u.config.target_mesh.empty();
+  if (!prompts && !target) {
+    u.error = "write a prompt, or choose an image prompt or a target mesh (Prompt panel)";
+  } else if (prompts && !clip_paths(u.config).exist()) {
+    if (target) {
+      u.config.prompts.clear();
+      u.config.image_prompt.clear();
+      u.prompts_ignored = true;
+    } else {
+      u.error = "text and image prompts need CLIP weights '" + clip_paths(u.config).weights.string() +
+                "': download ViT-B/32 (banner above), choose a weights file (Prompt panel > CLIP model), or set a "
+                "target mesh";
+    }
+  }
+  return u;
+}
+
 void start_run(AppState& state) {
   if (!state.document) return report_error(state, "open a mesh first (Mesh panel, or drop a file on the window)");
-  const StylizeConfig config = run_config(state);
-  const ClipPaths clip = clip_paths(config);
-  if (needs_clip(config) && !clip.exist() && config.target_mesh.empty()) {
-    return report_error(state, "CLIP weights '" + clip.weights.string() +
-                                   "' not found: download them (banner above) or set a target mesh");
-  }
+  const UsableGuidance guidance = usable_guidance(state);
+  if (!guidance.error.empty()) return report_error(state, guidance.error);
+  const StylizeConfig& usable = guidance.config;
   try {
-    validate(config);
+    validate(usable);
   } catch (const std::exception& e) {
     return report_error(state, e.what());
-  }
-  StylizeConfig usable = config;
-  if (!clip.exist()) {  // offline: the target mesh guides alone
-    usable.prompts.clear();
-    usable.image_prompt.clear();
   }
   if (!save_before_ending(state, "restarting")) return;
   forget_run(state);
   state.banner_error.clear();
   state.run.start(state.document->input, usable);
+  state.prompt.mark_applied();
   if (!state.prompt.text.empty()) state.prompt.history.insert(state.prompt.history.begin(), state.prompt.text);
   state.settings.prompt = state.prompt.text;
   state.settings.image_prompt = state.prompt.image;
@@ -151,10 +165,18 @@ void apply_prompt(AppState& state, bool record_undo) {
     history.insert(history.begin(), state.prompt.text);
   }
   if (!state.run.has_session()) return;
-  const StylizeConfig config = run_config(state);
+  const UsableGuidance guidance = usable_guidance(state);
+  if (!guidance.error.empty()) return report_error(state, guidance.error);
+  const StylizeConfig& c = guidance.config;
   try {
-    state.run.set_field("prompts", prompts_json(config.prompts));  // recorded in the run's config.json
-    state.run.apply_guidance(config);
+    // The run's config.json then names the guidance in force, and log.jsonl when it changed.
+    state.run.set_field("prompts", prompts_json(c.prompts));
+    for (const auto& [field, value] : {std::pair{"image_prompt", c.image_prompt}, {"target_mesh", c.target_mesh},
+                                       {"model", c.model}, {"vocab", c.vocab}}) {
+      state.run.set_field(field, json(value).dump());
+    }
+    state.run.apply_guidance(c);
+    state.prompt.mark_applied();
   } catch (const std::exception& e) {
     report_error(state, e.what());
   }
@@ -234,7 +256,11 @@ fs::path run_folder(AppState& state) {
     char stamp[32];
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
     const std::string stem = state.document ? fs::path(state.document->path).stem().string() : "run";
-    state.run_folder = (fs::path(state.settings.output_root) / (stem + "-" + stamp)).string();
+    // Runs started within one second must not share (and overwrite) a folder.
+    const fs::path base = fs::path(state.settings.output_root) / (stem + "-" + stamp);
+    fs::path folder = base;
+    for (int n = 2; fs::exists(folder); ++n) folder = base.string() + "-" + std::to_string(n);
+    state.run_folder = folder.string();
   }
   return state.run_folder;
 }

@@ -23,6 +23,17 @@ StylizeConfig run_config(const AppState& state);
 /// Whether CLIP files are needed but missing (the download banner).
 bool clip_missing(const AppState& state);
 
+/// The guidance Start and Apply use, by one rule: prompts need CLIP
+/// weights; without them a target mesh guides alone and the prompts are
+/// ignored (prompts_ignored, shown in the Prompt panel). `error` says what
+/// is missing when nothing can guide.
+struct UsableGuidance {
+  StylizeConfig config;
+  std::string error;
+  bool prompts_ignored = false;
+};
+UsableGuidance usable_guidance(const AppState& state);
+
 /// Starts a run; a run with unwritten iterations is written first.
 void start_run(AppState& state);
 /// Drops the run after writing its unwritten iterations (Reset).

@@ -54,6 +54,14 @@ struct PromptState {
   std::string image;                 ///< image prompt path
   std::string target;                ///< target mesh path (guidance without CLIP)
   std::vector<std::string> history;  ///< applied prompts, newest first
+  /// What the live run was last given (Start or Apply): text, image, target.
+  std::string applied_text, applied_image, applied_target;
+  bool edited() const { return text != applied_text || image != applied_image || target != applied_target; }
+  void mark_applied() {
+    applied_text = text;
+    applied_image = image;
+    applied_target = target;
+  }
 };
 
 /// How the viewer was opened (from the command line).

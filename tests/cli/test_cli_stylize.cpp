@@ -51,7 +51,9 @@ TEST(CliStylize, TargetRunWritesEveryOutputAndResumes) {
 
   r = run_cli("stylize --resume '" + out + "' --iters 5 --out '" + out + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(count_lines(testing::slurp(dir / "run" / "log.jsonl")), 5) << "history continues";
+  const std::string resumed = testing::slurp(dir / "run" / "log.jsonl");
+  EXPECT_EQ(count_lines(resumed), 6) << "history continues: 5 iterations and the budget change";
+  EXPECT_NE(resumed.find(R"({"after_iteration":3,"event":"iterations","value":5})"), std::string::npos) << resumed;
 }
 
 TEST(CliStylize, BadUsageExits2WithOneLineAndWritesNothing) {

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <limits>
 #include <thread>
 
@@ -193,7 +195,7 @@ TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {
     if (const std::string e = state.run.poll(); !e.empty()) state.banner_error = e;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  EXPECT_NE(state.banner_error.find("give a guidance"), std::string::npos) << state.banner_error;
+  EXPECT_NE(state.banner_error.find("write a prompt"), std::string::npos) << state.banner_error;
 }
 
 // A small run with target-mesh guidance (no CLIP): an icosphere towards the cube.
@@ -318,6 +320,51 @@ TEST(Actions, EndingALiveRunWritesItFirstAndWritingKeepsItGoing) {
   ASSERT_EQ(folders.size(), 2u) << "the restarted run got its own folder first";
   const std::filesystem::path second = folders[0] == first ? folders[1] : folders[0];
   EXPECT_GE(log_lines(second), static_cast<std::size_t>(second_live));
+  state.run.reset();
+}
+
+// Offline (no CLIP weights) with a prompt and a target: Start and Apply
+// follow one rule (the target guides, the prompt is ignored and the panel
+// says so); the run folder's config.json names the guidance in force at the
+// end and log.jsonl has a line for each live change.
+TEST(Actions, StartAndApplyShareOneGuidanceRuleAndTheRunFolderRecordsLiveChanges) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  state.settings.output_root = (dir.path() / "runs").string();
+  state.settings.model = (dir.path() / "no-weights.pt").string();
+  state.prompt.text = "a golden ball";
+  ASSERT_TRUE(start_target_run(state, 100000));
+  state.prompt.text = "a golden ball";  // start_target_run clears it
+  EXPECT_TRUE(usable_guidance(state).prompts_ignored);
+  ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) >= 1; }));
+  const std::string sphere = std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj";
+  state.prompt.target = sphere;
+  EXPECT_TRUE(state.prompt.edited());
+  apply_prompt(state);
+  EXPECT_TRUE(state.banner_error.empty()) << state.banner_error;
+  EXPECT_FALSE(state.prompt.edited());
+  ASSERT_TRUE(poll_until(state, [&] { return !state.run.job_ready() && iteration_of(state) >= 3; }));
+  ASSERT_TRUE(poll_until(state, [&] {
+    const auto events = state.run.session()->events();
+    return !events.empty() && events.back().field == "guidance";
+  }));
+  ASSERT_TRUE(write_run_folder(state)) << state.banner_error;
+  std::ifstream config_file(std::filesystem::path(state.run_folder) / "config.json");
+  const nlohmann::json config = nlohmann::json::parse(config_file);
+  EXPECT_EQ(config["target_mesh"], sphere) << "the replaced target is not what config.json names";
+  EXPECT_TRUE(config["prompts"].empty()) << "the ignored prompt is not in force";
+  EXPECT_EQ(config["model"], state.settings.model);
+  std::ifstream log(std::filesystem::path(state.run_folder) / "log.jsonl");
+  std::vector<std::string> events;
+  for (std::string line; std::getline(log, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j.contains("event")) {
+      events.push_back(j["event"]);
+      EXPECT_GE(j["after_iteration"].get<int>(), 1) << line;
+    }
+  }
+  EXPECT_NE(std::find(events.begin(), events.end(), "target_mesh"), events.end());
+  EXPECT_EQ(events.back(), "guidance");
   state.run.reset();
 }
 

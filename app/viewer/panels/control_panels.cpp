@@ -34,6 +34,9 @@ void PromptPanel::Draw(AppState& state) {
   PromptState& p = state.prompt;
   ImGui::TextUnformatted("Prompt (one per line)");
   ImGui::InputTextMultiline("##prompt", &p.text, ImVec2(-1, ImGui::GetTextLineHeight() * 3.5f));
+  if (usable_guidance(state).prompts_ignored) {
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "prompt ignored: no CLIP weights (the target guides alone)");
+  }
   const bool ctrl_enter =
       ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
   ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
@@ -42,7 +45,11 @@ void PromptPanel::Draw(AppState& state) {
   const bool running = state.run.has_session();
   if (button(running ? "Apply to run" : "Apply", true) || ctrl_enter) apply_prompt(state);
   ImGui::SameLine();
-  ImGui::TextDisabled(running ? "applied at the next iteration" : "used when the run starts");
+  if (running && p.edited()) {
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "edited, not applied");
+  } else {
+    ImGui::TextDisabled(running ? "the run uses these" : "used when the run starts");
+  }
   if (!p.history.empty() && ImGui::TreeNode("History")) {
     for (std::size_t i = 0; i < p.history.size() && i < 10; ++i) {
       ImGui::PushID(static_cast<int>(i));

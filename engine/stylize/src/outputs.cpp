@@ -15,15 +15,32 @@
 
 namespace r3m {
 
-std::string log_jsonl(const IterationHistory& history) {
+namespace {
+
+std::string event_line(const RunEvent& e) {
+  nlohmann::json value = e.value;
+  if (e.field != "guidance") value = nlohmann::json::parse(e.value, nullptr, /*allow_exceptions=*/false);
+  return nlohmann::json{{"event", e.field}, {"after_iteration", e.after_iteration}, {"value", value}}.dump() + "\n";
+}
+
+}  // namespace
+
+std::string log_jsonl(const IterationHistory& history, const std::vector<RunEvent>& events) {
   std::string out;
+  auto event = events.begin();
+  auto events_until = [&](int64_t iteration) {
+    for (; event != events.end() && event->after_iteration <= iteration; ++event) out += event_line(*event);
+  };
+  events_until(0);
   for (const IterationLog& log : history) {
     nlohmann::json j = {{"iteration", log.iteration}, {"loss", log.loss},       {"lambda", log.lambda},
                         {"lr", log.learning_rate},    {"vertices", log.vertices}, {"faces", log.faces},
                         {"skipped", log.skipped},     {"seconds", log.seconds}};
     for (const auto& [name, value] : log.terms) j[name] = value;
     out += j.dump() + "\n";
+    events_until(log.iteration);
   }
+  for (; event != events.end(); ++event) out += event_line(*event);
   return out;
 }
 
@@ -34,6 +51,7 @@ std::vector<IterationLog> parse_log_jsonl(const std::string& text) {
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
     const auto j = nlohmann::json::parse(line);
+    if (j.contains("event")) continue;
     IterationLog log;
     log.iteration = j.at("iteration");
     log.loss = j.at("loss");
@@ -70,7 +88,7 @@ void write_outputs(const Session& session, const std::filesystem::path& dir) {
   save_mesh(base, dir / "base.obj");
   save_mesh(base, dir / "base.ply");
   write_file_atomically(dir / "config.json", config_to_json(session.config()) + "\n");
-  write_file_atomically(dir / "log.jsonl", log_jsonl(snap->history));
+  write_file_atomically(dir / "log.jsonl", log_jsonl(snap->history, session.events()));
   write_view_grid(*snap, session.config(), dir / "renders" / "final.png");
 }
 

@@ -595,9 +595,20 @@ void Session::set_guidance(std::unique_ptr<Guidance> guidance) {
 
 void Session::apply_pending() {
   std::lock_guard<std::mutex> lock(control_mutex_);
-  for (const auto& [field, value] : pending_fields_) set_config_field(config_, field, value);
+  for (const auto& [field, value] : pending_fields_) {
+    set_config_field(config_, field, value);
+    events_.push_back({opt_->iteration, field, value});
+  }
   pending_fields_.clear();
-  if (pending_guidance_) opt_->guidance = std::move(pending_guidance_);
+  if (pending_guidance_) {
+    events_.push_back({opt_->iteration, "guidance", pending_guidance_->describe()});
+    opt_->guidance = std::move(pending_guidance_);
+  }
+}
+
+std::vector<RunEvent> Session::events() const {
+  std::lock_guard<std::mutex> lock(control_mutex_);
+  return events_;
 }
 
 // ---------------------------------------------------------------------------

@@ -29,6 +29,14 @@ struct IterationLog {
   bool skipped = false;  ///< non-finite loss or gradient: no step taken
 };
 
+/// A change made to a live run (a field or the guidance), in force from
+/// iteration after_iteration + 1 on: what a replay of the run needs.
+struct RunEvent {
+  int64_t after_iteration = 0;
+  std::string field;  ///< dotted config field, or "guidance"
+  std::string value;  ///< the field's JSON value, or the new guidance's description
+};
+
 /// An append-only sequence of IterationLog. Copies share storage: a copy is
 /// a pointer and a length, and sees exactly the entries that existed when it
 /// was made. push_back never moves or changes an entry; after a copy was

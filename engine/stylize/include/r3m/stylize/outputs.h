@@ -9,17 +9,19 @@
 
 namespace r3m {
 
-/// One JSON object per line, one line per iteration.
-std::string log_jsonl(const IterationHistory& history);
+/// One JSON object per line, one line per iteration; each event as a line
+/// {"event": field, "after_iteration": n, "value": ...} after iteration n.
+std::string log_jsonl(const IterationHistory& history, const std::vector<RunEvent>& events = {});
 
-/// Parses what log_jsonl wrote.
+/// Parses the iterations of what log_jsonl wrote (event lines are skipped).
 std::vector<IterationLog> parse_log_jsonl(const std::string& text);
 
 /// Renders the stylized mesh of `snapshot` from `n_views` front views (seeded)
 /// and tiles them into one [3, size, n_views * size] image, written as PNG.
 void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path);
 
-/// Writes mesh.obj/.ply (stylized), base.obj/.ply, config.json, log.jsonl and
+/// Writes mesh.obj/.ply (stylized), base.obj/.ply, config.json (the settings
+/// in force now), log.jsonl (with the session's events) and
 /// renders/final.png into `dir` (created if missing).
 void write_outputs(const Session& session, const std::filesystem::path& dir);
 

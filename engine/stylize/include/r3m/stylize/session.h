@@ -91,6 +91,10 @@ class Session {
   /// Replaces the guidance before the next iteration (a new prompt).
   void set_guidance(std::unique_ptr<Guidance> guidance);
 
+  /// Every set_field and set_guidance so far, at the iteration it took
+  /// effect, oldest first (log.jsonl records them).
+  std::vector<RunEvent> events() const;
+
   /// The latest snapshot (never null after construction).
   std::shared_ptr<const Snapshot> snapshot() const;
 
@@ -136,6 +140,7 @@ class Session {
   bool running_ = false, paused_ = false, parked_ = false, stop_requested_ = false, step_requested_ = false, finished_ = false;
   std::string error_;  // a worker iteration's exception
   std::vector<std::pair<std::string, std::string>> pending_fields_;
+  std::vector<RunEvent> events_;
   std::unique_ptr<Guidance> pending_guidance_;
   std::function<void(const IterationLog&)> callback_;  // under control_mutex_; called outside it
   std::thread worker_;
