@@ -3,8 +3,10 @@
 #include <ATen/ATen.h>
 
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -131,6 +133,11 @@ UsableGuidance usable_guidance(const AppState& state) {
                 "': download ViT-B/32 (banner above), choose a weights file (Prompt panel > CLIP model), or set a "
                 "target mesh";
     }
+  }
+  if (needs_clip(u.config)) {  // config.json names the files in use, not "" for the default cache
+    const ClipPaths paths = clip_paths(u.config);
+    u.config.model = paths.weights.string();
+    u.config.vocab = paths.vocab.string();
   }
   return u;
 }
@@ -265,8 +272,8 @@ fs::path run_folder(AppState& state) {
   return state.run_folder;
 }
 
-Mesh current_mesh(const AppState& state) {
-  const auto snap = state.current_snapshot();
+Mesh current_mesh(const AppState& state, std::shared_ptr<const Snapshot> snapshot) {
+  const auto snap = snapshot ? std::move(snapshot) : state.current_snapshot();
   if (!snap || !state.document) throw InputError("no mesh is open");
   Mesh mesh = from_tensors(snap->vertices, snap->faces, snap->ids, snap->colors);
   denormalize(mesh, state.document->transform);
@@ -277,11 +284,34 @@ bool export_mesh(AppState& state, const fs::path& path) {
   try {
     if (path.has_parent_path()) fs::create_directories(path.parent_path());
     save_mesh(current_mesh(state), path);
-    state.log.info("saved " + path.string());
+    state.log.info("saved " + fs::absolute(path).string());
     return true;
   } catch (const std::exception& e) {
     report_error(state, e.what());
     return false;
+  }
+}
+
+fs::path iteration_path(AppState& state, const std::string& stem, const std::string& extension) {
+  const auto snap = state.current_snapshot();
+  char name[64];
+  std::snprintf(name, sizeof name, "-it%06lld", static_cast<long long>(snap ? snap->iteration : 0));
+  return fs::absolute(run_folder(state)) / (stem + name + extension);
+}
+
+std::vector<fs::path> export_iteration(AppState& state) {
+  const auto snap = state.current_snapshot();
+  std::vector<fs::path> paths;
+  try {
+    const Mesh mesh = current_mesh(state, snap);
+    for (const char* extension : {".obj", ".ply"}) paths.push_back(iteration_path(state, "mesh", extension));
+    fs::create_directories(paths[0].parent_path());
+    for (const fs::path& path : paths) save_mesh(mesh, path);
+    state.log.info("saved iteration " + std::to_string(snap->iteration) + " as " + paths[0].string() + " and .ply");
+    return paths;
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+    return {};
   }
 }
 

@@ -56,10 +56,16 @@ void redo(AppState& state);
 
 /// The export folder (named <mesh>-<date-time> below output_root if unset).
 std::filesystem::path run_folder(AppState& state);
-/// The stylized mesh of the current snapshot, in input coordinates.
-Mesh current_mesh(const AppState& state);
+/// The stylized mesh of a snapshot (default: the current one), in input coordinates.
+Mesh current_mesh(const AppState& state, std::shared_ptr<const Snapshot> snapshot = nullptr);
 /// OBJ or PLY by extension, atomically; errors go to the banner.
 bool export_mesh(AppState& state, const std::filesystem::path& path);
+/// The current snapshot as <run folder>/mesh-it<iteration>.obj and .ply,
+/// both from that one snapshot; earlier exports stay. The paths written
+/// (none on error: the banner says why).
+std::vector<std::filesystem::path> export_iteration(AppState& state);
+/// <run folder>/<stem>-it<iteration of the current snapshot>.<extension>.
+std::filesystem::path iteration_path(AppState& state, const std::string& stem, const std::string& extension);
 /// Writes the run's outputs and checkpoint into run_folder(); the run goes
 /// on (this blocks for the iteration in flight).
 bool write_run_folder(AppState& state);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "actions.h"
@@ -14,7 +15,23 @@ namespace r3m::viewer {
 
 namespace {
 
-constexpr float kLeftWidth = 340.0f, kRightWidth = 370.0f;  // default column widths in points
+// The GLFW backend indexes io.KeysDown by GLFW key codes (letters are ASCII).
+constexpr int kKeyTab = 258, kKeyF1 = 290;
+
+constexpr const char* kShortcuts[][2] = {
+    {"drag", "orbit"},
+    {"right drag, Shift+drag", "pan"},
+    {"wheel", "zoom"},
+    {"double-click", "recenter on the mesh"},
+    {"F", "frame the mesh"},
+    {"0", "the optimizer's camera"},
+    {"1 / 3 / 7", "front / side / top"},
+    {"Ctrl+Z, Ctrl+Shift+Z or Ctrl+Y", "undo, redo an edit"},
+    {"Ctrl+Enter in the prompt", "apply the prompt"},
+    {"Ctrl+click a slider", "type a value (applied on Enter)"},
+    {"Tab", "hide or show the side panels"},
+    {"F1", "this list"},
+};
 
 std::vector<float> floats_of(const at::Tensor& t) {
   const at::Tensor c = t.to(at::kFloat).contiguous();
@@ -164,40 +181,62 @@ void Viewer::sync_gpu() {
 }
 
 void Viewer::draw_panels() {
+  draw_shortcuts();
+  if (!panels_shown_) return;
   const ImGuiIO& io = ImGui::GetIO();
   const float height = io.DisplaySize.y;
-  auto column = [&](const char* title, float x, float width) {
-    ImGui::SetNextWindowPos(ImVec2(x, 0), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(width, height), ImGuiCond_Always);
-    return ImGui::Begin(title, nullptr,
-                        ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  // Full-height columns at the window's sides; the user drags their inner
+  // edge to resize them (imgui.ini keeps the widths).
+  auto column = [&](const char* title, bool right, float& width) {
+    ImGui::SetNextWindowSize(ImVec2(width, height), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSizeConstraints(ImVec2(200, height), ImVec2(std::max(200.0f, 0.45f * io.DisplaySize.x), height));
+    ImGui::SetNextWindowPos(ImVec2(right ? io.DisplaySize.x - width : 0, 0), ImGuiCond_Always);
+    const bool open = ImGui::Begin(title, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
+    width = ImGui::GetWindowWidth();
+    return open;
   };
   const auto section = [](const char* name, bool open) {
     return ImGui::CollapsingHeader(name, open ? ImGuiTreeNodeFlags_DefaultOpen : 0);
   };
-  if (column("TextR3Mesh", 0, kLeftWidth)) {
+  if (column("TextR3Mesh", false, left_width_)) {
     if (section("Prompt", true)) prompt_panel_.Draw(state_);
     if (section("Mesh", true)) mesh_panel_.Draw(state_);
     if (section("Run", true)) run_panel_.Draw(state_);
     if (section("Display", true)) display_panel_.Draw(state_);
   }
   ImGui::End();
-  if (column("Inspect", io.DisplaySize.x - kRightWidth, kRightWidth)) {
+  if (column("Inspect", true, right_width_)) {
     if (section("Plots", true)) plots_panel_.Draw(state_);
     if (section("Views", true)) views_panel_.Draw(state_);
     if (section("Hyperparameters", false)) hyper_panel_.Draw(state_);
     if (section("Export", true)) export_panel_.Draw(state_);
-    if (section("Log", true)) {
-      ImGui::BeginChild("##logframe", ImVec2(0, std::max(120.0f, ImGui::GetContentRegionAvail().y)), true);
-      log_panel_.Draw(state_);
-      ImGui::EndChild();
+    if (section("Log", true)) log_panel_.Draw(state_);
+  }
+  ImGui::End();
+}
+
+void Viewer::draw_shortcuts() {
+  if (!shortcuts_shown_) return;
+  const ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(0.5f * io.DisplaySize.x, 0.5f * io.DisplaySize.y), ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (ImGui::Begin("Shortcuts (F1)", &shortcuts_shown_, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings)) {
+    if (ImGui::BeginTable("##keys", 2)) {
+      for (const auto& [keys, what] : kShortcuts) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(keys);
+        ImGui::TableNextColumn();
+        ImGui::TextDisabled("%s", what);
+      }
+      ImGui::EndTable();
     }
   }
   ImGui::End();
 }
 
 Viewport Viewer::viewport_rect(int fb_width, int fb_height) const {
-  const int left = static_cast<int>(kLeftWidth * scale_), right = static_cast<int>(kRightWidth * scale_);
+  if (!panels_shown_) return {0, 0, fb_width, fb_height};
+  const int left = static_cast<int>(left_width_ * scale_), right = static_cast<int>(right_width_ * scale_);
   if (fb_width - left - right < 64) return {0, 0, fb_width, fb_height};  // too narrow: under the panels
   return {left, 0, fb_width - left - right, fb_height};
 }
@@ -214,6 +253,8 @@ void Viewer::handle_input(const Viewport& vp) {
     if (!ctrl && ImGui::IsKeyPressed('1')) state_.camera.look_from(azim, 0);
     if (!ctrl && ImGui::IsKeyPressed('3')) state_.camera.look_from(azim + 90, 0);
     if (!ctrl && ImGui::IsKeyPressed('7')) state_.camera.look_from(azim, 89);
+    if (!ctrl && ImGui::IsKeyPressed(kKeyTab)) panels_shown_ = !panels_shown_;
+    if (ImGui::IsKeyPressed(kKeyF1)) shortcuts_shown_ = !shortcuts_shown_;
   }
   if (io.WantCaptureMouse) return;
   const float scale = scale_;
@@ -243,8 +284,11 @@ void Viewer::draw_overlay(const Viewport& vp) {
                                  ImGuiWindowFlags_NoFocusOnAppearing;
   ImGui::Begin("##status", nullptr, flags);
   const auto snap = state_.current_snapshot();
-  ImGui::Text("%s  |  iteration %lld  |  %zu vertices  |  %.0f fps", phase_name(state_.run.phase()),
-              static_cast<long long>(snap ? snap->iteration : 0), mesh_renderer_.vertex_count(), io.Framerate);
+  // Frames are drawn on demand, so a frame rate means something only while the run moves.
+  char fps[32] = "";
+  if (state_.run.phase() == RunPhase::Running) std::snprintf(fps, sizeof fps, "  |  %.0f fps", io.Framerate);
+  ImGui::Text("%s  |  iteration %lld  |  %zu vertices%s", phase_name(state_.run.phase()),
+              static_cast<long long>(snap ? snap->iteration : 0), mesh_renderer_.vertex_count(), fps);
   if (state_.run.phase() == RunPhase::Starting) ImGui::TextUnformatted("loading CLIP and building the style field...");
   if (state_.closing) ImGui::TextUnformatted("closing: finishing the iteration, then writing the run's outputs...");
   if (!state_.banner_error.empty()) {

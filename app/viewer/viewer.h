@@ -61,6 +61,7 @@ class Viewer {
  private:
   void sync_gpu();
   void draw_panels();
+  void draw_shortcuts();
   Viewport viewport_rect(int fb_width, int fb_height) const;
   void handle_input(const Viewport& viewport);
   void draw_overlay(const Viewport& viewport);
@@ -97,6 +98,8 @@ class Viewer {
   std::size_t drawn_log_version_ = 0;
   std::string drawn_banner_;
   float scale_ = 1.0f;  // framebuffer pixels per ImGui point
+  float left_width_ = 340.0f, right_width_ = 370.0f;  // the side columns, in points (user-resizable)
+  bool panels_shown_ = true, shortcuts_shown_ = false;
   float heat_min_ = 0.0f, heat_max_ = 1.0f, auto_min_ = 0.0f, auto_max_ = 1.0f;
 };
 

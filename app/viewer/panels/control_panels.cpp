@@ -34,9 +34,6 @@ void PromptPanel::Draw(AppState& state) {
   PromptState& p = state.prompt;
   ImGui::TextUnformatted("Prompt (one per line)");
   ImGui::InputTextMultiline("##prompt", &p.text, ImVec2(-1, ImGui::GetTextLineHeight() * 3.5f));
-  if (usable_guidance(state).prompts_ignored) {
-    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "prompt ignored: no CLIP weights (the target guides alone)");
-  }
   const bool ctrl_enter =
       ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
   ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
@@ -45,8 +42,13 @@ void PromptPanel::Draw(AppState& state) {
   const bool running = state.run.has_session();
   if (button(running ? "Apply to run" : "Apply", true) || ctrl_enter) apply_prompt(state);
   ImGui::SameLine();
+  // One status line beside Apply (no row appears or vanishes under the cursor).
+  const ImVec4 amber(1.0f, 0.75f, 0.3f, 1.0f);
   if (running && p.edited()) {
-    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "edited, not applied");
+    ImGui::TextColored(amber, "edited, not applied");
+  } else if (usable_guidance(state).prompts_ignored) {
+    ImGui::TextColored(amber, "prompt ignored: no CLIP");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("No CLIP weights: the target mesh guides alone. Download ViT-B/32 (banner) to use the prompt.");
   } else {
     ImGui::TextDisabled(running ? "the run uses these" : "used when the run starts");
   }
@@ -67,9 +69,10 @@ void PromptPanel::Draw(AppState& state) {
 }
 
 void MeshPanel::Draw(AppState& state) {
-  ImGui::InputTextWithHint("##path", "mesh path (.obj .ply .off .stl)", &state.mesh_path_input);
+  const bool enter = ImGui::InputTextWithHint("##path", "mesh path (.obj .ply .off .stl)", &state.mesh_path_input,
+                                             ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
-  if (ImGui::Button("Open")) open_mesh(state, state.mesh_path_input);
+  if (ImGui::Button("Open") || enter) open_mesh(state, state.mesh_path_input);
   ImGui::TextDisabled("or drop a mesh file onto the window");
   ImGui::Checkbox("Lenient read", &state.settings.lenient_read);
   help_marker(
@@ -163,11 +166,10 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::InputTextWithHint("Folder", "new folder below output root", &state.run_folder);
   ImGui::InputText("Output root", &state.settings.output_root);
   const bool has_mesh = state.document != nullptr;
-  if (button("Save OBJ", has_mesh)) export_mesh(state, run_folder(state) / "mesh.obj");
+  if (button("Save mesh", has_mesh)) export_iteration(state);
+  help_marker("The shown iteration as mesh-itNNNNNN.obj and .ply, both from one snapshot; earlier saves stay.");
   ImGui::SameLine();
-  if (button("Save PLY", has_mesh)) export_mesh(state, run_folder(state) / "mesh.ply");
-  ImGui::SameLine();
-  if (ImGui::Button("Screenshot")) state.pending_screenshot = run_folder(state) / "screenshot.png";
+  if (ImGui::Button("Screenshot")) state.pending_screenshot = iteration_path(state, "screenshot", ".png");
   if (button("Write run folder", state.run.has_session())) write_run_folder(state);
   help_marker(
       "Writes meshes, config, log, renders and a checkpoint after the iteration in flight; the run goes on. "

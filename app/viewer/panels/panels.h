@@ -79,12 +79,15 @@ struct ExportPanel {
   void Draw(AppState& state);
 };
 
-/// Messages of the app, the run and downloads.
+/// Messages of the app, the run and downloads (events only: iterations are
+/// in the plots); its height is the user's, warnings and errors can be shown alone.
 struct LogPanel {
   void Draw(AppState& state);
 
  private:
   std::size_t seen_version_ = 0;
+  float height_ = 220.0f;
+  bool show_info_ = true;
 };
 
 /// Draws a colormap bar of the given size at the cursor with min/max labels.

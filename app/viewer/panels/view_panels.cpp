@@ -162,8 +162,19 @@ void ViewsPanel::Draw(AppState& state) {
 
 void LogPanel::Draw(AppState& state) {
   if (ImGui::SmallButton("Clear")) state.log.clear();
-  ImGui::BeginChild("##log", ImVec2(0, 0), false, ImGuiWindowFlags_HorizontalScrollbar);
+  ImGui::SameLine();
+  ImGui::Checkbox("info", &show_info_);
+  ImGui::SameLine();
+  ImGui::TextDisabled("drag the bar below to resize");
+  // A splitter: the log keeps the height the user gives it.
+  ImGui::InvisibleButton("##logsize", ImVec2(-1, 6));
+  if (ImGui::IsItemActive()) height_ = std::clamp(height_ - ImGui::GetIO().MouseDelta.y, 60.0f, 2000.0f);
+  if (ImGui::IsItemHovered() || ImGui::IsItemActive()) ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeNS);
+  ImGui::GetWindowDrawList()->AddRectFilled(ImGui::GetItemRectMin(), ImGui::GetItemRectMax(),
+                                            ImGui::GetColorU32(ImGuiCol_Separator));
+  ImGui::BeginChild("##log", ImVec2(0, height_), true, ImGuiWindowFlags_HorizontalScrollbar);
   for (const LogLine& line : state.log.lines()) {
+    if (line.level == LogLevel::Info && !show_info_) continue;
     const ImVec4 color = line.level == LogLevel::Error     ? ImVec4(1.0f, 0.4f, 0.35f, 1)
                          : line.level == LogLevel::Warning ? ImVec4(1.0f, 0.8f, 0.3f, 1)
                                                            : ImGui::GetStyleColorVec4(ImGuiCol_Text);
