@@ -5,11 +5,13 @@
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <thread>
+#include <vector>
 
 #include "actions.h"
 #include "launch.h"
@@ -24,7 +26,9 @@ GlProc glfw_proc(const char* name) { return reinterpret_cast<GlProc>(glfwGetProc
 // The window's user pointer: where input callbacks leave their news.
 struct WindowInput {
   AppState* state = nullptr;
-  bool arrived = false;  ///< any input since the last frame
+  bool arrived = false;      ///< any input since the last frame
+  std::vector<int> pressed;  ///< keys pressed since the last frame
+  std::vector<int> tapped;   ///< of those, released again before it
 };
 
 WindowInput& input_of(GLFWwindow* window) { return *static_cast<WindowInput*>(glfwGetWindowUserPointer(window)); }
@@ -40,7 +44,13 @@ void track_input(GLFWwindow* window) {
   glfwSetCursorPosCallback(window, [](GLFWwindow* w, double, double) { input_of(w).arrived = true; });
   glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int, int, int) { input_of(w).arrived = true; });
   glfwSetScrollCallback(window, [](GLFWwindow* w, double, double) { input_of(w).arrived = true; });
-  glfwSetKeyCallback(window, [](GLFWwindow* w, int, int, int, int) { input_of(w).arrived = true; });
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int) {
+    WindowInput& in = input_of(w);
+    in.arrived = true;
+    if (key < 0 || key >= static_cast<int>(IM_ARRAYSIZE(ImGuiIO::KeysDown))) return;
+    if (action == GLFW_PRESS) in.pressed.push_back(key);
+    if (action == GLFW_RELEASE && std::count(in.pressed.begin(), in.pressed.end(), key)) in.tapped.push_back(key);
+  });
   glfwSetCharCallback(window, [](GLFWwindow* w, unsigned int) { input_of(w).arrived = true; });
   glfwSetCursorEnterCallback(window, [](GLFWwindow* w, int) { input_of(w).arrived = true; });
   glfwSetWindowFocusCallback(window, [](GLFWwindow* w, int) { input_of(w).arrived = true; });
@@ -89,13 +99,21 @@ struct FramebufferSize {
   int width = 0, height = 0;
 };
 
-// One frame: the window's input into ImGui, then the viewer's frame.
+// One frame: the window's input into ImGui, then the viewer's frame. A key
+// pressed and released since the last frame is shown down for this one:
+// ImGui 1.86 reads key state per frame and would miss the tap.
 FramebufferSize draw_frame(GLFWwindow* window, Viewer& viewer) {
-  input_of(window).arrived = false;
+  WindowInput& input = input_of(window);
+  input.arrived = false;
   ImGui_ImplGlfw_NewFrame();
+  ImGuiIO& io = ImGui::GetIO();
+  for (int key : input.tapped) io.KeysDown[key] = true;
   FramebufferSize size;
   glfwGetFramebufferSize(window, &size.width, &size.height);
   viewer.frame(size.width, size.height);
+  for (int key : input.tapped) io.KeysDown[key] = false;
+  input.pressed.clear();
+  input.tapped.clear();
   return size;
 }
 
@@ -134,7 +152,8 @@ int run_window(AppState& state, const LaunchOptions& options) {
   const std::string ini = (state.options.settings_dir / "imgui.ini").string();
   ImGui::GetIO().IniFilename = state.options.persist ? ini.c_str() : nullptr;
   if (state.options.persist) std::filesystem::create_directories(state.options.settings_dir);
-  WindowInput input{&state};
+  WindowInput input;
+  input.state = &state;
   glfwSetWindowUserPointer(glfw.window, &input);
   track_input(glfw.window);
   ImGui_ImplGlfw_InitForOther(glfw.window, true);
