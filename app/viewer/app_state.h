@@ -36,6 +36,7 @@ struct DisplaySettings {
   bool show_splits = true, show_collapses = true, show_flips = true;
   int fade_passes = 3;  ///< markers of this many passes, older ones fainter
   float marker_size = 5.0f;
+  int max_markers = 4000;  ///< more are thinned to one per grid cell (software GL draws each)
   HeatQuantity quantity = HeatQuantity::Ratio;
   Colormap colormap = Colormap::Viridis;
   bool auto_range = true;  ///< 2nd-98th percentile of the finite values

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #include "actions.h"
 #include "r3m/mesh/mesh_tensors.h"
@@ -127,6 +128,35 @@ std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySet
   return markers;
 }
 
+std::vector<Marker> thin_markers(std::vector<Marker> markers, std::size_t max_markers) {
+  if (markers.size() <= max_markers) return markers;
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const Marker& m : markers) {
+    lo = glm::min(lo, m.position);
+    hi = glm::max(hi, m.position);
+  }
+  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-9f));
+  for (int resolution = 256;; resolution /= 2) {
+    std::unordered_map<std::uint64_t, std::size_t> cell_of;  // cell -> the newest marker in it
+    for (std::size_t i = markers.size(); i-- > 0;) {
+      const glm::vec3 c = glm::min((markers[i].position - lo) / extent * static_cast<float>(resolution),
+                                   glm::vec3(static_cast<float>(resolution - 1)));
+      const std::uint64_t key = (static_cast<std::uint64_t>(c.x) << 42) | (static_cast<std::uint64_t>(c.y) << 21) |
+                                static_cast<std::uint64_t>(c.z);
+      cell_of.emplace(key, i);
+    }
+    if (cell_of.size() > max_markers && resolution > 1) continue;
+    std::vector<bool> keep(markers.size(), false);
+    for (const auto& [cell, i] : cell_of) keep[i] = true;
+    std::vector<Marker> kept;
+    kept.reserve(cell_of.size());
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      if (keep[i]) kept.push_back(markers[i]);  // in the input's order: older passes drawn first
+    }
+    return kept;
+  }
+}
+
 void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
   at::Tensor bytes = at::empty({height, width, 3}, at::kByte);
@@ -169,9 +199,14 @@ void Viewer::sync_gpu() {
                       d.show_collapses,
                       d.show_flips,
                       d.fade_passes,
-                      d.base_mesh};
+                      d.base_mesh,
+                      d.max_markers};
   if (key != uploaded_markers_) {
-    mesh_renderer_.upload_markers(d.markers ? build_markers(state_.markers, d, anchors_) : std::vector<Marker>{});
+    std::vector<Marker> markers = d.markers ? build_markers(state_.markers, d, anchors_) : std::vector<Marker>{};
+    display_panel_.total_markers = markers.size();
+    markers = thin_markers(std::move(markers), static_cast<std::size_t>(std::max(d.max_markers, 1)));
+    display_panel_.shown_markers = markers.size();
+    mesh_renderer_.upload_markers(markers);
     uploaded_markers_ = key;
   }
   heat_min_ = d.auto_range ? auto_min_ : d.range_min;

@@ -32,6 +32,11 @@ MarkerAnchors marker_anchors(const Snapshot& snapshot);
 std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySettings& display,
                                   const MarkerAnchors& anchors = {});
 
+/// At most `max_markers` of `markers`, spread over space: one per cell of
+/// the coarsest-needed grid over their bounding box, newest first (the last
+/// marker of a cell wins). Fewer already: returned unchanged.
+std::vector<Marker> thin_markers(std::vector<Marker> markers, std::size_t max_markers);
+
 /// Writes top-down RGB8 pixels as PNG, atomically.
 void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height);
 
@@ -88,7 +93,7 @@ class Viewer {
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
   // What the uploaded markers were built from.
-  using MarkerKey = std::tuple<std::int64_t, std::size_t, const Snapshot*, bool, bool, bool, bool, int, bool>;
+  using MarkerKey = std::tuple<std::int64_t, std::size_t, const Snapshot*, bool, bool, bool, bool, int, bool, int>;
   MarkerKey uploaded_markers_{};
   std::int64_t frames_ = 0, shown_iteration_ = -1;
   // What the last frame showed, for needs_frame().

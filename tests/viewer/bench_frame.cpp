@@ -5,8 +5,12 @@
 // the CPU parts of that path alone.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
 #include "actions.h"
 #include "gl/offscreen_context.h"
+#include "r3m/eval/coarsen.h"
+#include "r3m/mesh/io.h"
 #include "viewer.h"
 
 namespace r3m::viewer {
@@ -61,6 +65,47 @@ void BM_HeatValuesAndRange(benchmark::State& bench) {
   for (auto _ : bench)
     benchmark::DoNotOptimize(robust_range(heat_values(*f.state.document->preview, HeatQuantity::Ratio)));
 }
+
+// A pass that split at every vertex (one marker each), on the horse (43.7k
+// faces) and the horse subdivided 1:4 (175k faces); arg 1: markers thinned
+// to the default cap (4000) or all drawn. Issue 16 asks >= 30 fps here.
+void BM_FrameEveryVertexMarked(benchmark::State& bench) {
+  const bool subdivided = bench.range(0) != 0, thinned = bench.range(1) != 0;
+  OffscreenContext context{kWidth, kHeight};
+  AppState state{AppOptions{"/nonexistent", false}};
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;
+  io.DisplaySize = ImVec2(kWidth, kHeight);
+  io.DeltaTime = 1.0f / 60.0f;
+  std::string path = std::string(R3M_SHARED_DATA) + "/meshes/horse.obj";
+  if (subdivided) {
+    const std::string fine = (std::filesystem::temp_directory_path() / "r3m-bench-horse-1to4.ply").string();
+    save_mesh(subdivide_midpoint(load_mesh(path).mesh), fine);
+    path = fine;
+  }
+  if (!open_mesh(state, path)) throw Error(state.banner_error);
+  RemeshReport everywhere;
+  const at::Tensor v = state.document->preview->vertices;
+  for (int64_t i = 0; i < v.size(0); ++i)
+    everywhere.splits.push_back({static_cast<VertexId>(i), {0, 0}, Vec3(v[i][0].item<float>(), v[i][1].item<float>(), v[i][2].item<float>())});
+  state.markers.add(1, everywhere, 3);
+  if (!thinned) state.display.max_markers = 1 << 30;
+  {
+    Viewer viewer(context.gl(), state);
+    viewer.frame(kWidth, kHeight);
+    for (auto _ : bench) {
+      viewer.frame(kWidth, kHeight);
+      context.gl().Finish();
+    }
+    bench.counters["faces"] = static_cast<double>(state.document->stats.faces);
+    bench.counters["markers"] = static_cast<double>(everywhere.splits.size());
+    bench.counters["fps"] = benchmark::Counter(static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
+  }
+  ImGui::DestroyContext();
+}
+BENCHMARK(BM_FrameEveryVertexMarked)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"subdivided", "thinned"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(BM_FrameUnchangedSnapshot)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FrameNewSnapshot)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 #include <limits>
+#include <random>
 #include <thread>
 
 #include "../common/temp_dir.h"
@@ -109,6 +110,28 @@ TEST(Markers, NewestPassOpaqueOlderFadedAndTogglesFilter) {
   ASSERT_EQ(anchored.size(), 2u);
   EXPECT_EQ(anchored[0].position, glm::vec3(1, 2, 3));
   EXPECT_EQ(anchored[1].position, glm::vec3(5, 5, 5));
+}
+
+// 20k markers on a sphere thin to at most 4000, spread over all of it: every
+// octant keeps markers, and each kept one is one of the input's.
+TEST(Markers, ThinningKeepsABoundedSpreadSubset) {
+  std::vector<Marker> markers;
+  std::mt19937 rng(3);
+  std::normal_distribution<float> normal;
+  for (int i = 0; i < 20000; ++i) {
+    const glm::vec3 p = glm::normalize(glm::vec3(normal(rng), normal(rng), normal(rng)));
+    markers.push_back({p, {0.2f, 0.9f, 0.3f, static_cast<float>(i) / 20000.f}});
+  }
+  EXPECT_EQ(thin_markers(markers, 20000).size(), 20000u) << "under the cap: unchanged";
+  const std::vector<Marker> kept = thin_markers(markers, 4000);
+  EXPECT_LE(kept.size(), 4000u);
+  EXPECT_GE(kept.size(), 1000u);
+  int octants[8] = {};
+  for (const Marker& m : kept) {
+    ++octants[(m.position.x > 0) | (m.position.y > 0) << 1 | (m.position.z > 0) << 2];
+    EXPECT_NEAR(glm::length(m.position), 1.0f, 1e-5f);
+  }
+  for (int count : octants) EXPECT_GT(count, 50);
 }
 
 TEST(Actions, BadMeshGoesToTheBannerAndKeepsTheOpenOne) {

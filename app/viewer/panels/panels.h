@@ -34,6 +34,8 @@ struct DisplayPanel {
   void Draw(AppState& state);
   /// The latest heatmap range actually used (auto or manual), for the legend.
   float shown_min = 0.0f, shown_max = 1.0f;
+  /// Markers drawn after thinning, of how many.
+  std::size_t shown_markers = 0, total_markers = 0;
 };
 
 /// Every StylizeConfig field, applied live (typed values on Enter or focus

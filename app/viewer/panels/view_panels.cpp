@@ -76,6 +76,10 @@ void DisplayPanel::Draw(AppState& state) {
     ImGui::TextColored(ImVec4(0.95f, 0.25f, 0.2f, 1), "%zu collapses", collapses);
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(0.9f, 0.35f, 0.95f, 1), "%zu flips", flips);
+    ImGui::SliderInt("Most markers", &d.max_markers, 500, 50000, "%d", ImGuiSliderFlags_Logarithmic);
+    if (shown_markers < total_markers) {
+      ImGui::TextDisabled("showing %zu of %zu markers, spread over the mesh", shown_markers, total_markers);
+    }
   }
   if (ImGui::Button("Frame (F)")) frame_mesh(state);
   ImGui::SameLine();
