@@ -89,6 +89,33 @@ void DisplayPanel::Draw(AppState& state) {
 
 namespace {
 
+// IterationLog::seconds, in pipeline order ("backward" is the sum of the
+// four backward stages and is left out).
+constexpr const char* kStages[] = {"nsf",           "render",          "guidance",     "density", "guidance_backward",
+                                   "render_backward", "nsf_backward", "adam",         "remesh"};
+
+double iteration_seconds(const IterationLog& log) {
+  double total = 0;
+  for (const char* stage : kStages) {
+    const auto it = log.seconds.find(stage);
+    total += it == log.seconds.end() ? 0.0 : it->second;
+  }
+  return total;
+}
+
+// Where the last iteration's time went, one bar per stage.
+void stage_bars(const IterationLog& log) {
+  const double total = iteration_seconds(log);
+  if (total <= 0) return;
+  for (const char* stage : kStages) {
+    const auto it = log.seconds.find(stage);
+    if (it == log.seconds.end()) continue;
+    char text[64];
+    std::snprintf(text, sizeof text, "%s %.0f ms", stage, 1e3 * it->second);
+    ImGui::ProgressBar(static_cast<float>(it->second / total), ImVec2(-1, 0), text);
+  }
+}
+
 std::vector<float> series(const IterationHistory& history, const std::string& term) {
   std::vector<float> values;
   values.reserve(history.size());
@@ -97,6 +124,8 @@ std::vector<float> series(const IterationHistory& history, const std::string& te
       values.push_back(static_cast<float>(log.loss));
     } else if (term == "vertices") {
       values.push_back(static_cast<float>(log.vertices));
+    } else if (term == "seconds") {
+      values.push_back(static_cast<float>(iteration_seconds(log)));
     } else {
       const auto it = log.terms.find(term);
       values.push_back(it == log.terms.end() ? 0.0f : static_cast<float>(it->second));
@@ -126,6 +155,11 @@ void PlotsPanel::Draw(AppState& state) {
   for (const char* term : {"full", "local", "displ"}) plot(term, series(h, term));
   plot("E_a", series(h, "density"));
   plot("vertices", series(h, "vertices"));
+  plot("seconds", series(h, "seconds"));
+  if (ImGui::TreeNode("Time per stage (last iteration)")) {  // issue 12: CLIP, rasterizer and NSF backward apart
+    stage_bars(h.back());
+    ImGui::TreePop();
+  }
 }
 
 ViewsPanel::~ViewsPanel() {
