@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <c10/core/GradMode.h>
+#include <torch/script.h>
+
+#include <set>
 
 #include "clip_test_util.h"
 #include "format_writers.h"
@@ -63,6 +66,38 @@ TEST(ClipFormats, TorchScriptArchiveLoadsIdentically) {
   const LoadedWeights w = load_weights(path);
   EXPECT_EQ(w.format, WeightFormat::TorchScript);
   expect_identical(w);
+}
+
+TEST(ClipFormats, TorchScriptTensorsAreWhatJitListsAsParametersAndBuffers) {
+  // A module shaped like OpenAI's: parameters, buffers (input_resolution),
+  // non-tensor attributes (training, ints, strings) and a plain tensor
+  // attribute (attn_mask), which the pickle cannot tell from a buffer and
+  // which is returned as well (ClipModel ignores names it does not use).
+  torch::jit::Module root("__torch__.Clip"), block("__torch__.clip.Block");
+  block.register_parameter("weight", at::randn({3, 2}), /*is_buffer=*/false);
+  block.register_attribute("attn_mask", c10::TensorType::get(), at::ones({2, 2}));
+  block.register_attribute("heads", c10::IntType::get(), 4);
+  block.register_attribute("training", c10::BoolType::get(), false);
+  root.register_module("block", block);
+  root.register_parameter("logit_scale", at::tensor({4.6f}), /*is_buffer=*/false);
+  root.register_buffer("input_resolution", at::tensor({224}, at::kLong));
+  root.register_attribute("name", c10::StringType::get(), std::string("x"));
+  test::TempDir dir;
+  const auto path = dir / "shaped.pt";
+  root.save(path.string());
+
+  const torch::jit::Module loaded = torch::jit::load(path.string());  // a trusted file, made above
+  StateDict jit;
+  for (const auto& p : loaded.named_parameters()) jit[p.name] = p.value;
+  for (const auto& b : loaded.named_buffers()) jit[b.name] = b.value;
+  jit["block.attn_mask"] = loaded.attr("block").toModule().attr("attn_mask").toTensor();
+  const StateDict ours = read_torchscript(path);
+  ASSERT_EQ(ours.size(), jit.size());
+  for (const auto& [name, t] : jit) {
+    ASSERT_TRUE(ours.count(name)) << name;
+    EXPECT_TRUE(at::equal(ours.at(name), t)) << name;
+    EXPECT_FALSE(ours.at(name).requires_grad()) << name;
+  }
 }
 
 TEST(ClipFormats, Fp16TorchScriptLikeOpenAiReleaseLoads) {

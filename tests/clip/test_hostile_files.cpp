@@ -182,12 +182,24 @@ TEST(ClipHostileFiles, FlippedBitInATensorRecordFailsItsCrc) {
   EXPECT_REFUSED(dir / "ts-flipped.pt", "fails its CRC check");
 }
 
-TEST(ClipHostileFiles, TorchScriptWithDamagedCodeIsRefused) {
-  // A TorchScript archive with valid CRCs whose code/ does not compile:
-  // libtorch's jit frontend threw its ErrorReport (a std::runtime_error with
-  // a multi-line source excerpt) past read_torchscript's catch of c10::Error.
+void expect_same_tensors(const StateDict& got, const StateDict& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (const auto& [name, tensor] : want) {
+    ASSERT_TRUE(got.count(name)) << name;
+    EXPECT_TRUE(at::equal(got.at(name), tensor)) << name;
+  }
+}
+
+TEST(ClipHostileFiles, TorchScriptCodeIsNeverCompiled) {
+  // TorchScript archives with valid CRCs whose code/ is damaged: libtorch's
+  // jit frontend threw its ErrorReport (a multi-line std::runtime_error) on
+  // two of them and segfaulted in ScriptTypeParser::parseClassConstant on a
+  // one-byte change (`__parametersf_ = []`, found by r3m_fuzz_weights). Only
+  // data.pkl and data/ are read now: the weights, which are intact, load.
   test::TempDir dir;
   test::write_torchscript(test::tiny_state_dict(), dir / "ts.pt");
+  const StateDict intact = load_weights(dir / "ts.pt").tensors;
+  expect_same_tensors(intact, test::tiny_state_dict());
   std::vector<fuzz::ZipRecord> records = fuzz::read_zip((dir / "ts.pt").string());
   bool damaged = false;
   for (auto& r : records) {
@@ -197,16 +209,26 @@ TEST(ClipHostileFiles, TorchScriptWithDamagedCodeIsRefused) {
   }
   ASSERT_TRUE(damaged);
   ASSERT_TRUE(fuzz::write_zip((dir / "bad-code.pt").string(), records));
-  EXPECT_REFUSED(dir / "bad-code.pt", "is not a loadable TorchScript archive");
+  expect_same_tensors(load_weights(dir / "bad-code.pt").tensors, intact);
 
-  std::vector<fuzz::ZipRecord> found;
-  ASSERT_TRUE(fuzz::parse_records(test::read_file(regression("weights", "torchscript_bad_token.records")), found));
-  ASSERT_TRUE(fuzz::write_zip((dir / "found.pt").string(), found));
-  EXPECT_REFUSED(dir / "found.pt", "is not a loadable TorchScript archive");
+  // The fuzzers' archives are of the seed's tensors (tests/data/fuzz_seeds/weights/torchscript.records).
+  std::vector<fuzz::ZipRecord> seed;
+  ASSERT_TRUE(fuzz::parse_records(
+      test::read_file(std::filesystem::path(R3M_SOURCE_DIR) / "tests/data/fuzz_seeds/weights/torchscript.records"), seed));
+  ASSERT_TRUE(fuzz::write_zip((dir / "seed.pt").string(), seed));
+  const StateDict seed_tensors = load_weights(dir / "seed.pt").tensors;
+  EXPECT_EQ(seed_tensors.size(), 4u);
+  for (const char* name : {"torchscript_bad_token.records", "class_constant_segv.records"}) {
+    std::vector<fuzz::ZipRecord> found;
+    ASSERT_TRUE(fuzz::parse_records(test::read_file(regression("weights", name)), found)) << name;
+    ASSERT_TRUE(fuzz::write_zip((dir / "found.pt").string(), found)) << name;
+    SCOPED_TRACE(name);
+    expect_same_tensors(load_weights(dir / "found.pt").tensors, seed_tensors);
+  }
 
   // Its debug_pkl declaring a 2.4 GB string made libtorch reserve that much
   // (out of memory under the fuzzer); the zip check refuses it first.
-  found.clear();
+  std::vector<fuzz::ZipRecord> found;
   ASSERT_TRUE(fuzz::parse_records(test::read_file(regression("weights", "debug_pkl_declares_2gib.records")), found));
   ASSERT_TRUE(fuzz::write_zip((dir / "oom.pt").string(), found));
   EXPECT_REFUSED(dir / "oom.pt", "code/__torch__.py.debug_pkl is a damaged pickle: an item declares 2394030104 bytes");
@@ -390,6 +412,91 @@ TEST(ClipHostileFiles, ObjectAndMemoCountsAreBounded) {
   std::string memo = "\x80\x02N";
   for (uint32_t i = 0; i <= (1u << 20); ++i) memo += "r" + le64(i).substr(0, 4);
   EXPECT_REFUSED(pickle_archive(dir, memo + "."), "memo grows past");
+}
+
+// ---------------------------------------------------------------------------
+// TorchScript module pickles
+// ---------------------------------------------------------------------------
+
+// A TorchScript-shaped zip (constants.pkl routes it to read_torchscript):
+// data.pkl, data/<key> records, and a code/ record that is never read.
+std::filesystem::path script_archive(const test::TempDir& dir, const std::string& pickle,
+                                     const std::map<std::string, std::string>& records = {}) {
+  const auto path = dir / "script.pt";
+  caffe2::serialize::PyTorchStreamWriter writer(path.string());
+  writer.writeRecord("data.pkl", pickle.data(), pickle.size());
+  for (const auto& [key, bytes] : records) writer.writeRecord("data/" + key, bytes.data(), bytes.size());
+  const std::string constants = "\x80\x02).", code = "class M(Module): pass\n";
+  writer.writeRecord("constants.pkl", constants.data(), constants.size());
+  writer.writeRecord("code/__torch__.py", code.data(), code.size());
+  writer.writeEndOfFile();
+  return path;
+}
+
+// A `__torch__.<name>` object given `attributes` (pickled key, value pairs) by BUILD.
+std::string object(const std::string& name, const std::string& attributes) {
+  return "c__torch__\n" + name + "\n)\x81}(" + attributes + "ub";
+}
+
+// A 1-D float tensor over storage `key` of `numel` elements.
+std::string tensor(const std::string& key, int64_t numel) {
+  return "ctorch._utils\n_rebuild_tensor_v2\n((" + str("storage") + "ctorch\nFloatStorage\n" + str(key) + str("cpu") +
+         long8(numel) + "tQ" + long8(0) + "(" + long8(numel) + "t(" + long8(1) + "t\x89" "ccollections\nOrderedDict\n)Rt" +
+         "R";
+}
+
+TEST(ClipHostileFiles, HandBuiltModulePickleLoadsItsTensorAttributesOnly) {
+  // As TorchScript writes a module: parameters, buffers and submodules are
+  // attributes beside plain values (training, ints, strings, None, lists).
+  test::TempDir dir;
+  const std::string pickle = "\x80\x02" +
+                             object("Root", str("training") + "\x88" + str("w") + tensor("0", 2) + str("n") + "K\x07" +
+                                                str("s") + str("text") + str("none") + "N" + str("l") + "]" +
+                                                str("sub") + object("a.Sub", str("w") + tensor("1", 1))) +
+                             ".";
+  const StateDict w = load_weights(script_archive(dir, pickle, {{"0", floats({1, 2})}, {"1", floats({3})}})).tensors;
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_TRUE(at::equal(w.at("w"), at::tensor({1.f, 2.f})));
+  EXPECT_TRUE(at::equal(w.at("sub.w"), at::tensor({3.f})));
+}
+
+TEST(ClipHostileFiles, ModuleClassesAreInertAndMalformedObjectsAreRefused) {
+  test::TempDir dir;
+  const std::string call_ls = "(" + str("ls") + "tR";
+  const std::pair<std::string, std::string> cases[] = {
+      {"c__torch__\nM\n" + call_ls + ".", "calls __torch__.M"},                     // a class is never called
+      {"c__torch__.a\nM\nK\x01\x85\x81}b.", "NEWOBJ of __torch__.a.M with arguments"},  // nor constructed
+      {"cos\nsystem\n)\x81}b.", "os.system"},
+      {"ccollections\nOrderedDict\n)\x81.", "NEWOBJ of something that is not a TorchScript module class"},
+      {"c__torchvision__\nM\n)\x81}b.", "refers to __torchvision__.M"},
+      {"c__torch__\nM\n)\x81)b.", "not a dict of attributes (a class with __setstate__"},  // __getstate__ classes
+      {"c__torch__\nM\n)\x81}b}b.", "BUILD of __torch__.M twice"},
+      {"c__torch__\nM\n)\x81.", "module __torch__.M has no attributes (no BUILD)"},
+      {"c__torch__\nM\n)\x81q\x00}"s + str("me") + "h\x00sb."s, "module __torch__.M contains itself"},
+      {"c__torch__\nM\n)\x81}K\x01Nsb.", "attribute name that is not text"},
+      {"\x80\x02" + object("M", str("a") + "N" + str("a") + "N") + ".", "sets attribute a twice"},
+      {"\x80\x02}.", "data.pkl holds no TorchScript module object"},
+      {"\x80\x02" + object("M", str("a.w") + tensor("0", 1) + str("a") + object("A", str("w") + tensor("0", 1))) + ".",
+       "two tensors are named a.w"},
+  };
+  for (const auto& [pickle, part] : cases) EXPECT_REFUSED(script_archive(dir, pickle, {{"0", floats({1})}}), part);
+
+  std::string deep = "\x80\x02";
+  for (int i = 0; i < 100; ++i) deep += "c__torch__\nM\n)\x81}(" + str("m");
+  deep += "c__torch__\nM\n)\x81}b";
+  for (int i = 0; i < 100; ++i) deep += "ub";
+  EXPECT_REFUSED(script_archive(dir, deep + "."), "modules nest deeper than 64 levels");
+
+  // m_i = M(l=m_{i-1}, r=m_{i-1}): 40 objects, 2^40 paths to flatten.
+  auto key = [](uint32_t i) { return le64(i).substr(0, 4); };
+  std::string diamond = "\x80\x02" + object("M", str("w") + tensor("0", 1)) + "r" + key(0);
+  for (uint32_t i = 1; i < 40; ++i)
+    diamond += object("M", str("l") + "j" + key(i - 1) + str("r") + "j" + key(i - 1)) + "r" + key(i);
+  EXPECT_REFUSED(script_archive(dir, diamond + ".", {{"0", floats({1})}}), "more than 65536 tensors");
+
+  // torch.save state dicts name no TorchScript classes.
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02}" + str("x") + "c__torch__\nM\n)\x81}bs."),
+                 "refers to __torch__.M, which a weights file of tensors does not contain");
 }
 
 }  // namespace

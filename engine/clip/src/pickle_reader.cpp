@@ -1,6 +1,7 @@
-// Pickle virtual machine for torch.save'd state dicts. Only the opcodes and
-// globals torch.save emits for containers of tensors are understood; anything
-// else is reported by name instead of guessed at.
+// Pickle virtual machine for torch.save'd state dicts and the module objects
+// of TorchScript archives. Only the opcodes and globals those writers emit for
+// containers of tensors are understood; anything else is reported by name
+// instead of guessed at.
 #include "pickle_reader.h"
 
 #include <ATen/ATen.h>
@@ -9,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <type_traits>
 #include <unordered_map>
 #include <variant>
 #include <vector>
@@ -39,12 +41,18 @@ struct Dict {
 struct Storage {
   at::Tensor flat;  // 1-D, the whole storage
 };
+// A `__torch__.*` instance (TorchScript module): NEWOBJ makes it empty, BUILD
+// gives it its attribute dict once. Data only: nothing of it is ever called.
+struct Object {
+  std::string type;
+  ValuePtr state;  // a Dict after BUILD
+};
 struct Mark {};
 struct None {};
 
 // One pickle value. Containers are shared so that memo references alias.
 struct Value {
-  std::variant<None, bool, int64_t, double, std::string, Global, Tuple, List, Dict, Storage, at::Tensor, Mark> v;
+  std::variant<None, bool, int64_t, double, std::string, Global, Tuple, List, Dict, Storage, at::Tensor, Object, Mark> v;
 };
 
 // Bounds far above any state dict (ViT-L/14 needs ~20k objects and a nesting
@@ -63,6 +71,11 @@ bool allowed_global(const std::string& module, const std::string& name) {
   return storage_type || callables.count(module + "." + name) > 0;
 }
 
+// TorchScript's pickler names module classes "__torch__.<qualified path>".
+bool script_class(const std::string& module, const std::string& name) {
+  return !name.empty() && (module == "__torch__" || module.rfind("__torch__.", 0) == 0);
+}
+
 at::ScalarType storage_dtype(const std::string& name, const std::string& where) {
   static const std::map<std::string, at::ScalarType> types = {
       {"FloatStorage", at::kFloat}, {"HalfStorage", at::kHalf},   {"BFloat16Storage", at::kBFloat16},
@@ -76,8 +89,9 @@ at::ScalarType storage_dtype(const std::string& name, const std::string& where) 
 
 class Machine {
  public:
-  Machine(const std::string& data, const RecordLoader& records, const std::string& where)
-      : data_(data), records_(records), where_(where) {}
+  // `script_objects` admits `__torch__.*` classes (TorchScript module pickles only).
+  Machine(const std::string& data, const RecordLoader& records, const std::string& where, bool script_objects)
+      : data_(data), records_(records), where_(where), script_objects_(script_objects) {}
   Machine(const Machine&) = delete;
   Machine& operator=(const Machine&) = delete;
   // Containers may nest 10^6 deep or contain themselves: empty each one while
@@ -89,6 +103,7 @@ class Machine {
       if (auto* t = std::get_if<Tuple>(&v->v)) t->items.clear();
       if (auto* l = std::get_if<List>(&v->v)) l->items.clear();
       if (auto* d = std::get_if<Dict>(&v->v)) d->items.clear();
+      if (auto* o = std::get_if<Object>(&v->v)) o->state.reset();
     }
   }
 
@@ -101,6 +116,7 @@ class Machine {
   const std::string& data_;
   const RecordLoader& records_;
   const std::string& where_;
+  const bool script_objects_;
   size_t pos_ = 0;
   std::vector<ValuePtr> stack_;
   std::unordered_map<int64_t, ValuePtr> memo_;
@@ -123,7 +139,7 @@ class Machine {
     memo_[key] = top();
   }
   Global global(std::string module, std::string name) const {
-    if (!allowed_global(module, name))
+    if (!allowed_global(module, name) && !(script_objects_ && script_class(module, name)))
       throw ModelError(where_ + ": data.pkl refers to " + printable(module + "." + name, 80) +
                        ", which a weights file of tensors does not contain (refused; is this a CLIP state dict?)");
     return Global{std::move(module), std::move(name)};
@@ -174,6 +190,8 @@ class Machine {
   void set_items(const std::vector<ValuePtr>& kv);
   void append_items(const std::vector<ValuePtr>& items);
   ValuePtr reduce(const ValuePtr& callable, const ValuePtr& args);
+  ValuePtr new_object(const ValuePtr& cls, const ValuePtr& args);
+  void build(const ValuePtr& target, const ValuePtr& state);
   ValuePtr rebuild_tensor(const Tuple& args);
   ValuePtr persistent_load(const ValuePtr& pid);
   int64_t as_int(const ValuePtr& v) const {
@@ -279,6 +297,29 @@ ValuePtr Machine::reduce(const ValuePtr& callable, const ValuePtr& args) {
                    ", which a weights file of tensors does not contain; is this a CLIP state dict?");
 }
 
+// NEWOBJ: only `__torch__.*` classes (admitted by global() in script mode),
+// without arguments, as TorchScript's pickler writes them. No constructor runs.
+ValuePtr Machine::new_object(const ValuePtr& cls, const ValuePtr& args) {
+  const auto* g = std::get_if<Global>(&cls->v);
+  const auto* a = std::get_if<Tuple>(&args->v);
+  if (!g || !script_class(g->module, g->name))
+    fail("NEWOBJ of something that is not a TorchScript module class");
+  if (!a || !a->items.empty()) fail("NEWOBJ of " + printable(g->full(), 80) + " with arguments (not a TorchScript module)");
+  return make(Object{g->full(), nullptr});
+}
+
+// BUILD: an object's attributes, set once from a dict. On anything else the
+// state is dropped (an OrderedDict's _metadata; tensors need no state).
+void Machine::build(const ValuePtr& target, const ValuePtr& state) {
+  auto* object = std::get_if<Object>(&target->v);
+  if (!object) return;
+  if (object->state) fail("BUILD of " + printable(object->type, 80) + " twice");
+  if (!std::holds_alternative<Dict>(state->v))
+    fail("BUILD of " + printable(object->type, 80) + " from something that is not a dict of attributes" +
+         " (a class with __setstate__ is not supported)");
+  object->state = state;
+}
+
 // One opcode; false on STOP.
 bool Machine::step(unsigned char op) {
   switch (op) {
@@ -355,7 +396,8 @@ bool Machine::step(unsigned char op) {
     case 'u': set_items(pop_to_mark()); break;                              // SETITEMS
     case 'Q': { auto pid = pop(); stack_.push_back(persistent_load(pid)); break; }  // BINPERSID
     case 'R': { auto args = pop(), callable = pop(); stack_.push_back(reduce(callable, args)); break; }
-    case 'b': pop(); break;  // BUILD: an OrderedDict's _metadata; tensors need no state
+    case 0x81: { auto args = pop(), cls = pop(); stack_.push_back(new_object(cls, args)); break; }  // NEWOBJ
+    case 'b': { auto state = pop(); build(top(), state); break; }                                   // BUILD
     default: {
       char hex[8];
       std::snprintf(hex, sizeof hex, "0x%02x", op);
@@ -406,10 +448,67 @@ class Collector {
   size_t visits_ = 0;
 };
 
+// Turns pickled `__torch__.*` objects into ScriptModules. Each object is
+// converted once (a submodule stored twice is shared, not copied), and an
+// object that contains itself, or nesting past kMaxDepth, is refused.
+class ModuleBuilder {
+ public:
+  explicit ModuleBuilder(const Machine& machine) : machine_(machine) {}
+
+  std::shared_ptr<const ScriptModule> module(const Value& value, int depth) {
+    const auto done = converted_.find(&value);
+    if (done != converted_.end()) return done->second;
+    const auto& object = std::get<Object>(value.v);
+    const std::string type = printable(object.type, 80);
+    if (depth > kMaxDepth) machine_.fail("modules nest deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (!object.state) machine_.fail("module " + type + " has no attributes (no BUILD)");
+    if (!on_path_.insert(&value).second) machine_.fail("module " + type + " contains itself");
+    auto out = std::make_shared<ScriptModule>();
+    out->type = object.type;
+    for (const auto& [key, item] : std::get<Dict>(object.state->v).items) {
+      const auto* name = std::get_if<std::string>(&key->v);
+      if (!name) machine_.fail("module " + type + " has an attribute name that is not text");
+      if (!out->attributes.emplace(*name, attribute(*item, depth)).second)
+        machine_.fail("module " + type + " sets attribute " + printable(*name, 80) + " twice");
+    }
+    on_path_.erase(&value);
+    converted_.emplace(&value, out);
+    return out;
+  }
+
+ private:
+  ScriptValue attribute(const Value& item, int depth) {
+    return std::visit(
+        [&](const auto& v) -> ScriptValue {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, int64_t> || std::is_same_v<T, double> ||
+                        std::is_same_v<T, std::string> || std::is_same_v<T, at::Tensor>)
+            return v;
+          else if constexpr (std::is_same_v<T, Object>)
+            return module(item, depth + 1);
+          else
+            return std::monostate{};  // None, containers: content not kept
+        },
+        item.v);
+  }
+
+  const Machine& machine_;
+  std::set<const Value*> on_path_;
+  std::map<const Value*, std::shared_ptr<const ScriptModule>> converted_;
+};
+
 }  // namespace
 
+ScriptModule unpickle_script_module(const std::string& pickle, const RecordLoader& records, const std::string& where) {
+  Machine machine(pickle, records, where, /*script_objects=*/true);
+  const ValuePtr root = machine.run();
+  if (!std::holds_alternative<Object>(root->v))
+    throw ModelError(where + ": data.pkl holds no TorchScript module object (is this a TorchScript archive?)");
+  return *ModuleBuilder(machine).module(*root, 0);
+}
+
 StateDict unpickle_state_dict(const std::string& pickle, const RecordLoader& records, const std::string& where) {
-  Machine machine(pickle, records, where);
+  Machine machine(pickle, records, where, /*script_objects=*/false);
   const ValuePtr root = machine.run();
   if (!std::holds_alternative<Dict>(root->v))
     throw ModelError(where + ": data.pkl holds no dict of tensors; save the weights with torch.save(model.state_dict())");

@@ -2,7 +2,6 @@
 #include "r3m/clip/weights.h"
 
 #include <ATen/ATen.h>
-#include <caffe2/serialize/inline_container.h>
 
 #include <array>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <regex>
 
 #include "pickle_reader.h"
+#include "torch_zip.h"
 #include "r3m/core/errors.h"
 #include "r3m/core/printable.h"
 #include "r3m/core/zip_check.h"
@@ -75,30 +75,7 @@ void require_finite(const StateDict& tensors, const std::filesystem::path& path)
   }
 }
 
-// Opens the zip with libtorch's reader and turns its errors into ours.
-std::unique_ptr<caffe2::serialize::PyTorchStreamReader> open_zip(const std::filesystem::path& path) {
-  try {
-    return std::make_unique<caffe2::serialize::PyTorchStreamReader>(path.string());
-  } catch (const c10::Error& e) {
-    throw ModelError("weights file " + path.string() +
-                     " is a damaged or truncated zip archive (" + first_line(e.what_without_backtrace()) + ")");
-  } catch (const std::exception& e) {  // e.g. std::out_of_range for a version record past 2^64
-    throw ModelError("weights file " + path.string() + " is a damaged or truncated zip archive (" +
-                     first_line(e.what()) + ")");
-  }
-}
-
-std::string record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
-                   const std::filesystem::path& path) {
-  try {
-    if (!zip.hasRecord(name)) throw ModelError("weights file " + path.string() + " has no record " + printable(name, 80));
-    auto [data, size] = zip.getRecord(name);
-    return std::string(static_cast<const char*>(data.get()), size);
-  } catch (const c10::Error& e) {
-    throw ModelError("weights file " + path.string() + ": cannot read record " + printable(name, 80) + " (" +
-                     first_line(e.what_without_backtrace()) + "); the file may be truncated");
-  }
-}
+std::string where_of(const std::filesystem::path& path) { return "weights file " + path.string(); }
 
 // Checkpoints of wrapped models prefix every name; the model does not care.
 std::string strip_prefixes(std::string name) {
@@ -201,10 +178,11 @@ StateDict read_torch_save(const std::filesystem::path& path) {
 namespace {
 
 StateDict read_verified_torch_save(const std::filesystem::path& path) {
-  auto zip = open_zip(path);
-  const std::string pickle = record(*zip, "data.pkl", path);
-  const auto loader = [&](const std::string& key) { return record(*zip, "data/" + key, path); };
-  StateDict stored = detail::unpickle_state_dict(pickle, loader, "weights file " + path.string());
+  const std::string where = where_of(path);
+  auto zip = detail::open_torch_zip(path, where);
+  const std::string pickle = detail::read_zip_record(*zip, "data.pkl", where);
+  const auto loader = [&](const std::string& key) { return detail::read_zip_record(*zip, "data/" + key, where); };
+  StateDict stored = detail::unpickle_state_dict(pickle, loader, where);
   StateDict out;
   for (auto& [name, tensor] : stored) out[strip_prefixes(name)] = tensor;
   return out;
@@ -213,7 +191,7 @@ StateDict read_verified_torch_save(const std::filesystem::path& path) {
 LoadedWeights read_any(const std::filesystem::path& path, const std::string& head) {
   if (head.rfind("PK\x03\x04", 0) == 0) {
     verify_zip(path);
-    auto zip = open_zip(path);
+    auto zip = detail::open_torch_zip(path, where_of(path));
     if (zip->hasRecord("constants.pkl") || zip->hasRecord("code/__torch__.py"))
       return {read_torchscript(path), WeightFormat::TorchScript};
     if (!zip->hasRecord("data.pkl"))
@@ -231,6 +209,33 @@ LoadedWeights read_any(const std::filesystem::path& path, const std::string& hea
 }
 
 }  // namespace
+
+namespace detail {
+
+std::unique_ptr<caffe2::serialize::PyTorchStreamReader> open_torch_zip(const std::filesystem::path& path,
+                                                                       const std::string& where) {
+  try {
+    return std::make_unique<caffe2::serialize::PyTorchStreamReader>(path.string());
+  } catch (const c10::Error& e) {
+    throw ModelError(where + " is a damaged or truncated zip archive (" + first_line(e.what_without_backtrace()) + ")");
+  } catch (const std::exception& e) {  // e.g. std::out_of_range for a version record past 2^64
+    throw ModelError(where + " is a damaged or truncated zip archive (" + first_line(e.what()) + ")");
+  }
+}
+
+std::string read_zip_record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
+                            const std::string& where) {
+  try {
+    if (!zip.hasRecord(name)) throw ModelError(where + " has no record " + printable(name, 80));
+    auto [data, size] = zip.getRecord(name);
+    return std::string(static_cast<const char*>(data.get()), size);
+  } catch (const c10::Error& e) {
+    throw ModelError(where + ": cannot read record " + printable(name, 80) + " (" +
+                     first_line(e.what_without_backtrace()) + "); the file may be truncated");
+  }
+}
+
+}  // namespace detail
 
 StateDict from_hf_clip(const StateDict& hf) {
   static const std::regex block(R"(^(text_model|vision_model)\.encoder\.layers\.(\d+)\.(.*)$)");

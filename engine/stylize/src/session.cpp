@@ -11,7 +11,6 @@
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
 #include "r3m/core/printable.h"
-#include "r3m/core/zip_check.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/nsf/displacement.h"
 #include "r3m/nsf/style_field.h"
@@ -20,6 +19,7 @@
 #include "r3m/remesh/sizing.h"
 #include "r3m/render/views.h"
 #include "r3m/stylize/outputs.h"
+#include "checkpoint_reader.h"
 
 namespace r3m {
 
@@ -600,74 +600,8 @@ at::Tensor ids_tensor(const std::vector<VertexId>& ids) {
   return at::tensor(v, at::kLong);
 }
 
-std::string shape_text(const at::Tensor& t) {
-  std::string out = std::string(c10::toString(t.scalar_type())) + " [";
-  for (int64_t d = 0; d < t.dim(); ++d) out += (d ? "," : "") + std::to_string(t.size(d));
-  return out + "]";
-}
-
-// Reads a checkpoint's records with every libtorch error, missing key,
-// wrong dtype or shape turned into one InputError naming the file and key.
-class CheckpointReader {
- public:
-  explicit CheckpointReader(const fs::path& path) : path_(path) {
-    try {
-      verify_zip_archive(path);  // libtorch's reader checks no CRCs
-    } catch (const ParseError& e) {
-      throw InputError("checkpoint " + std::string(e.what()) + "; start the run again without --resume");
-    }
-    try {
-      archive_.load_from(path.string());
-    } catch (const c10::Error& e) {
-      fail("is not a TextR3Mesh checkpoint (or it is damaged: " + first_line(e.what_without_backtrace()) + ")");
-    } catch (const std::exception& e) {  // the jit frontend's ErrorReport on damaged code/ records, ...
-      fail("is not a TextR3Mesh checkpoint (or it is damaged: " + first_line(e.what()) + ")");
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw InputError("checkpoint '" + path_.string() + "' " + what + "; start the run again without --resume");
-  }
-
-  torch::serialize::InputArchive& archive() { return archive_; }
-
-  // `shape` entries of -1 accept any size.
-  at::Tensor tensor(const std::string& key, at::ScalarType dtype, const std::vector<int64_t>& shape) {
-    at::Tensor t;
-    try {
-      archive_.read(key, t);
-    } catch (const std::exception&) {  // c10::Error, or jit's ObjectAttributeError for a missing key
-      fail("lacks the record '" + key + "'");
-    }
-    bool ok = t.defined() && t.scalar_type() == dtype && t.dim() == static_cast<int64_t>(shape.size());
-    for (size_t d = 0; ok && d < shape.size(); ++d) ok = shape[d] < 0 || t.size(static_cast<int64_t>(d)) == shape[d];
-    if (!ok) fail("has '" + key + "' of " + (t.defined() ? shape_text(t) : "nothing") + ", not a valid record");
-    return t.contiguous();
-  }
-
-  std::string text(const std::string& key) {
-    c10::IValue value;
-    try {
-      archive_.read(key, value);
-    } catch (const std::exception&) {  // c10::Error, or jit's ObjectAttributeError for a missing key
-      fail("lacks the record '" + key + "'");
-    }
-    if (!value.isString()) fail("has a '" + key + "' record that is not text");
-    return value.toStringRef();
-  }
-
-  StylizeConfig config() {
-    try {
-      return config_from_json(text("config"));
-    } catch (const ConfigError& e) {
-      fail(std::string("holds an invalid config (") + e.what() + ")");
-    }
-  }
-
- private:
-  fs::path path_;
-  torch::serialize::InputArchive archive_;
-};
+using detail::CheckpointReader;
+using detail::shape_text;
 
 void require_finite(CheckpointReader& reader, const at::Tensor& t, const std::string& key) {
   if (!at::isfinite(t).all().item<bool>()) reader.fail("has NaN or infinite values in '" + key + "'");
@@ -775,9 +709,7 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
       require_finite(reader, saved, "nsf." + name);
       tensor.copy_(saved);
     }
-    torch::serialize::InputArchive adam;
-    reader.archive().read("adam", adam);
-    o.adam.load(adam);
+    detail::restore_adam(reader, o.adam);
   } catch (const c10::Error& e) {
     reader.fail("has a style field or optimizer state that cannot be restored (" +
                 first_line(e.what_without_backtrace()) + ")");
