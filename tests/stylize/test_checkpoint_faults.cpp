@@ -175,7 +175,9 @@ TEST(CheckpointFaults, ArchivesLibtorchCannotReadAreRefusedInOneLine) {
   // Records rezipped with valid CRCs (as r3m_fuzz_checkpoint does): code/
   // that does not compile made libtorch's jit frontend throw its ErrorReport,
   // a std::runtime_error with a multi-line source excerpt, past the catch of
-  // c10::Error; a pickle declaring 2^32 memo entries made it allocate them.
+  // c10::Error; checkpoints are read without the jit now, so code/ is never
+  // compiled and the run resumes. A pickle declaring 2^32 memo entries made
+  // libtorch allocate them; the zip check refuses it.
   TempDir dir;
   const fs::path path = good_checkpoint(dir);
   const std::vector<fuzz::ZipRecord> original = fuzz::read_zip(path.string());
@@ -192,13 +194,67 @@ TEST(CheckpointFaults, ArchivesLibtorchCannotReadAreRefusedInOneLine) {
     EXPECT_TRUE(fuzz::write_zip(out.string(), records));
     return out;
   };
-  EXPECT_REFUSED(rezip("code/__torch__.py", [](std::string& b) { b.insert(b.size() / 2, "\xff )("); }),
-                 "is not a TextR3Mesh checkpoint (or it is damaged: ");
+  EXPECT_EQ(Session::resume(rezip("code/__torch__.py", [](std::string& b) { b.insert(b.size() / 2, "\xff )("); }),
+                            guidance())
+                ->iteration(),
+            3);
   EXPECT_REFUSED(rezip("data.pkl", [](std::string& b) { b.insert(2, std::string("Nr\xff\xff\xff\xff" "0", 7)); }),
                  "data.pkl is a damaged pickle: memo index 4294967295");
   EXPECT_REFUSED(rezip("constants.pkl", [](std::string& b) { b = std::string("\x80\x02X\x00\x00\x00\x80.", 8); }),
                  "an item declares 2147483648 bytes");
   EXPECT_NO_THROW(Session::resume(rezip("data.pkl", [](std::string&) {}), guidance())) << "rezipping alone is fine";
+}
+
+// The Adam state of the first parameter that has one (a module named after
+// the saving process's TensorImpl address).
+torch::jit::Module first_adam_state(const torch::jit::Module& m) {
+  for (const torch::jit::Module& state : m.attr("adam").toModule().attr("state").toModule().children()) return state;
+  throw std::runtime_error("the checkpoint has no Adam state");
+}
+
+TEST(CheckpointFaults, AdamStateIsCheckedAgainstItsParameters) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  const std::string original = slurp(path);
+  edit(path, [](torch::jit::Module& m) { first_adam_state(m).setattr("exp_avg", at::zeros({3, 3})); });
+  EXPECT_REFUSED(path, ".exp_avg' of Float [3,3], not a valid record");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) {
+    torch::jit::Module state = first_adam_state(m);
+    at::Tensor v = state.attr("exp_avg_sq").toTensor().clone();
+    v.view(-1)[0] = std::numeric_limits<float>::infinity();
+    state.setattr("exp_avg_sq", v);
+  });
+  EXPECT_REFUSED(path, "NaN or infinite values in 'adam.state.");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) {
+    torch::jit::Module state = first_adam_state(m);
+    state.setattr("exp_avg_sq", state.attr("exp_avg_sq").toTensor() - 1);
+  });
+  EXPECT_REFUSED(path, "negative second moments in 'adam.state.");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { first_adam_state(m).setattr("step", int64_t{-3}); });
+  EXPECT_REFUSED(path, "negative step count");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) {
+    m.attr("adam").toModule().attr("param_groups").toModule().attr("param_groups/0").toModule().setattr(
+        "params/size", at::scalar_tensor(5, at::kLong));
+  });
+  EXPECT_REFUSED(path, "'adam.param_groups.param_groups/0.params/size' = 5 where this optimizer has ");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { m.attr("adam").toModule().setattr("pytorch_version", std::string("1.4")); });
+  EXPECT_REFUSED(path, "optimizer state in a layout other than libtorch's");
+  // The record renamed in data.pkl (libtorch's module API checks types and keys).
+  std::vector<fuzz::ZipRecord> records = fuzz::read_zip(dir.write("original.pt", original).string());
+  for (auto& r : records) {
+    const std::string key = std::string("X\x04\x00\x00\x00", 5) + "adam";
+    if (r.name != "data.pkl" || r.bytes.find(key) == std::string::npos) continue;
+    r.bytes.replace(r.bytes.find(key), key.size(), std::string("X\x04\x00\x00\x00", 5) + "adaX");
+    ASSERT_TRUE(fuzz::write_zip(path.string(), records));
+    EXPECT_REFUSED(path, "lacks the record 'adam'");
+    return;
+  }
+  ADD_FAILURE() << "no record 'adam' in data.pkl";
 }
 
 TEST(CheckpointFaults, ResumeRemovesStaleTemporariesOfOurNaming) {
