@@ -1,8 +1,12 @@
 // Cost of the integrity checks load_weights adds (issue 18): the CRC pass over
-// the zip and the finite check, next to libtorch's own TorchScript read (the
-// path before the checks) of the same ViT-B/32-sized archive, in one run.
+// the zip and the finite check, next to the TorchScript read itself, of the
+// same ViT-B/32-sized archive, in one run. BM_ReadTorchScriptJitLoad is
+// libtorch's torch::jit::load + named_parameters/named_buffers (what
+// read_torchscript did before it read module pickles itself, issue 13): the
+// same-run baseline of BM_ReadTorchScriptUnchecked.
 #include <ATen/ATen.h>
 #include <benchmark/benchmark.h>
+#include <torch/script.h>
 
 #include <cmath>
 
@@ -32,6 +36,18 @@ void BM_ReadTorchScriptUnchecked(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(r3m::clip::read_torchscript(archive()).size());
 }
 BENCHMARK(BM_ReadTorchScriptUnchecked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_ReadTorchScriptJitLoad(benchmark::State& state) {
+  r3m::set_compute_threads(0);
+  for (auto _ : state) {
+    const torch::jit::Module module = torch::jit::load(archive().string(), torch::kCPU);
+    r3m::clip::StateDict out;
+    for (const auto& p : module.named_parameters()) out[p.name] = p.value.detach().contiguous();
+    for (const auto& b : module.named_buffers()) out[b.name] = b.value.detach().contiguous();
+    benchmark::DoNotOptimize(out.size());
+  }
+}
+BENCHMARK(BM_ReadTorchScriptJitLoad)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 void BM_LoadWeightsChecked(benchmark::State& state) {
   r3m::set_compute_threads(0);

@@ -1,7 +1,7 @@
 // libFuzzer harness for checkpoint reading (engine/stylize/src/session.cpp:
 // CheckpointReader, Session::checkpoint_config, Session::resume). The input
 // is checkpoint.pt, or a record-mode listing (zip_records.h) that is zipped
-// with valid CRCs so that mutations reach libtorch's archive reader and the
+// with valid CRCs so that mutations reach the archive's pickle reader and the
 // record checks. Contract: every input either resumes (a session whose
 // snapshot holds a finite mesh with faces inside its vertices) or throws
 // InputError with a one-line message; no other exception (c10::Error,

@@ -1,6 +1,6 @@
 // libFuzzer harness for r3m::clip::load_weights, the CLIP weight loader as
 // the CLI calls it: content sniffing, the zip CRC check, torch.save archives
-// (pickle reader), TorchScript archives (libtorch's jit loader) and
+// (pickle reader), TorchScript archives (the same reader on module pickles) and
 // safetensors, then the NaN/inf check. The input is the file, or a
 // record-mode listing (zip_records.h) that is zipped with valid CRCs so that
 // mutations reach the pickle and TorchScript readers. Contract: every input

@@ -6,8 +6,13 @@
 // + backward to the input) and the NSF (forward + backward at the mesh's
 // vertex count) over the same run's matmul GFLOP/s in the same dtype, and
 // the iteration's ratio to it. BM_RunMemory: resident and peak memory of
-// 50- and 1000-iteration runs.
+// 50- and 1000-iteration runs. BM_CheckpointRead: the CRC check and record
+// reading of a checkpoint of the default NSF on a 10k-vertex icosphere, by
+// Session::checkpoint_config (r3m's own archive reader) and, as the same-run
+// baseline, by torch::serialize::InputArchive (torch::jit::load, the reader
+// before issue 13).
 #include <benchmark/benchmark.h>
+#include <torch/serialize/input-archive.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -16,7 +21,9 @@
 #include "../clip/flop_count.h"
 #include "../clip/random_vit.h"
 #include "r3m/clip/clip.h"
+#include "../common/temp_dir.h"
 #include "r3m/core/runtime.h"
+#include "r3m/core/zip_check.h"
 #include "r3m/guidance/clip_guidance.h"
 #include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/io.h"
@@ -53,6 +60,37 @@ void BM_IterationTargetGuidance(benchmark::State& state) {
   run_iterations(state, session);
 }
 BENCHMARK(BM_IterationTargetGuidance)->Args({3, 64})->Args({5, 224})->Unit(benchmark::kMillisecond)->Iterations(5);
+
+const std::filesystem::path& checkpoint_file() {
+  static const r3m::testing::TempDir dir;
+  static const std::filesystem::path path = [] {
+    r3m::StylizeConfig c;
+    c.render_size = 64;
+    r3m::Session session(r3m::make_icosphere(5), c, std::make_unique<r3m::TargetMeshGuidance>(r3m::make_cube()));
+    session.step();
+    session.save_checkpoint(dir / "checkpoint.pt");
+    return dir / "checkpoint.pt";
+  }();
+  return path;
+}
+
+void BM_CheckpointRead(benchmark::State& state) {
+  r3m::set_compute_threads(0);
+  const bool jit = state.range(0) == 1;
+  for (auto _ : state) {
+    if (jit) {
+      r3m::verify_zip_archive(checkpoint_file());
+      torch::serialize::InputArchive archive;
+      archive.load_from(checkpoint_file().string());
+      benchmark::DoNotOptimize(archive.keys().size());
+    } else {
+      benchmark::DoNotOptimize(r3m::Session::checkpoint_config(checkpoint_file()).iterations);
+    }
+  }
+  state.SetLabel(jit ? "libtorch InputArchive (baseline)" : "r3m reader");
+  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(checkpoint_file())) / 1e6;
+}
+BENCHMARK(BM_CheckpointRead)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
 
 // Seconds of the matmul FLOPs of one iteration at the same run's throughput.
 double flop_floor_seconds(const r3m::clip::ClipHParams& h, const r3m::StylizeConfig& c, std::size_t vertices,
