@@ -33,6 +33,7 @@ const std::filesystem::path& archive() {
 
 void BM_ReadTorchScriptUnchecked(benchmark::State& state) {
   r3m::set_compute_threads(0);
+  archive();  // written before the clock runs
   for (auto _ : state) benchmark::DoNotOptimize(r3m::clip::read_torchscript(archive()).size());
 }
 BENCHMARK(BM_ReadTorchScriptUnchecked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();

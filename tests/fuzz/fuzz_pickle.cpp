@@ -17,10 +17,10 @@
 
 namespace {
 
-std::string record(const std::string& key) {
+at::Tensor record(const std::string& key) {
   if (key.empty() || key.size() > 2 || key.find_first_not_of("0123456789") != std::string::npos || std::stoi(key) > 15)
     throw r3m::ModelError("fuzz archive has no record data/" + key);
-  return std::string(4096, '\0');  // zeros: a valid value of every dtype
+  return at::zeros({4096}, at::kByte);  // zeros: a valid value of every dtype
 }
 
 }  // namespace

@@ -77,6 +77,7 @@ const std::filesystem::path& checkpoint_file() {
 void BM_CheckpointRead(benchmark::State& state) {
   r3m::set_compute_threads(0);
   const bool jit = state.range(0) == 1;
+  checkpoint_file();  // written before the clock runs
   for (auto _ : state) {
     if (jit) {
       r3m::verify_zip_archive(checkpoint_file());

@@ -243,15 +243,19 @@ ValuePtr Machine::persistent_load(const ValuePtr& pid) {
   if (numel < 0) fail("negative storage size " + std::to_string(numel));
   auto found = storages_.find(*key);
   if (found == storages_.end()) {
-    const std::string bytes = records_(*key);
+    const at::Tensor bytes = records_(*key);
+    if (!bytes.defined() || bytes.scalar_type() != at::kByte || bytes.dim() != 1 || !bytes.is_contiguous())
+      fail("the record loader gave no byte tensor for data/" + printable(*key, 80));
     // Compared by division: numel * element size can overflow.
-    if (static_cast<uint64_t>(numel) > bytes.size() / at::elementSize(dtype))
-      throw ModelError(where_ + ": storage data/" + printable(*key, 80) + " holds " + std::to_string(bytes.size()) +
+    if (static_cast<uint64_t>(numel) > static_cast<uint64_t>(bytes.numel()) / at::elementSize(dtype))
+      throw ModelError(where_ + ": storage data/" + printable(*key, 80) + " holds " + std::to_string(bytes.numel()) +
                        " bytes, too few for the " + std::to_string(numel) + " elements data.pkl declares" +
                        " (truncated or damaged file?)");
-    at::Tensor flat = at::empty({numel}, at::TensorOptions().dtype(dtype));
-    // An empty storage has no data pointer, and memcpy's may not be null (UBSan, r3m_fuzz_pickle).
-    if (numel > 0) std::memcpy(flat.data_ptr(), bytes.data(), static_cast<size_t>(numel) * at::elementSize(dtype));
+    // The record's own buffer, typed: no copy (a ViT-B/32 archive is 350 MB).
+    // An empty storage gets no pointer into it (an empty record has none).
+    const at::TensorOptions options = at::TensorOptions().dtype(dtype);
+    at::Tensor flat = numel == 0 ? at::empty({0}, options)
+                                 : at::from_blob(bytes.data_ptr(), {numel}, [bytes](void*) {}, options);
     found = storages_.emplace(*key, flat).first;
   }
   return make(Storage{found->second});

@@ -12,8 +12,10 @@
 
 namespace r3m::clip::detail {
 
-/// Bytes of the archive record "data/<key>"; throws when it is missing.
-using RecordLoader = std::function<std::string(const std::string& key)>;
+/// Bytes of the archive record "data/<key>" as a 1-D contiguous uint8 tensor
+/// (the zip reader's buffer, not a copy; tensors are typed views of it);
+/// throws when it is missing.
+using RecordLoader = std::function<at::Tensor(const std::string& key)>;
 
 /// Unpickles `pickle` (data.pkl) and returns every tensor it reaches through
 /// dicts (keys joined with '.' below the top level, e.g. {"state_dict": {...}}

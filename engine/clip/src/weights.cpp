@@ -181,7 +181,7 @@ StateDict read_verified_torch_save(const std::filesystem::path& path) {
   const std::string where = where_of(path);
   auto zip = detail::open_torch_zip(path, where);
   const std::string pickle = detail::read_zip_record(*zip, "data.pkl", where);
-  const auto loader = [&](const std::string& key) { return detail::read_zip_record(*zip, "data/" + key, where); };
+  const auto loader = [&](const std::string& key) { return detail::read_zip_record_bytes(*zip, "data/" + key, where); };
   StateDict stored = detail::unpickle_state_dict(pickle, loader, where);
   StateDict out;
   for (auto& [name, tensor] : stored) out[strip_prefixes(name)] = tensor;
@@ -223,16 +223,34 @@ std::unique_ptr<caffe2::serialize::PyTorchStreamReader> open_torch_zip(const std
   }
 }
 
-std::string read_zip_record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
-                            const std::string& where) {
+namespace {
+
+std::tuple<at::DataPtr, size_t> get_record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
+                                           const std::string& where) {
   try {
     if (!zip.hasRecord(name)) throw ModelError(where + " has no record " + printable(name, 80));
-    auto [data, size] = zip.getRecord(name);
-    return std::string(static_cast<const char*>(data.get()), size);
+    return zip.getRecord(name);
   } catch (const c10::Error& e) {
     throw ModelError(where + ": cannot read record " + printable(name, 80) + " (" +
                      first_line(e.what_without_backtrace()) + "); the file may be truncated");
   }
+}
+
+}  // namespace
+
+std::string read_zip_record(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
+                            const std::string& where) {
+  const auto [data, size] = get_record(zip, name, where);
+  return std::string(static_cast<const char*>(data.get()), size);
+}
+
+at::Tensor read_zip_record_bytes(caffe2::serialize::PyTorchStreamReader& zip, const std::string& name,
+                                 const std::string& where) {
+  auto [data, size] = get_record(zip, name, where);
+  if (size == 0) return at::empty({0}, at::kByte);
+  void* bytes = data.get();
+  auto owner = std::make_shared<at::DataPtr>(std::move(data));  // std::function deleters must be copyable
+  return at::from_blob(bytes, {static_cast<int64_t>(size)}, [owner](void*) {}, at::kByte);
 }
 
 }  // namespace detail

@@ -56,7 +56,7 @@ class TensorCollector {
 ScriptModule read_script_module(const std::filesystem::path& path, const std::string& where) {
   auto zip = detail::open_torch_zip(path, where);
   const std::string pickle = detail::read_zip_record(*zip, "data.pkl", where);
-  const auto loader = [&](const std::string& key) { return detail::read_zip_record(*zip, "data/" + key, where); };
+  const auto loader = [&](const std::string& key) { return detail::read_zip_record_bytes(*zip, "data/" + key, where); };
   return detail::unpickle_script_module(pickle, loader, where);
 }
 
