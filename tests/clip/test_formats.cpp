@@ -70,14 +70,21 @@ TEST(ClipFormats, TorchScriptArchiveLoadsIdentically) {
 
 TEST(ClipFormats, TorchScriptTensorsAreWhatJitListsAsParametersAndBuffers) {
   // A module shaped like OpenAI's: parameters, buffers (input_resolution),
-  // non-tensor attributes (training, ints, strings) and a plain tensor
-  // attribute (attn_mask), which the pickle cannot tell from a buffer and
-  // which is returned as well (ClipModel ignores names it does not use).
+  // non-tensor attributes (training, ints, strings, typed lists and dicts,
+  // which libtorch's pickler writes through torch.jit._pickle) and a plain
+  // tensor attribute (attn_mask), which the pickle cannot tell from a buffer
+  // and which is returned as well (ClipModel ignores names it does not use).
   torch::jit::Module root("__torch__.Clip"), block("__torch__.clip.Block");
   block.register_parameter("weight", at::randn({3, 2}), /*is_buffer=*/false);
   block.register_attribute("attn_mask", c10::TensorType::get(), at::ones({2, 2}));
   block.register_attribute("heads", c10::IntType::get(), 4);
   block.register_attribute("training", c10::BoolType::get(), false);
+  block.register_attribute("sizes", c10::ListType::ofInts(), c10::List<int64_t>({2, 3}));
+  block.register_attribute("scales", c10::ListType::ofFloats(), c10::List<double>({0.5}));
+  block.register_attribute("masks", c10::ListType::ofTensors(), c10::List<at::Tensor>({at::zeros({2})}));
+  c10::Dict<std::string, int64_t> ids;
+  ids.insert("a", 1);
+  block.register_attribute("ids", c10::DictType::create(c10::StringType::get(), c10::IntType::get()), ids);
   root.register_module("block", block);
   root.register_parameter("logit_scale", at::tensor({4.6f}), /*is_buffer=*/false);
   root.register_buffer("input_resolution", at::tensor({224}, at::kLong));

@@ -246,15 +246,22 @@ std::string str(const std::string& s) {
 
 std::string long8(int64_t v) { return "\x8a\x08" + le64(static_cast<uint64_t>(v)); }
 
-// A torch.save-style zip: data.pkl plus data/<key> records.
-std::filesystem::path pickle_archive(const test::TempDir& dir, const std::string& pickle,
-                                     const std::map<std::string, std::string>& records = {}) {
-  const auto path = dir / "probe.pt";
+// A zip of data.pkl, data/<key> records and `other` records (by full name).
+std::filesystem::path archive(const std::filesystem::path& path, const std::string& pickle,
+                              const std::map<std::string, std::string>& records,
+                              const std::map<std::string, std::string>& other = {}) {
   caffe2::serialize::PyTorchStreamWriter writer(path.string());
   writer.writeRecord("data.pkl", pickle.data(), pickle.size());
   for (const auto& [key, bytes] : records) writer.writeRecord("data/" + key, bytes.data(), bytes.size());
+  for (const auto& [name, bytes] : other) writer.writeRecord(name, bytes.data(), bytes.size());
   writer.writeEndOfFile();
   return path;
+}
+
+// A torch.save-style zip: data.pkl plus data/<key> records.
+std::filesystem::path pickle_archive(const test::TempDir& dir, const std::string& pickle,
+                                     const std::map<std::string, std::string>& records = {}) {
+  return archive(dir / "probe.pt", pickle, records);
 }
 
 // {"w": _rebuild_tensor_v2(storage, offset, size, stride, False, OrderedDict())}
@@ -422,15 +429,8 @@ TEST(ClipHostileFiles, ObjectAndMemoCountsAreBounded) {
 // data.pkl, data/<key> records, and a code/ record that is never read.
 std::filesystem::path script_archive(const test::TempDir& dir, const std::string& pickle,
                                      const std::map<std::string, std::string>& records = {}) {
-  const auto path = dir / "script.pt";
-  caffe2::serialize::PyTorchStreamWriter writer(path.string());
-  writer.writeRecord("data.pkl", pickle.data(), pickle.size());
-  for (const auto& [key, bytes] : records) writer.writeRecord("data/" + key, bytes.data(), bytes.size());
-  const std::string constants = "\x80\x02).", code = "class M(Module): pass\n";
-  writer.writeRecord("constants.pkl", constants.data(), constants.size());
-  writer.writeRecord("code/__torch__.py", code.data(), code.size());
-  writer.writeEndOfFile();
-  return path;
+  return archive(dir / "script.pt", pickle, records,
+                 {{"constants.pkl", "\x80\x02)."}, {"code/__torch__.py", "class M(Module): pass\n"}});
 }
 
 // A `__torch__.<name>` object given `attributes` (pickled key, value pairs) by BUILD.
@@ -447,11 +447,14 @@ std::string tensor(const std::string& key, int64_t numel) {
 
 TEST(ClipHostileFiles, HandBuiltModulePickleLoadsItsTensorAttributesOnly) {
   // As TorchScript writes a module: parameters, buffers and submodules are
-  // attributes beside plain values (training, ints, strings, None, lists).
+  // attributes beside plain values (training, ints, strings, None, lists,
+  // typed lists and tagged dicts).
   test::TempDir dir;
   const std::string pickle = "\x80\x02" +
                              object("Root", str("training") + "\x88" + str("w") + tensor("0", 2) + str("n") + "K\x07" +
-                                                str("s") + str("text") + str("none") + "N" + str("l") + "]" +
+                                                str("s") + str("text") + str("none") + "N" + str("l") + "]" + str("ints") +
+                                                "ctorch.jit._pickle\nbuild_intlist\n(]K\x01" "atR" + str("tagged") +
+                                                "ctorch.jit._pickle\nrestore_type_tag\n(}" + str("Dict[str, int]") + "tR" +
                                                 str("sub") + object("a.Sub", str("w") + tensor("1", 1))) +
                              ".";
   const StateDict w = load_weights(script_archive(dir, pickle, {{"0", floats({1, 2})}, {"1", floats({3})}})).tensors;
@@ -476,6 +479,8 @@ TEST(ClipHostileFiles, ModuleClassesAreInertAndMalformedObjectsAreRefused) {
       {"c__torch__\nM\n)\x81}K\x01Nsb.", "attribute name that is not text"},
       {"\x80\x02" + object("M", str("a") + "N" + str("a") + "N") + ".", "sets attribute a twice"},
       {"\x80\x02}.", "data.pkl holds no TorchScript module object"},
+      {"ctorch.jit._pickle\nbuild_intlist\n)R.", "torch.jit._pickle.build_intlist without arguments"},
+      {"ctorch.jit._pickle\nbuild_tensor_from_id\n(K\x00tR."s, "refers to torch.jit._pickle.build_tensor_from_id"},
       {"\x80\x02" + object("M", str("a.w") + tensor("0", 1) + str("a") + object("A", str("w") + tensor("0", 1))) + ".",
        "two tensors are named a.w"},
   };
@@ -494,9 +499,11 @@ TEST(ClipHostileFiles, ModuleClassesAreInertAndMalformedObjectsAreRefused) {
     diamond += object("M", str("l") + "j" + key(i - 1) + str("r") + "j" + key(i - 1)) + "r" + key(i);
   EXPECT_REFUSED(script_archive(dir, diamond + ".", {{"0", floats({1})}}), "more than 65536 tensors");
 
-  // torch.save state dicts name no TorchScript classes.
+  // torch.save state dicts name no TorchScript classes or helpers.
   EXPECT_REFUSED(pickle_archive(dir, "\x80\x02}" + str("x") + "c__torch__\nM\n)\x81}bs."),
                  "refers to __torch__.M, which a weights file of tensors does not contain");
+  EXPECT_REFUSED(pickle_archive(dir, "\x80\x02}" + str("x") + "ctorch.jit._pickle\nbuild_intlist\n(]tRs."),
+                 "refers to torch.jit._pickle.build_intlist");
 }
 
 }  // namespace

@@ -76,6 +76,15 @@ bool script_class(const std::string& module, const std::string& name) {
   return !name.empty() && (module == "__torch__" || module.rfind("__torch__.", 0) == 0);
 }
 
+// What TorchScript's pickler wraps typed lists (build_intlist([1, 2])) and
+// lists and dicts of attributes (restore_type_tag(value, "List[int]")) in.
+// Each returns its first argument, which is all that is done with them here.
+bool script_helper(const std::string& module, const std::string& name) {
+  static const std::set<std::string> helpers = {"build_intlist",    "build_doublelist", "build_boollist",
+                                                "build_tensorlist", "restore_type_tag"};
+  return module == "torch.jit._pickle" && helpers.count(name) > 0;
+}
+
 at::ScalarType storage_dtype(const std::string& name, const std::string& where) {
   static const std::map<std::string, at::ScalarType> types = {
       {"FloatStorage", at::kFloat}, {"HalfStorage", at::kHalf},   {"BFloat16Storage", at::kBFloat16},
@@ -139,7 +148,8 @@ class Machine {
     memo_[key] = top();
   }
   Global global(std::string module, std::string name) const {
-    if (!allowed_global(module, name) && !(script_objects_ && script_class(module, name)))
+    if (!allowed_global(module, name) &&
+        !(script_objects_ && (script_class(module, name) || script_helper(module, name))))
       throw ModelError(where_ + ": data.pkl refers to " + printable(module + "." + name, 80) +
                        ", which a weights file of tensors does not contain (refused; is this a CLIP state dict?)");
     return Global{std::move(module), std::move(name)};
@@ -293,6 +303,10 @@ ValuePtr Machine::reduce(const ValuePtr& callable, const ValuePtr& args) {
   const std::string name = g->full();
   if (name == "collections.OrderedDict") return make(Dict{});
   if (name == "torch._utils._rebuild_tensor_v2" || name == "torch._utils._rebuild_tensor") return rebuild_tensor(*a);
+  if (script_helper(g->module, g->name)) {  // admitted in TorchScript pickles only
+    if (a->items.empty()) fail(printable(name, 80) + " without arguments");
+    return a->items[0];
+  }
   if (name == "torch._utils._rebuild_parameter" || name == "torch._utils._rebuild_parameter_with_state") {
     if (a->items.empty() || !std::holds_alternative<at::Tensor>(a->items[0]->v)) fail("malformed parameter");
     return a->items[0];
