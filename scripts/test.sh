@@ -26,7 +26,7 @@ rm -rf "$pkg_root"
 
 ./scripts/sanitizers.sh address thread
 
-# Fuzzing: the harnesses without libtorch, 30 s each. The five over the weight,
-# checkpoint and config readers need a clang build of the engine (about 10
-# more minutes on 2 cores): `scripts/fuzz.sh` runs all eight.
-FUZZ_TARGETS="mesh zip tokenizer" ./scripts/fuzz.sh
+# Fuzzing: all eight harnesses, 20 s each (about 24 s with start-up). The
+# five over the weight, checkpoint, pickle, safetensors and config readers
+# need a clang build of the engine: about 5 minutes cold on 2 cores.
+FUZZ_SECONDS=${FUZZ_SECONDS:-20} ./scripts/fuzz.sh
