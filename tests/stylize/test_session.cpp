@@ -224,6 +224,40 @@ TEST(Session, CheckpointAndResumeEqualAnUninterruptedRun) {
   EXPECT_THROW(Session::resume(dir.write("junk.pt", "not a checkpoint"), guidance()), InputError);
 }
 
+// Live changes are events at the iteration they took effect; a checkpoint
+// keeps them, so a resumed run's log.jsonl still lists the earlier ones.
+TEST(Session, EventsRecordLiveChangesAndSurviveACheckpoint) {
+  const StylizeConfig c = small_config(6);
+  auto guidance = [] { return std::make_unique<TargetMeshGuidance>(make_icosphere(1)); };
+  testing::TempDir dir;
+  std::vector<RunEvent> before;
+  {
+    Session first(make_cube(), c, guidance());
+    first.step();
+    first.set_field("learning_rate", "0.002");
+    first.step();
+    first.set_guidance(guidance());
+    first.step();
+    before = first.events();
+    first.save_checkpoint(dir.path() / "checkpoint.pt");
+  }
+  ASSERT_EQ(before.size(), 2u);
+  EXPECT_EQ(before[0].after_iteration, 1);
+  EXPECT_EQ(before[0].field, "learning_rate");
+  EXPECT_EQ(before[0].value, "0.002");
+  EXPECT_EQ(before[1].after_iteration, 2);
+  EXPECT_EQ(before[1].field, "guidance");
+  const auto resumed = Session::resume(dir.path() / "checkpoint.pt", guidance());
+  const std::vector<RunEvent> after = resumed->events();
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    EXPECT_EQ(after[i].after_iteration, before[i].after_iteration);
+    EXPECT_EQ(after[i].field, before[i].field);
+    EXPECT_EQ(after[i].value, before[i].value);
+  }
+  EXPECT_EQ(resumed->snapshot()->history.size(), 3u) << "event lines are not iterations";
+}
+
 // A guidance that blows up on chosen iterations.
 class ExplodingGuidance : public Guidance {
  public:

@@ -69,6 +69,20 @@ std::vector<IterationLog> parse_log_jsonl(const std::string& text) {
   return out;
 }
 
+std::vector<RunEvent> parse_log_events(const std::string& text) {
+  std::vector<RunEvent> out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (!j.contains("event")) continue;
+    RunEvent e{j.at("after_iteration").get<int64_t>(), j.at("event").get<std::string>(), ""};
+    const auto& value = j.at("value");
+    e.value = e.field == "guidance" && value.is_string() ? value.get<std::string>() : value.dump();
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path) {
   at::NoGradGuard no_grad;
   const ViewSet views = sample_front_views(front_view_options(config), config.seed);

@@ -684,7 +684,7 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   torch::serialize::OutputArchive archive;
   archive.write("format", at::tensor({1}, at::kLong));
   archive.write("config", c10::IValue(config_to_json(config_)));
-  archive.write("history", c10::IValue(log_jsonl(o.history)));
+  archive.write("history", c10::IValue(log_jsonl(o.history, events())));  // a resumed run keeps its events
   archive.write("transform", at::tensor({transform_.center[0], transform_.center[1], transform_.center[2],
                                          transform_.scale}));
   const MeshTensors m = to_tensors(o.base);
@@ -770,6 +770,7 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   }
   try {
     o.history = parse_log_jsonl(history);
+    session->events_ = parse_log_events(history);
   } catch (const std::exception& e) {
     reader.fail("has a history that cannot be parsed (" + first_line(e.what()) + ")");
   }

@@ -15,6 +15,8 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
 
 /// Parses the iterations of what log_jsonl wrote (event lines are skipped).
 std::vector<IterationLog> parse_log_jsonl(const std::string& text);
+/// Parses the event lines of what log_jsonl wrote.
+std::vector<RunEvent> parse_log_events(const std::string& text);
 
 /// Renders the stylized mesh of `snapshot` from `n_views` front views (seeded)
 /// and tiles them into one [3, size, n_views * size] image, written as PNG.
