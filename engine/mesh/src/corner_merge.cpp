@@ -50,6 +50,16 @@ std::vector<std::size_t> bucket_starts(std::size_t n, std::size_t buckets, Bucke
   return start;
 }
 
+// The scatter itself: item_of(i) for every i < n, grouped by bucket_of(i)
+// at the starts bucket_starts gave, in the order of i within each group.
+template <typename T, typename BucketOf, typename ItemOf>
+std::vector<T> scatter(std::size_t n, const std::vector<std::size_t>& start, BucketOf bucket_of, ItemOf item_of) {
+  std::vector<std::size_t> next(start.begin(), start.end() - 1);
+  std::vector<T> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[next[bucket_of(i)]++] = item_of(i);
+  return out;
+}
+
 Vec3 keyed_point(Vec3 p) {
   for (int a = 0; a < 3; ++a) p[a] = p[a] == 0.f ? 0.f : p[a];  // -0 is 0
   return p;
@@ -68,11 +78,9 @@ std::vector<Keyed> scatter_by_hash(const std::vector<Vec3>& corners, int shift, 
   if (shift < 64) {
     for (std::size_t c = 0; c < corners.size(); ++c) bucket[c] = static_cast<std::uint32_t>(hash(key_of(c).bits) >> shift);
   }
-  start = bucket_starts(corners.size(), std::size_t{1} << (64 - shift), [&](std::size_t c) { return bucket[c]; });
-  std::vector<std::size_t> next(start.begin(), start.end() - 1);
-  std::vector<Keyed> out(corners.size());
-  for (std::size_t c = 0; c < corners.size(); ++c) out[next[bucket[c]]++] = key_of(c);
-  return out;
+  auto bucket_of = [&](std::size_t c) { return bucket[c]; };
+  start = bucket_starts(corners.size(), std::size_t{1} << (64 - shift), bucket_of);
+  return scatter<Keyed>(corners.size(), start, bucket_of, key_of);
 }
 
 // Pass 2: within each bucket (in corner order, the scatter being stable),
@@ -101,9 +109,8 @@ std::vector<std::uint32_t> in_corner_order(const std::vector<FirstOf>& pairs, in
   const std::size_t ranges = (pairs.size() >> range_bits) + 1;
   auto range_of = [&](std::size_t i) { return pairs[i].corner >> range_bits; };
   const std::vector<std::size_t> start = bucket_starts(pairs.size(), ranges, range_of);
-  std::vector<std::size_t> next(start.begin(), start.end() - 1);
-  std::vector<FirstOf> grouped(pairs.size());
-  for (std::size_t i = 0; i < pairs.size(); ++i) grouped[next[range_of(i)]++] = pairs[i];
+  const std::vector<FirstOf> grouped =
+      scatter<FirstOf>(pairs.size(), start, range_of, [&](std::size_t i) { return pairs[i]; });
   std::vector<std::uint32_t> first(pairs.size());
   for (const FirstOf& p : grouped) first[p.corner] = p.first;
   return first;
