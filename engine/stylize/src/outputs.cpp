@@ -44,41 +44,45 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
   return out;
 }
 
-std::vector<IterationLog> parse_log_jsonl(const std::string& text) {
+namespace {
+
+IterationLog iteration_of(const nlohmann::json& j) {
   static const std::set<std::string> fixed = {"iteration", "loss", "lambda", "lr", "vertices", "faces", "skipped",
                                               "seconds"};
-  std::vector<IterationLog> out;
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    const auto j = nlohmann::json::parse(line);
-    if (j.contains("event")) continue;
-    IterationLog log;
-    log.iteration = j.at("iteration");
-    log.loss = j.at("loss");
-    log.lambda = j.at("lambda");
-    log.learning_rate = j.at("lr");
-    log.vertices = j.at("vertices");
-    log.faces = j.at("faces");
-    log.skipped = j.at("skipped");
-    log.seconds = j.at("seconds").get<std::map<std::string, double>>();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
-    }
-    out.push_back(std::move(log));
+  IterationLog log;
+  log.iteration = j.at("iteration");
+  log.loss = j.at("loss");
+  log.lambda = j.at("lambda");
+  log.learning_rate = j.at("lr");
+  log.vertices = j.at("vertices");
+  log.faces = j.at("faces");
+  log.skipped = j.at("skipped");
+  log.seconds = j.at("seconds").get<std::map<std::string, double>>();
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
   }
-  return out;
+  return log;
 }
 
-std::vector<RunEvent> parse_log_events(const std::string& text) {
-  std::vector<RunEvent> out;
+RunEvent event_of(const nlohmann::json& j) {
+  RunEvent e{j.at("after_iteration").get<int64_t>(), j.at("event").get<std::string>(), ""};
+  const auto& value = j.at("value");
+  e.value = e.field == "guidance" && value.is_string() ? value.get<std::string>() : value.dump();
+  return e;
+}
+
+}  // namespace
+
+ParsedLog parse_log_jsonl(const std::string& text) {
+  ParsedLog out;
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
     const auto j = nlohmann::json::parse(line);
-    if (!j.contains("event")) continue;
-    RunEvent e{j.at("after_iteration").get<int64_t>(), j.at("event").get<std::string>(), ""};
-    const auto& value = j.at("value");
-    e.value = e.field == "guidance" && value.is_string() ? value.get<std::string>() : value.dump();
-    out.push_back(std::move(e));
+    if (j.contains("event")) {
+      out.events.push_back(event_of(j));
+    } else {
+      out.iterations.push_back(iteration_of(j));
+    }
   }
   return out;
 }

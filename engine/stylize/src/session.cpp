@@ -769,8 +769,9 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     o.input_edges = static_cast<std::size_t>(edges);
   }
   try {
-    o.history = parse_log_jsonl(history);
-    session->events_ = parse_log_events(history);
+    ParsedLog log = parse_log_jsonl(history);
+    o.history = log.iterations;
+    session->events_ = std::move(log.events);
   } catch (const std::exception& e) {
     reader.fail("has a history that cannot be parsed (" + first_line(e.what()) + ")");
   }

@@ -13,10 +13,12 @@ namespace r3m {
 /// {"event": field, "after_iteration": n, "value": ...} after iteration n.
 std::string log_jsonl(const IterationHistory& history, const std::vector<RunEvent>& events = {});
 
-/// Parses the iterations of what log_jsonl wrote (event lines are skipped).
-std::vector<IterationLog> parse_log_jsonl(const std::string& text);
-/// Parses the event lines of what log_jsonl wrote.
-std::vector<RunEvent> parse_log_events(const std::string& text);
+/// What log_jsonl wrote, parsed: its iteration lines and its event lines.
+struct ParsedLog {
+  std::vector<IterationLog> iterations;
+  std::vector<RunEvent> events;
+};
+ParsedLog parse_log_jsonl(const std::string& text);
 
 /// Renders the stylized mesh of `snapshot` from `n_views` front views (seeded)
 /// and tiles them into one [3, size, n_views * size] image, written as PNG.
