@@ -221,6 +221,17 @@ TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {
   EXPECT_NE(state.banner_error.find("write a prompt"), std::string::npos) << state.banner_error;
 }
 
+// Polls the run (as frames do) until `done`; false after about two minutes.
+template <typename Done>
+bool poll_until(AppState& state, Done done) {
+  for (int i = 0; i < 12000; ++i) {
+    if (const std::string e = state.run.poll(); !e.empty()) ADD_FAILURE() << e;
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 // A small run with target-mesh guidance (no CLIP): an icosphere towards the cube.
 bool start_target_run(AppState& state, int64_t iterations) {
   if (!open_mesh(state, std::string(R3M_SOURCE_DIR) + "/assets/meshes/icosphere3.obj")) return false;
@@ -239,13 +250,10 @@ TEST(Actions, AFinishedRunContinuesWhenTheBudgetIsRaised) {
   AppState state(test_options(dir));
   ASSERT_TRUE(start_target_run(state, 3));
   auto wait_for = [&](RunPhase phase, int64_t iteration) {
-    for (int i = 0; i < 12000; ++i) {
-      if (const std::string e = state.run.poll(); !e.empty()) ADD_FAILURE() << e;
+    return poll_until(state, [&] {
       const auto snap = state.run.snapshot();
-      if (state.run.phase() == phase && snap && snap->iteration == iteration) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return false;
+      return state.run.phase() == phase && snap && snap->iteration == iteration;
+    });
   };
   ASSERT_TRUE(wait_for(RunPhase::Finished, 3));
   edit_field(state, "iterations", "5");
@@ -275,17 +283,6 @@ TEST(Actions, ANonFiniteIterationReachesTheBanner) {
   }
   EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
   state.run.reset();
-}
-
-// Polls the run (as frames do) until `done`; false after about two minutes.
-template <typename Done>
-bool poll_until(AppState& state, Done done) {
-  for (int i = 0; i < 12000; ++i) {
-    if (const std::string e = state.run.poll(); !e.empty()) ADD_FAILURE() << e;
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
 }
 
 std::size_t log_lines(const std::filesystem::path& folder) {
