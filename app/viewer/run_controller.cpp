@@ -1,6 +1,5 @@
 #include "run_controller.h"
 
-
 #include "r3m/stylize/guidance_factory.h"
 #include "r3m/stylize/outputs.h"
 
