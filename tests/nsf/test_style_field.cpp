@@ -74,6 +74,39 @@ TEST(StyleField, Bf16ForwardMatchesFp32AndKeepsFp32Gradients) {
   }
 }
 
+// Nonzero heads, so the field is not trivially symmetric at iteration 0.
+void randomize(const NeuralStyleField& nsf) {
+  torch::NoGradGuard no_grad;
+  for (at::Tensor p : nsf.parameters()) p.uniform_(-0.3, 0.3);
+}
+
+TEST(StyleField, SymmetryMirrorsEveryAxisExactlyAndOnlyWhenAsked) {
+  const at::Tensor points = unit_box_points(200);
+  for (const Symmetry symmetry : {Symmetry::kNone, Symmetry::kX, Symmetry::kY, Symmetry::kZ}) {
+    NsfOptions o = small_options();
+    o.symmetry = symmetry;
+    const NeuralStyleField nsf(o);
+    randomize(nsf);
+    const int64_t axis = symmetry == Symmetry::kNone ? 0 : static_cast<int64_t>(symmetry) - 1;
+    at::Tensor mirror = at::ones({3});
+    mirror[axis] = -1.0;
+    const StyleSample at_x = nsf.forward(points, 100, 100), at_mirror = nsf.forward(points * mirror, 100, 100);
+    const double color_gap = (at_x.colors - at_mirror.colors).abs().max().item<double>();
+    const double shift_gap = (at_x.displacements * mirror - at_mirror.displacements).abs().max().item<double>();
+    if (symmetry == Symmetry::kNone) {
+      EXPECT_GT(color_gap, 1e-3);
+      EXPECT_GT(shift_gap, 1e-3);
+    } else {
+      EXPECT_LT(color_gap, 1e-6) << "axis " << axis;
+      EXPECT_LT(shift_gap, 1e-6) << "axis " << axis;
+      // On the plane the displacement has no component across it.
+      at::Tensor on_plane = points.clone();
+      on_plane.select(1, axis).zero_();
+      EXPECT_LT(nsf.forward(on_plane, 100, 100).displacements.select(1, axis).abs().max().item<double>(), 1e-6);
+    }
+  }
+}
+
 TEST(StyleField, SameSeedSameField) {
   NsfOptions o = small_options();
   const at::Tensor points = unit_box_points(10);

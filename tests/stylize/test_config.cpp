@@ -35,6 +35,15 @@ TEST(Config, PaperAndText2MeshDefaults) {
   EXPECT_NO_THROW(validate(c));
 }
 
+TEST(Config, SymmetryIsAnAxisNameAndNeedsARestart) {
+  EXPECT_EQ(config_from_json(R"({"symmetry": "z"})").nsf.symmetry, Symmetry::kZ);
+  EXPECT_NE(config_to_json(StylizeConfig{}).find(R"("symmetry": "none")"), std::string::npos);
+  expect_config_error(R"({"symmetry": "w"})", R"(symmetry must be "none" or "x" or "y" or "z", got "w")");
+  StylizeConfig c;
+  EXPECT_TRUE(set_config_field(c, "symmetry", "\"x\"")) << "the style field is built with it";
+  EXPECT_EQ(c.nsf.symmetry, Symmetry::kX);
+}
+
 TEST(Config, PrecisionIsAStringAndOldBf16ConfigsStillRead) {
   EXPECT_EQ(config_from_json(R"({"precision": "bf16"})").precision, Precision::BFloat16);
   EXPECT_EQ(config_from_json(R"({"precision": "fp32"})").precision, Precision::Float32);

@@ -74,6 +74,33 @@ TEST(Session, TargetMeshGuidanceHalvesChamferDistance) {
   EXPECT_LT(after, 0.5 * before) << "Chamfer " << before << " -> " << after;
 }
 
+// Largest gap between each vertex's stylized position mirrored across x = 0
+// and its mirror vertex's, over an input symmetric about that plane.
+double mirror_gap(const Mesh& input, const Mesh& stylized) {
+  const at::Tensor base = to_tensors(input).vertices, out = to_tensors(stylized).vertices;
+  const at::Tensor flip = at::tensor({-1.f, 1.f, 1.f});
+  const at::Tensor partner = at::cdist(base * flip, base).argmin(1);  // the mirror vertex of each
+  EXPECT_LT((base.index_select(0, partner) - base * flip).abs().max().item<double>(), 1e-6) << "input not symmetric";
+  return (out.index_select(0, partner) - out * flip).abs().max().item<double>();
+}
+
+TEST(Session, SymmetryKeepsASymmetricInputSymmetricUnderAnAsymmetricTarget) {
+  // The teapot's spout and handle pull the sphere's two x halves apart.
+  const Mesh teapot = load_mesh(kData + "/meshes/teapot.obj").mesh;
+  const Mesh sphere = make_icosphere(3);
+  double gap[2] = {0, 0};
+  for (const Symmetry symmetry : {Symmetry::kNone, Symmetry::kX}) {
+    StylizeConfig c = small_config(15);
+    c.learning_rate = 5e-3;
+    c.nsf.symmetry = symmetry;
+    Session session(sphere, c, std::make_unique<TargetMeshGuidance>(teapot));
+    for (int i = 0; i < c.iterations; ++i) session.step();
+    gap[symmetry == Symmetry::kX] = mirror_gap(sphere, session.stylized_mesh());
+  }
+  EXPECT_GT(gap[0], 1e-3) << "the target should make an unconstrained field asymmetric";
+  EXPECT_LT(gap[1], 1e-5);
+}
+
 TEST(Session, RemeshingDuringARunGrowsACube) {
   StylizeConfig c = small_config(20);
   c.remesh = true;

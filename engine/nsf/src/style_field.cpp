@@ -65,6 +65,13 @@ at::Tensor run(const torch::nn::Sequential& stack, at::Tensor x) {
   return x;
 }
 
+// diag(M) of the mirror across `symmetry`'s plane: -1 on its axis.
+at::Tensor mirror_diagonal(Symmetry symmetry) {
+  at::Tensor m = at::ones({3});
+  m[static_cast<int64_t>(symmetry) - 1] = -1.0;
+  return m;
+}
+
 }  // namespace
 
 struct NeuralStyleField::Impl {
@@ -98,6 +105,20 @@ StyleSample NeuralStyleField::forward(const at::Tensor& positions, int64_t itera
   if (positions.dim() != 2 || positions.size(1) != 3 || positions.scalar_type() != at::kFloat) {
     throw InputError("NSF positions must be float32 [n,3]");
   }
+  if (impl_->options.symmetry == Symmetry::kNone) return query(positions, iteration, total_iterations);
+  // f_sym(x) = (f(x) + M f(Mx)) / 2 with M the mirror: f_sym(Mx) = M f_sym(x)
+  // holds exactly for any f, and it stays smooth across the plane (folding
+  // the input, f(|x|), would tear the mesh there with 3D displacements).
+  const at::Tensor mirror = mirror_diagonal(impl_->options.symmetry);
+  const int64_t n = positions.size(0);
+  const StyleSample both = query(at::cat({positions, positions * mirror}), iteration, total_iterations);
+  StyleSample out;
+  out.colors = 0.5 * (both.colors.slice(0, 0, n) + both.colors.slice(0, n));
+  out.displacements = 0.5 * (both.displacements.slice(0, 0, n) + both.displacements.slice(0, n) * mirror);
+  return out;
+}
+
+StyleSample NeuralStyleField::query(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const {
   const NsfOptions& o = impl_->options;
   const at::Tensor projected = positions.matmul(impl_->fourier_matrix) * (2.0 * M_PI);
   at::Tensor weights = at::ones({o.fourier_features});

@@ -29,6 +29,8 @@ constexpr std::pair<CollapseRule, const char*> kCollapseRules[] = {{CollapseRule
                                                                    {CollapseRule::kLiteral, "literal"}};
 constexpr std::pair<SizingRule, const char*> kSizingRules[] = {{SizingRule::kTargetLength, "target_length"},
                                                                {SizingRule::kPaper, "paper"}};
+constexpr std::pair<Symmetry, const char*> kSymmetries[] = {
+    {Symmetry::kNone, "none"}, {Symmetry::kX, "x"}, {Symmetry::kY, "y"}, {Symmetry::kZ, "z"}};
 
 template <typename Enum, std::size_t N>
 void enum_to_json(json& j, Enum e, const std::pair<Enum, const char*> (&names)[N]) {
@@ -40,6 +42,7 @@ void enum_to_json(json& j, Enum e, const std::pair<Enum, const char*> (&names)[N
 
 void to_json(json& j, const CollapseRule& rule) { enum_to_json(j, rule, kCollapseRules); }
 void to_json(json& j, const SizingRule& rule) { enum_to_json(j, rule, kSizingRules); }
+void to_json(json& j, const Symmetry& symmetry) { enum_to_json(j, symmetry, kSymmetries); }
 void to_json(json& j, const Precision& p) { j = precision_name(p); }
 
 namespace {
@@ -80,6 +83,8 @@ void visit_nsf_fields(NsfOptions& n, Visit&& visit) {
   visit(FieldDoc{kNsf, "nsf.max_displacement",
                  "bound on |d| (paper), applied smoothly: max * tanh(|d| / max)", FieldRange{0.005, 0.5, true}},
         n.max_displacement);
+  visit(FieldDoc{kNsf, "symmetry", "mirror-symmetric style about the plane x, y or z = box center (none: off)"},
+        n.symmetry);
 }
 
 template <typename Visit>
@@ -299,6 +304,7 @@ void read_enum(const std::string& field, const json& j, Enum& out, const std::pa
 
 void read_field(const std::string& field, const json& j, CollapseRule& out) { read_enum(field, j, out, kCollapseRules); }
 void read_field(const std::string& field, const json& j, SizingRule& out) { read_enum(field, j, out, kSizingRules); }
+void read_field(const std::string& field, const json& j, Symmetry& out) { read_enum(field, j, out, kSymmetries); }
 void read_field(const std::string& field, const json& j, Precision& out) {
   if (!j.is_string()) wrong_value(field, "\"auto\", \"fp32\" or \"bf16\"", j);
   out = parse_precision(j.get<std::string>());
@@ -463,6 +469,7 @@ template <typename T>
 std::vector<std::string> choices_of(const T&) {
   if constexpr (std::is_same_v<T, CollapseRule>) return names_of(kCollapseRules);
   else if constexpr (std::is_same_v<T, SizingRule>) return names_of(kSizingRules);
+  else if constexpr (std::is_same_v<T, Symmetry>) return names_of(kSymmetries);
   else if constexpr (std::is_same_v<T, Precision>) return {"auto", "fp32", "bf16"};
   else return {};
 }
@@ -538,7 +545,7 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const char* const restart_fields[] = {"nsf.",      "seed",    "model",        "vocab",
+  static const char* const restart_fields[] = {"nsf.",    "symmetry",     "seed",       "model",   "vocab",
                                                "precision", "threads", "image_prompt", "target_mesh"};
   for (const char* prefix : restart_fields) {
     if (field.rfind(prefix, 0) == 0) return true;

@@ -13,6 +13,10 @@
 
 namespace r3m {
 
+/// A mirror plane of the style field: the coordinate plane through the origin
+/// (the center of the unit box the positions live in) normal to this axis.
+enum class Symmetry { kNone = 0, kX = 1, kY = 2, kZ = 3 };  // axis index + 1
+
 struct NsfOptions {
   double sigma = 5.0;              ///< std of the Fourier matrix B entries (Text2Mesh default)
   int64_t fourier_features = 256;  ///< columns of B; input width is 3 + 2 * this
@@ -22,6 +26,10 @@ struct NsfOptions {
   bool progressive_encoding = true;  ///< enable frequency i from iteration ~ i * 2 * features / iterations
   double max_displacement = 0.1;   ///< bound on |d| (paper), applied smoothly: max * tanh(|d| / max)
   uint64_t seed = 0;               ///< seeds B and the initial weights
+  /// Mirror symmetry (Text2Mesh's --symmetry, any axis): colors are even and
+  /// displacements mirror-equivariant across the plane, exactly, for any
+  /// weights. Costs a second query of every point (its mirror image).
+  Symmetry symmetry = Symmetry::kNone;
   /// Matmuls and activations in bf16 (weights cast per call from the fp32
   /// masters, so gradients and Adam state stay fp32); the encoding and the
   /// output heads' tanh/bound stay fp32. Auto resolves as effective_precision.
@@ -57,6 +65,7 @@ class NeuralStyleField {
   const NsfOptions& options() const;
 
  private:
+  StyleSample query(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
