@@ -43,5 +43,6 @@ Command add_fetch_model_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_stylize_command(CLI::App& app);
 Command add_ablate_command(CLI::App& app);
+Command add_evaluate_command(CLI::App& app);
 
 }  // namespace r3m::cli

@@ -1,27 +1,32 @@
 // textr3mesh-cli render MESH --out DIR: images through the differentiable
-// rasterizer (view_000.png ...) and the camera of each view (views.json).
+// rasterizer (view_000.png ...) and the camera of each view (views.json);
+// with --turntable N, N frames around the up axis as one animated GIF.
 #include <ATen/ATen.h>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "r3m/core/angles.h"
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/mesh/normalize.h"
+#include "r3m/render/gif.h"
 #include "r3m/render/image_io.h"
 #include "r3m/render/renderer.h"
+#include "r3m/render/turntable.h"
 #include "r3m/render/views.h"
 
 namespace r3m::cli {
 
 namespace {
 
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 struct RenderArgs {
   std::string mesh;
@@ -39,6 +44,9 @@ struct RenderArgs {
   bool no_antialias = false;
   bool no_cull = false;
   bool perspective_correct = false;
+  int turntable = 0;  // > 0: that many frames around the up axis, as one GIF at --out
+  bool grey = false;
+  double fps = 12;
 };
 
 RenderMode parse_mode(const std::string& m) {
@@ -52,10 +60,10 @@ RenderMode parse_mode(const std::string& m) {
 // A list of length 1 or n, broadcast to n.
 at::Tensor broadcast_list(const std::vector<double>& v, int64_t n, const char* name) {
   if (v.empty()) return at::zeros({n}, at::kFloat);
-  if (v.size() == 1) return at::full({n}, v[0] * kDegree, at::kFloat);
+  if (v.size() == 1) return at::full({n}, v[0] * kRadiansPerDegree, at::kFloat);
   if (static_cast<int64_t>(v.size()) != n)
     throw ConfigError(fmt::format("--{} has {} values but there are {} views", name, v.size(), n));
-  return at::tensor(v, at::kDouble).mul(kDegree).to(at::kFloat);
+  return at::tensor(v, at::kDouble).mul(kRadiansPerDegree).to(at::kFloat);
 }
 
 ViewSet choose_views(const RenderArgs& a) {
@@ -104,8 +112,8 @@ nlohmann::json views_json(const RenderArgs& a, const ViewSet& vs, const Cameras&
   nlohmann::json views = nlohmann::json::array();
   for (int64_t i = 0; i < cams.size(); ++i)
     views.push_back({{"file", fmt::format("view_{:03d}.png", i)},
-                     {"azim_deg", vs.azim[i].item<double>() / kDegree},
-                     {"elev_deg", vs.elev[i].item<double>() / kDegree},
+                     {"azim_deg", vs.azim[i].item<double>() / kRadiansPerDegree},
+                     {"elev_deg", vs.elev[i].item<double>() / kRadiansPerDegree},
                      {"radius", vs.radius[i].item<double>()},
                      {"eye", {cams.eye[i][0].item<double>(), cams.eye[i][1].item<double>(), cams.eye[i][2].item<double>()}},
                      {"view", matrix_json(cams.view[i])},
@@ -120,7 +128,50 @@ void check_out_dir(const std::filesystem::path& dir) {
     throw NotAFileError("--out " + dir.string() + " exists and is not a directory; choose another path");
 }
 
+bool ends_with_gif(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension == ".gif";
+}
+
+TurntableOptions turntable_options(const RenderArgs& a) {
+  if (a.views != 0 || !a.azim.empty())
+    throw ConfigError("--turntable sets the views itself; drop --views and --azim");
+  if (a.elev.size() > 1) throw ConfigError("--turntable takes one --elev, got " + std::to_string(a.elev.size()));
+  // The frames are held in memory (float RGB) until the GIF is encoded.
+  if (static_cast<double>(a.turntable) * a.size * a.size > 5e7)
+    throw ConfigError(fmt::format("--turntable {} at --size {} is more than 5e7 pixels; fewer frames or a smaller size",
+                                  a.turntable, a.size));
+  if (!(a.fps > 0 && a.fps <= 100)) throw ConfigError(fmt::format("--fps must be in (0, 100], got {}", a.fps));
+  if (!ends_with_gif(a.out))
+    throw ConfigError("--out '" + a.out + "' must name a .gif file with --turntable (e.g. --out spin.gif)");
+  TurntableOptions o;
+  o.frames = a.turntable;
+  if (!a.elev.empty()) o.elev_deg = a.elev[0];
+  o.radius = a.radius;
+  o.fov_deg = a.fov;
+  o.render = render_options(a);
+  return o;
+}
+
+int run_turntable(const RenderArgs& a) {
+  const TurntableOptions options = turntable_options(a);
+  GifOptions gif;
+  gif.delay_cs = std::max(1, static_cast<int>(std::lround(100.0 / a.fps)));
+  const std::filesystem::path out = a.out;
+  std::error_code ec;
+  if (std::filesystem::is_directory(out, ec)) throw NotAFileError("--out '" + a.out + "' is a folder; name a .gif file");
+  BuiltMesh built = load_mesh(a.mesh, LoadOptions{a.lenient});
+  if (!a.no_normalize) normalize(built.mesh);
+  const MeshTensors t = to_tensors(built.mesh);
+  const at::Tensor frames = turntable_frames(t.vertices, t.faces, a.grey ? at::Tensor() : t.colors, options);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path(), ec);
+  write_gif(out, frames, gif);
+  return 0;
+}
+
 int run_render(const RenderArgs& a) {
+  if (a.turntable != 0) return run_turntable(a);
   const RenderOptions options = render_options(a);
   const ViewSet vs = choose_views(a);
   PerspectiveOptions po;
@@ -131,7 +182,7 @@ int run_render(const RenderArgs& a) {
   if (!a.no_normalize) normalize(built.mesh);
   const MeshTensors t = to_tensors(built.mesh);
   at::NoGradGuard no_grad;
-  const RenderResult result = render(t.vertices, t.faces, t.colors, cams, options);
+  const RenderResult result = render(t.vertices, t.faces, a.grey ? at::Tensor() : t.colors, cams, options);
   std::filesystem::create_directories(a.out);
   for (int64_t i = 0; i < cams.size(); ++i)
     write_png(std::filesystem::path(a.out) / fmt::format("view_{:03d}.png", i), result.image[i]);
@@ -146,7 +197,12 @@ Command add_render_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("render", "Render a mesh through the differentiable rasterizer");
   sub->add_option("mesh", args->mesh, "Mesh file (.obj, .ply, .off, .stl)")->required();
   add_lenient_flag(sub, args->lenient);
-  sub->add_option("--out", args->out, "Output folder for view_NNN.png and views.json")->required();
+  sub->add_option("--out", args->out, "Output folder for view_NNN.png and views.json (a .gif with --turntable)")
+      ->required();
+  sub->add_option("--turntable", args->turntable, "N frames around the up axis as one animated GIF at --out")
+      ->check(CLI::Range(1, 720));
+  sub->add_option("--fps", args->fps, "Turntable frames per second (default 12)");
+  sub->add_flag("--grey", args->grey, "Ignore vertex colors: grey 0.5, the geometry alone");
   sub->add_option("--size", args->size, "Image width and height in pixels")->check(CLI::Range(1, 4096));
   sub->add_option("--views", args->views, "Number of views (sampled around the front view unless --azim/--elev)");
   sub->add_option("--azim", args->azim, "Azimuth(s) in degrees, comma-separated")->delimiter(',');

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -95,9 +96,14 @@ void report_progress(const IterationLog& log, int64_t total, double elapsed, boo
                  std::string(done, '#').c_str(), std::string(width - done, '.').c_str(),
                  static_cast<long long>(log.iteration), static_cast<long long>(total), rate, eta, log.loss,
                  log.vertices);
-  } else if (log.iteration % 10 == 0 || log.iteration == total) {
+  } else if (log.iteration % 10 == 0 || log.iteration == total || std::isfinite(log.score)) {
     std::fprintf(stderr, "iteration %lld/%lld  %.2f it/s  loss %.4f  vertices %zu\n",
                  static_cast<long long>(log.iteration), static_cast<long long>(total), rate, log.loss, log.vertices);
+  }
+  // The score is rarer than the progress line: on a terminal, a line of its own.
+  if (std::isfinite(log.score)) {
+    std::fprintf(stderr, "%sMES %.4f at iteration %lld\n", terminal ? "\n" : "", log.score,
+                 static_cast<long long>(log.iteration));
   }
 }
 
@@ -112,8 +118,11 @@ std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& co
     check_out_dir(args.out, args.overwrite);
     BuiltMesh input = load_mesh(args.mesh, LoadOptions{args.lenient});
     std::unique_ptr<Guidance> guidance = make_guidance(config);
+    MeshScorer scorer = make_scorer(config);
     create_out_dirs(args.out);
-    return std::make_unique<Session>(std::move(input.mesh), config, std::move(guidance));
+    auto session = std::make_unique<Session>(std::move(input.mesh), config, std::move(guidance));
+    session->set_scorer(std::move(scorer));
+    return session;
   }
   if (!args.mesh.empty())
     throw ConfigError("--mesh is not used with --resume: the checkpoint holds its own mesh; drop --mesh");
@@ -123,6 +132,7 @@ std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& co
   const int64_t iterations = config.iterations;
   auto session = Session::resume(checkpoint, guidance_of_checkpoint(checkpoint));
   config = session->config();
+  session->set_scorer(make_scorer(config));
   if (gives_iterations(args)) {
     session->set_field("iterations", std::to_string(iterations));
     config.iterations = iterations;

@@ -12,6 +12,8 @@
 
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/mesh/normalize.h"
+#include "r3m/render/gif.h"
+#include "r3m/render/turntable.h"
 #include "r3m/stylize/guidance_factory.h"
 
 namespace r3m::viewer {
@@ -309,6 +311,23 @@ std::vector<fs::path> export_iteration(AppState& state) {
     for (const fs::path& path : paths) save_mesh(mesh, path);
     state.log.info("saved iteration " + std::to_string(snap->iteration) + " as " + paths[0].string() + " and .ply");
     return paths;
+  } catch (const std::exception& e) {
+    report_error(state, e.what());
+    return {};
+  }
+}
+
+fs::path export_turntable(AppState& state) {
+  const auto snap = state.current_snapshot();
+  try {
+    if (!snap || !state.document) throw InputError("no mesh is open");
+    const fs::path path = iteration_path(state, "turntable", ".gif");
+    TurntableOptions options;  // 36 frames at 15 degrees: what render --turntable 36 writes
+    options.render.size = 256;
+    fs::create_directories(path.parent_path());
+    write_gif(path, turntable_frames(snap->vertices, snap->faces, snap->colors, options));
+    state.log.info("saved a turntable of iteration " + std::to_string(snap->iteration) + " as " + path.string());
+    return path;
   } catch (const std::exception& e) {
     report_error(state, e.what());
     return {};

@@ -59,13 +59,17 @@ void RunController::start(const Mesh& input, const StylizeConfig& config) {
   start_job_ = std::async(std::launch::async, [this, input, config]() {
     // No log line per iteration: the plots show them, and the Log panel keeps
     // to events (a skipped iteration is one: poll() reports it).
-    return std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
+    auto session = std::make_unique<Session>(input, config, make_guidance(config, clip_for(config)));
+    session->set_scorer(make_scorer(config));
+    return session;
   });
 }
 
 void RunController::apply_guidance(const StylizeConfig& config) {
   if (!session_) return;
-  guidance_job_ = std::async(std::launch::async, [this, config]() { return make_guidance(config, clip_for(config)); });
+  guidance_job_ = std::async(std::launch::async, [this, config]() {
+    return GuidanceUpdate{make_guidance(config, clip_for(config)), make_scorer(config)};
+  });
 }
 
 std::string RunController::poll() {
@@ -83,10 +87,11 @@ std::string RunController::poll() {
   }
   if (ready(guidance_job_)) {
     try {
-      std::unique_ptr<Guidance> guidance = guidance_job_.get();
+      GuidanceUpdate update = guidance_job_.get();
       if (session_) {
-        log_.info("guidance: " + guidance->describe());
-        session_->set_guidance(std::move(guidance));
+        log_.info("guidance: " + update.guidance->describe());
+        session_->set_guidance(std::move(update.guidance));
+        session_->set_scorer(std::move(update.scorer));
       }
     } catch (const std::exception& e) {
       error = e.what();

@@ -74,7 +74,11 @@ class RunController {
   LogBuffer& log_;
   std::unique_ptr<Session> session_;
   std::future<std::unique_ptr<Session>> start_job_;
-  std::future<std::unique_ptr<Guidance>> guidance_job_;
+  struct GuidanceUpdate {
+    std::unique_ptr<Guidance> guidance;
+    MeshScorer scorer;  // the new prompts' score (empty without a score_model)
+  };
+  std::future<GuidanceUpdate> guidance_job_;
   std::mutex clip_mutex_;  // the cached model; jobs may overlap
   std::optional<clip::Clip> clip_;
   std::string clip_key_;  // paths + precision of clip_

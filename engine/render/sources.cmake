@@ -6,4 +6,6 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/antialias.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/shading.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/renderer.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/image_io.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/image_io.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/gif.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/turntable.cpp)

@@ -10,11 +10,12 @@
 #include "r3m/mesh/primitives.h"
 #include "r3m/mesh/stats.h"
 #include "r3m/remesh/quality.h"
+#include "../common/shared_data.h"
 
 namespace r3m {
 namespace {
 
-const std::string kData = R3M_SHARED_DATA;
+using testing::kData;
 
 TEST(Decimate, ReachesTheTargetAndKeepsAClosedManifold) {
   const Mesh sphere = make_icosphere(3);  // 642 vertices

@@ -13,6 +13,7 @@
 #include <random>
 #include <thread>
 
+#include "../common/gif_decode.h"
 #include "../common/temp_dir.h"
 #include "actions.h"
 #include "r3m/mesh/io.h"
@@ -192,6 +193,20 @@ TEST(Actions, ExportWritesTheMeshInInputCoordinates) {
   EXPECT_FALSE(export_mesh(state, dir / "out/horse.fbx"));
   EXPECT_FALSE(std::filesystem::exists(dir / "out/horse.fbx"));
   EXPECT_FALSE(write_run_folder(state)) << "no run yet";
+}
+
+TEST(Actions, TurntableExportIsA36FrameGifOfTheShownIteration) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  EXPECT_TRUE(export_turntable(state).empty()) << "no mesh open";
+  EXPECT_FALSE(state.banner_error.empty());
+  ASSERT_TRUE(open_mesh(state, kMeshes + "horse.obj"));
+  const std::filesystem::path path = export_turntable(state);
+  ASSERT_FALSE(path.empty()) << state.banner_error;
+  EXPECT_EQ(path.filename(), "turntable-it000000.gif");
+  const testing::DecodedGif gif = testing::decode_gif(testing::slurp(path));
+  EXPECT_EQ(gif.frames.size(), 36u);
+  EXPECT_EQ(gif.width, 256);
 }
 
 TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {

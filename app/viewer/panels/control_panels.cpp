@@ -170,6 +170,9 @@ void ExportPanel::Draw(AppState& state) {
   help_marker("The shown iteration as mesh-itNNNNNN.obj and .ply, both from one snapshot; earlier saves stay.");
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) state.pending_screenshot = iteration_path(state, "screenshot", ".png");
+  ImGui::SameLine();
+  if (button("Turntable GIF", has_mesh)) export_turntable(state);
+  help_marker("The shown iteration from 36 azimuths as turntable-itNNNNNN.gif (as render --turntable 36).");
   if (button("Write run folder", state.run.has_session())) write_run_folder(state);
   help_marker(
       "Writes meshes, config, log, renders and a checkpoint after the iteration in flight; the run goes on. "

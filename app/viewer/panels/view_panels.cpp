@@ -2,6 +2,7 @@
 #include <ATen/ATen.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "actions.h"
@@ -90,9 +91,9 @@ void DisplayPanel::Draw(AppState& state) {
 namespace {
 
 // IterationLog::seconds, in pipeline order ("backward" is the sum of the
-// four backward stages and is left out).
+// four backward stages and is left out; "score" only on scored iterations).
 constexpr const char* kStages[] = {"nsf",           "render",          "guidance",     "density", "guidance_backward",
-                                   "render_backward", "nsf_backward", "adam",         "remesh"};
+                                   "render_backward", "nsf_backward", "adam",         "remesh",  "score"};
 
 double iteration_seconds(const IterationLog& log) {
   double total = 0;
@@ -134,6 +135,15 @@ std::vector<float> series(const IterationHistory& history, const std::string& te
   return values;
 }
 
+// The scored iterations' MES only (a scored run scores every render_every).
+std::vector<float> score_series(const IterationHistory& history) {
+  std::vector<float> values;
+  for (const IterationLog& log : history) {
+    if (std::isfinite(log.score)) values.push_back(static_cast<float>(log.score));
+  }
+  return values;
+}
+
 void plot(const char* label, const std::vector<float>& values) {
   if (values.empty()) return;
   char overlay[64];
@@ -156,6 +166,7 @@ void PlotsPanel::Draw(AppState& state) {
   plot("E_a", series(h, "density"));
   plot("vertices", series(h, "vertices"));
   plot("seconds", series(h, "seconds"));
+  plot("MES", score_series(h));  // empty (not drawn) without a score_model
   if (ImGui::TreeNode("Time per stage (last iteration)")) {  // issue 12: CLIP, rasterizer and NSF backward apart
     stage_bars(h.back());
     ImGui::TreePop();

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "detail.h"
+#include "r3m/core/angles.h"
 #include "r3m/core/errors.h"
 #include "r3m/mesh/normalize.h"
 #include "r3m/remesh/quality.h"
@@ -23,7 +24,6 @@ using HH = TriMesh::HalfedgeHandle;
 using FH = TriMesh::FaceHandle;
 using Vec3d = OpenMesh::Vec3d;
 
-constexpr double kDegrees = M_PI / 180.0;
 using remesh_detail::to_d;
 
 // Twice the area, along the face normal, of the counter-clockwise triangle (a, b, c).
@@ -101,9 +101,9 @@ class Remesher {
     // Faces below a 2e-6 relative side are treated as zero-area (float
     // positions carry ~1e-7 relative error).
     min_area2_ = (2e-6 * scale) * (2e-6 * scale);
-    normal_cos_ = std::cos(options.max_normal_change_degrees * kDegrees);
-    dihedral_cos_ = std::cos(options.max_flip_dihedral_degrees * kDegrees);
-    min_angle_ = options.min_angle_degrees * kDegrees;
+    normal_cos_ = std::cos(options.max_normal_change_degrees * kRadiansPerDegree);
+    dihedral_cos_ = std::cos(options.max_flip_dihedral_degrees * kRadiansPerDegree);
+    min_angle_ = options.min_angle_degrees * kRadiansPerDegree;
   }
 
   Vec3d point(VH v) const { return to_d(tri_.point(v)); }

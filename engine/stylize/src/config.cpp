@@ -201,6 +201,8 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit(FieldDoc{kOutputs, "checkpoint_every", "iterations between checkpoints (0 = only at the end)",
                  FieldRange{0, 1000}},
         c.checkpoint_every);
+  visit(FieldDoc{kOutputs, "score_model", "CLIP weights that score the run (MES) every render_every iterations (\"\" = none)"},
+        c.score_model);
   visit(FieldDoc{kOutputs, "threads", "libtorch threads (0 = all cores)", FieldRange{0, 64}}, c.threads);
 }
 
@@ -546,7 +548,7 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 
 bool field_needs_restart(const std::string& field) {
   static const char* const restart_fields[] = {"nsf.",    "symmetry",     "seed",       "model",   "vocab",
-                                               "precision", "threads", "image_prompt", "target_mesh"};
+                                               "precision", "threads", "image_prompt", "target_mesh", "score_model"};
   for (const char* prefix : restart_fields) {
     if (field.rfind(prefix, 0) == 0) return true;
   }

@@ -4,6 +4,7 @@
 
 #include "r3m/clip/fetch.h"
 #include "r3m/core/errors.h"
+#include "r3m/eval/mes.h"
 #include "r3m/guidance/clip_guidance.h"
 #include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/io.h"
@@ -51,6 +52,33 @@ std::unique_ptr<Guidance> make_guidance(const StylizeConfig& config, const clip:
   }
   if (combined->empty()) throw ConfigError("give a guidance: --prompt TEXT, --image PNG or --target MESH");
   return combined;
+}
+
+MeshScorer make_scorer(const StylizeConfig& config) {
+  if (config.score_model.empty()) return {};
+  if (config.prompts.empty())
+    throw ConfigError("score_model scores the run against its text prompts, and it has none; give --prompt");
+  if (!fs::is_regular_file(config.score_model))
+    throw FileNotFoundError("score_model '" + config.score_model + "' not found; pass an existing CLIP weights file");
+  // fp32 whatever the run's precision: the run's scores equal `evaluate`'s (also fp32 by default).
+  auto model = std::make_shared<const clip::Clip>(
+      clip::Clip::load(config.score_model, clip_paths(config).vocab, clip::ClipOptions{Precision::Float32}));
+  std::vector<std::string> texts;
+  std::vector<double> weights;
+  for (const auto& p : config.prompts) {
+    texts.push_back(p.text);
+    weights.push_back(p.weight);
+  }
+  double weight_sum = 0;
+  for (double w : weights) weight_sum += w;
+  return [model, texts, weights, weight_sum](const at::Tensor& vertices, const at::Tensor& faces,
+                                             const at::Tensor& colors) {
+    const std::vector<MesScore> scores =
+        score_renders(mes_renders(vertices, faces, colors, mes_render_size(*model)), *model, texts);
+    double sum = 0;
+    for (std::size_t i = 0; i < scores.size(); ++i) sum += (weight_sum > 0 ? weights[i] : 1.0) * scores[i].mean;
+    return sum / (weight_sum > 0 ? weight_sum : static_cast<double>(scores.size()));
+  };
 }
 
 }  // namespace r3m

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -37,6 +38,7 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
                         {"lr", log.learning_rate},    {"vertices", log.vertices}, {"faces", log.faces},
                         {"skipped", log.skipped},     {"seconds", log.seconds}};
     for (const auto& [name, value] : log.terms) j[name] = value;
+    if (std::isfinite(log.score)) j["mes"] = log.score;
     out += j.dump() + "\n";
     events_until(log.iteration);
   }
@@ -48,7 +50,7 @@ namespace {
 
 IterationLog iteration_of(const nlohmann::json& j) {
   static const std::set<std::string> fixed = {"iteration", "loss", "lambda", "lr", "vertices", "faces", "skipped",
-                                              "seconds"};
+                                              "seconds",   "mes"};
   IterationLog log;
   log.iteration = j.at("iteration");
   log.loss = j.at("loss");
@@ -58,6 +60,7 @@ IterationLog iteration_of(const nlohmann::json& j) {
   log.faces = j.at("faces");
   log.skipped = j.at("skipped");
   log.seconds = j.at("seconds").get<std::map<std::string, double>>();
+  if (j.contains("mes")) log.score = j.at("mes");
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
   }

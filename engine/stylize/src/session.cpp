@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "r3m/core/angles.h"
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
 #include "r3m/core/printable.h"
@@ -31,6 +32,11 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// A scored run is scored with its render grids, and always at its end.
+bool scores_at(const StylizeConfig& c, int64_t iteration) {
+  return (c.render_every > 0 && iteration % c.render_every == 0) || iteration == c.iterations;
+}
+
 // Area-weighted vertex normals of the base mesh (the NSF's normal directions).
 at::Tensor vertex_normals(const at::Tensor& vertices, const at::Tensor& faces) {
   const at::Tensor a = vertices.index_select(0, faces.select(1, 0));
@@ -50,7 +56,6 @@ std::uint64_t mix_seed(std::uint64_t seed, int64_t iteration, int set) {
   return x * 0xD6E8FEB86659FD39ull;
 }
 
-constexpr double kDegrees = M_PI / 180.0;
 constexpr int64_t kDraftViews = 2;  // views per set of the draft preset
 
 // Rebuilds the mesh from its arrays so that its half-edge layout depends only
@@ -68,8 +73,8 @@ Mesh canonical(const Mesh& mesh) {
 FrontViewOptions front_view_options(const StylizeConfig& c) {
   FrontViewOptions front;
   front.n_views = static_cast<int>(c.draft ? std::min<int64_t>(c.n_views, kDraftViews) : c.n_views);
-  front.center_azim = c.center_azim_deg * kDegrees;
-  front.center_elev = c.center_elev_deg * kDegrees;
+  front.center_azim = c.center_azim_deg * kRadiansPerDegree;
+  front.center_elev = c.center_elev_deg * kRadiansPerDegree;
   front.std = c.view_std;
   front.radius = c.radius;
   return front;
@@ -248,6 +253,7 @@ struct Session::Optimizer {
   NeuralStyleField nsf;
   torch::optim::Adam adam;
   std::unique_ptr<Guidance> guidance;
+  MeshScorer scorer;  // empty: the run is not scored
   TargetLengths prior;
   bool has_prior = false;
   int64_t iteration = 0;
@@ -421,6 +427,12 @@ IterationLog Session::step() {
     }
   }
   log.seconds["remesh"] = seconds_since(t0);
+  if (o.scorer && scores_at(c, log.iteration)) {
+    t0 = Clock::now();
+    torch::NoGradGuard no_grad;
+    log.score = o.scorer(o.stylized, to_tensors(o.base).faces, o.colors);
+    log.seconds["score"] = seconds_since(t0);
+  }
 
   ++o.iteration;
   log.vertices = o.base.n_vertices();
@@ -604,6 +616,15 @@ void Session::apply_pending() {
     events_.push_back({opt_->iteration, "guidance", pending_guidance_->describe()});
     opt_->guidance = std::move(pending_guidance_);
   }
+  if (pending_scorer_) {
+    opt_->scorer = std::move(*pending_scorer_);
+    pending_scorer_.reset();
+  }
+}
+
+void Session::set_scorer(MeshScorer scorer) {
+  std::lock_guard<std::mutex> lock(control_mutex_);
+  pending_scorer_ = std::move(scorer);
 }
 
 std::vector<RunEvent> Session::events() const {

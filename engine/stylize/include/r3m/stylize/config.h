@@ -67,6 +67,9 @@ struct StylizeConfig {
   // Outputs.
   int64_t render_every = 100;      ///< iterations between render grids (0 = only at the end)
   int64_t checkpoint_every = 100;  ///< iterations between checkpoints (0 = only at the end)
+  /// CLIP weights that score the run (MES, docs/evaluate.md) every
+  /// render_every iterations and at the end ("" = no score). May differ from `model`.
+  std::string score_model;
   int threads = 0;                 ///< libtorch threads (0 = all cores)
 };
 

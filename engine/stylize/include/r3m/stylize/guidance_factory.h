@@ -7,6 +7,7 @@
 #include "r3m/clip/clip.h"
 #include "r3m/guidance/guidance.h"
 #include "r3m/stylize/config.h"
+#include "r3m/stylize/session.h"
 
 namespace r3m {
 
@@ -29,5 +30,11 @@ clip::Clip load_clip(const StylizeConfig& config);
 /// given (the viewer keeps one loaded); otherwise it is loaded here. Throws
 /// ConfigError when the config names no guidance at all.
 std::unique_ptr<Guidance> make_guidance(const StylizeConfig& config, const clip::Clip* model = nullptr);
+
+/// The MES scorer of config.score_model (docs/evaluate.md): the weighted mean
+/// of the text prompts' MES, with the config's vocabulary; an empty function
+/// when score_model is "". Throws FileNotFoundError for missing weights and
+/// ConfigError when there is no text prompt to score against.
+MeshScorer make_scorer(const StylizeConfig& config);
 
 }  // namespace r3m

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -27,6 +28,9 @@ struct IterationLog {
   /// those four; then remesh.
   std::map<std::string, double> seconds;
   bool skipped = false;  ///< non-finite loss or gradient: no step taken
+  /// MES of the mesh after this iteration (docs/evaluate.md), when the run
+  /// has a scoring model and the iteration is a render_every one; else NaN.
+  double score = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A change made to a live run (a field or the guidance), in force from

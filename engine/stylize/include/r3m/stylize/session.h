@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -52,6 +53,11 @@ struct Snapshot {
 FrontViewOptions front_view_options(const StylizeConfig& config);
 RenderOptions render_options(const StylizeConfig& config);
 
+/// Scores a stylized mesh (vertices [n,3], faces [m,3] int64, colors [n,3]
+/// in [0,1]); higher is better. make_scorer builds the MES one.
+using MeshScorer =
+    std::function<double(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& colors)>;
+
 class Session {
  public:
   /// `base` in any coordinates (normalized to the unit box here; exports go
@@ -90,6 +96,11 @@ class Session {
 
   /// Replaces the guidance before the next iteration (a new prompt).
   void set_guidance(std::unique_ptr<Guidance> guidance);
+
+  /// Scores the mesh after every render_every-th iteration and after the
+  /// last one (IterationLog::score), from the next iteration on; an empty
+  /// function stops scoring.
+  void set_scorer(MeshScorer scorer);
 
   /// Every set_field and set_guidance so far, at the iteration it took
   /// effect, oldest first (log.jsonl records them).
@@ -142,6 +153,7 @@ class Session {
   std::vector<std::pair<std::string, std::string>> pending_fields_;
   std::vector<RunEvent> events_;
   std::unique_ptr<Guidance> pending_guidance_;
+  std::optional<MeshScorer> pending_scorer_;
   std::function<void(const IterationLog&)> callback_;  // under control_mutex_; called outside it
   std::thread worker_;
 
