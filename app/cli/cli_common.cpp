@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
 #include "r3m/stylize/config_fields.h"
 
@@ -30,6 +31,24 @@ int run_chosen(const std::vector<Command>& commands) {
   }
   std::fprintf(stderr, "textr3mesh-cli: no subcommand given; run textr3mesh-cli --help\n");
   return 2;
+}
+
+void check_out_writable(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path existing = out.empty() ? fs::path(".") : out;
+  while (!fs::exists(existing, ec) && existing.parent_path() != existing)  // "runs/x" ends at "." when runs/ is new
+    existing = existing.has_parent_path() ? existing.parent_path() : fs::path(".");
+  if (!fs::is_directory(existing, ec))
+    throw NotAFileError("--out '" + out.string() + "': '" + existing.string() + "' is not a folder");
+  const fs::path probe = existing / ".textr3mesh-write-test";
+  try {
+    write_file_atomically(probe, "");
+  } catch (const FileAccessError&) {
+    throw FileAccessError("--out '" + out.string() + "' is not writable ('" + existing.string() +
+                          "' takes no files); choose another folder");
+  }
+  fs::remove(probe, ec);
 }
 
 void add_lenient_flag(CLI::App* sub, bool& lenient) {

@@ -2,6 +2,7 @@
 // Shared plumbing of the textr3mesh-cli subcommands.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +25,11 @@ int run_chosen(const std::vector<Command>& commands);
 /// its refusals of recoverable defects then name the flag.
 void add_lenient_flag(CLI::App* sub, bool& lenient);
 
+/// Refuses an --out a run could not write to, before any work: the nearest
+/// existing folder on its path must take a file (a probe, removed again).
+/// Throws NotAFileError or FileAccessError.
+void check_out_writable(const std::filesystem::path& out);
+
 /// Writes `text` to stdout in one piece.
 void print(const std::string& text);
 
@@ -43,5 +49,6 @@ Command add_fetch_model_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_stylize_command(CLI::App& app);
 Command add_ablate_command(CLI::App& app);
+Command add_batch_command(CLI::App& app);
 
 }  // namespace r3m::cli

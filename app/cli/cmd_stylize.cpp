@@ -52,25 +52,6 @@ std::unique_ptr<Guidance> guidance_of_checkpoint(const fs::path& checkpoint) {
   return make_guidance(saved);
 }
 
-// Refuses an --out the run could not write to, before any work: the nearest
-// existing folder on its path must take a file (a probe, removed again).
-void check_out_writable(const fs::path& out) {
-  std::error_code ec;
-  fs::path existing = out.empty() ? fs::path(".") : out;
-  while (!fs::exists(existing, ec) && existing.parent_path() != existing)  // "runs/x" ends at "." when runs/ is new
-    existing = existing.has_parent_path() ? existing.parent_path() : fs::path(".");
-  if (!fs::is_directory(existing, ec))
-    throw NotAFileError("--out '" + out.string() + "': '" + existing.string() + "' is not a folder");
-  const fs::path probe = existing / ".textr3mesh-write-test";
-  try {
-    write_file_atomically(probe, "");
-  } catch (const FileAccessError&) {
-    throw FileAccessError("--out '" + out.string() + "' is not writable ('" + existing.string() +
-                          "' takes no files); choose another folder");
-  }
-  fs::remove(probe, ec);
-}
-
 void create_out_dirs(const fs::path& out) {
   std::error_code ec;
   fs::create_directories(out / "renders", ec);
