@@ -12,7 +12,8 @@ add_executable(textr3mesh-cli
   cli/cmd_fetch_model.cpp
   cli/cmd_render.cpp
   cli/cmd_stylize.cpp
-  cli/cmd_ablate.cpp)
+  cli/cmd_ablate.cpp
+  cli/cmd_batch.cpp)
 r3m_target_defaults(textr3mesh-cli)
 target_link_libraries(textr3mesh-cli PRIVATE r3m_app_common r3m::engine CLI11::CLI11 fmt::fmt)
 

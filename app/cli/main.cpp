@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
       r3m::cli::add_render_command(app),
       r3m::cli::add_stylize_command(app),
       r3m::cli::add_ablate_command(app),
+      r3m::cli::add_batch_command(app),
   };
   app.set_version_flag("--version", std::string("textr3mesh-cli ") + r3m::app::version());
   if (const auto unknown = unknown_subcommand(app, argc, argv)) {
