@@ -21,7 +21,7 @@ supp="$PWD/tests/sanitizers"
 ASAN_SKIP="DensityEnergyInARun.*:Session.TinyClip*:Session.Bf16*:Session.TargetMeshGuidance*"
 ASAN_SKIP+=":CompareMeshes.Decimating*:SurfaceContinuation.*:RemeshingUnderClip.*"
 ASAN_SKIP+=":Meshes/RemeshProperties.*:AllSharedMeshes.*:OsMesaCrossCheck.*:CliMeshCorpus.*"
-ASAN_SKIP+=":CliStylize.Killed*:CliBatch.Killed*:CliAblate.*:ViewerCli.*"
+ASAN_SKIP+=":CliStylize.Killed*:CliBatch.Killed*:CliBatch.Terminated*:CliAblate.*:ViewerCli.*"
 # The Session worker tests (start, pause, step, stop, restart, live changes)
 # and the viewer's run controller and frame loop.
 TSAN_ONLY="Session.Worker*:Session.StartsAgain*:Session.LiveEdits*:Session.Snapshots*:FrameLoop.*:Actions.*"

@@ -120,37 +120,51 @@ bool wait_for_file(const fs::path& path, std::chrono::seconds limit) {
   return true;
 }
 
-TEST(CliBatch, KilledJobResumesFromItsCheckpointToTheUninterruptedResult) {
+// Runs a 24-iteration job to its end, and again stopped by `signal` after its
+// first checkpoint, then resumed: the resumed run must end byte-equal to the
+// uninterrupted one. SIGKILL leaves the last periodic checkpoint; SIGTERM
+// (Slurm's time limit, scancel) makes the call checkpoint, summarize and exit 130.
+void stop_then_resume(int signal) {
   TempDir dir;
   const std::string manifest =
       dir.write("jobs.jsonl", R"({"name": "long", "mesh": ")" + kMeshes + R"(icosphere3.obj", "target": ")" +
                                   kMeshes + R"(cube.obj", "config": {"iterations": 24, "checkpoint_every": 2}})" "\n")
           .string();
   const std::string small = " --render-size 32 --n-views 2 --nsf-width 32 --nsf-fourier-features 16 --render-every 0";
-  const fs::path reference = dir / "reference", killed = dir / "killed";
+  const fs::path reference = dir / "reference", stopped = dir / "stopped";
   ASSERT_EQ(batch("'" + manifest + "' --out '" + reference.string() + "'" + small).exit_code, 0);
 
-  const pid_t pid = spawn_batch("'" + manifest + "' --out '" + killed.string() + "'" + small);
+  const pid_t pid = spawn_batch("'" + manifest + "' --out '" + stopped.string() + "'" + small);
   ASSERT_GT(pid, 0);
-  const fs::path run = killed / "runs" / "long";
+  const fs::path run = stopped / "runs" / "long";
   const bool checkpointed = wait_for_file(run / "checkpoint.pt", std::chrono::seconds(120));
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
+  kill(pid, signal);
+  int status = 0;
+  waitpid(pid, &status, 0);
   ASSERT_TRUE(checkpointed);
-  ASSERT_FALSE(fs::exists(run / "result.json")) << "killed before the end";
+  ASSERT_FALSE(fs::exists(run / "result.json")) << "stopped before the end";
   EXPECT_FALSE(fs::exists(run / "mesh.obj"));
+  if (signal == SIGTERM) {
+    ASSERT_TRUE(WIFEXITED(status)) << "SIGTERM is handled, not fatal";
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_EQ(summary_of(stopped)["jobs"][0]["status"], "interrupted") << "the stopped call wrote the summary";
+  }
 
-  auto r = batch("'" + manifest + "' --out '" + killed.string() + "' --summary-only" + small);
+  auto r = batch("'" + manifest + "' --out '" + stopped.string() + "' --summary-only" + small);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(summary_of(killed)["jobs"][0]["status"], "interrupted");
+  EXPECT_EQ(summary_of(stopped)["jobs"][0]["status"], "interrupted");
   EXPECT_FALSE(fs::exists(run / "mesh.obj")) << "--summary-only runs nothing";
 
-  r = batch("'" + manifest + "' --out '" + killed.string() + "'" + small);
+  r = batch("'" + manifest + "' --out '" + stopped.string() + "'" + small);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("(resumed from iteration "), std::string::npos) << r.err;
   EXPECT_EQ(slurp(run / "mesh.obj"), slurp(reference / "runs" / "long" / "mesh.obj"));
-  EXPECT_EQ(summary_of(killed)["jobs"][0]["final_loss"], summary_of(reference)["jobs"][0]["final_loss"]);
+  EXPECT_EQ(summary_of(stopped)["jobs"][0]["final_loss"], summary_of(reference)["jobs"][0]["final_loss"]);
 }
+
+TEST(CliBatch, KilledJobResumesFromItsCheckpointToTheUninterruptedResult) { stop_then_resume(SIGKILL); }
+
+TEST(CliBatch, TerminatedJobCheckpointsExits130AndResumesToTheUninterruptedResult) { stop_then_resume(SIGTERM); }
 
 TEST(CliBatch, BadLinesFailOnlyTheirOwnJobWithTheirLineNumbers) {
   TempDir dir;
