@@ -27,6 +27,10 @@ packages=(
   clang libclang-rt-14-dev llvm ccache
   # The viewer's window under Xvfb: GLX and Mesa's software (llvmpipe) driver.
   xvfb xauth libglx-mesa0 libgl1-mesa-dri
+  # ctest cli.batch_slurm_array: a throwaway single-node Slurm for the batch
+  # array test (the daemons, not the slurm-wlm metapackage and its 30 plugin
+  # packages: 3 MB download, 13 MB installed; no service is configured).
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()
