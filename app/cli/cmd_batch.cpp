@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include "cli_common.h"
@@ -90,17 +91,20 @@ void report_result(const BatchJob& job, const BatchResult& r, double seconds) {
     case BatchStatus::kInterrupted:
       std::fprintf(stderr, "%s: interrupted, checkpoint written; the next call resumes it\n", label.c_str());
       break;
+    case BatchStatus::kRunning:
+      std::fprintf(stderr, "%s: another process runs it now, left to it\n", label.c_str());
+      break;
     case BatchStatus::kFailed: std::fprintf(stderr, "%s: failed: %s\n", label.c_str(), r.error.c_str()); break;
     case BatchStatus::kPending: break;
   }
 }
 
 void print_summary(const fs::path& out, const std::vector<BatchResult>& results) {
-  int counts[4] = {0, 0, 0, 0};
-  for (const BatchResult& r : results) ++counts[static_cast<int>(r.status)];
-  std::printf("%s: %d done, %d failed, %d interrupted, %d pending\n", (out / "summary.html").string().c_str(),
-              counts[static_cast<int>(BatchStatus::kDone)], counts[static_cast<int>(BatchStatus::kFailed)],
-              counts[static_cast<int>(BatchStatus::kInterrupted)], counts[static_cast<int>(BatchStatus::kPending)]);
+  std::map<BatchStatus, int> counts;
+  for (const BatchResult& r : results) ++counts[r.status];
+  std::printf("%s: %d done, %d failed, %d interrupted, %d running, %d pending\n",
+              (out / "summary.html").string().c_str(), counts[BatchStatus::kDone], counts[BatchStatus::kFailed],
+              counts[BatchStatus::kInterrupted], counts[BatchStatus::kRunning], counts[BatchStatus::kPending]);
   std::fflush(stdout);
 }
 

@@ -1,4 +1,5 @@
 // textr3mesh-cli batch, run as a subprocess on tiny target-guided jobs.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -165,6 +166,38 @@ void stop_then_resume(int signal) {
 TEST(CliBatch, KilledJobResumesFromItsCheckpointToTheUninterruptedResult) { stop_then_resume(SIGKILL); }
 
 TEST(CliBatch, TerminatedJobCheckpointsExits130AndResumesToTheUninterruptedResult) { stop_then_resume(SIGTERM); }
+
+TEST(CliBatch, AJobAnotherProcessRunsIsLeftToItAndShownRunning) {
+  TempDir dir;
+  const std::string rest = R"(icosphere3.obj", "target": ")" + kMeshes + R"(cube.obj", "config": {"iterations": 2}})";
+  const std::string manifest = dir.write("jobs.jsonl", R"({"name": "held", "mesh": ")" + kMeshes + rest + "\n" +
+                                                           R"({"name": "free", "mesh": ")" + kMeshes + rest + "\n")
+                                   .string();
+  const fs::path out = dir / "out";
+  fs::create_directories(out / "runs");
+  // What a process running job "held" holds (docs/batch.md): an OFD write lock on runs/.held.lock.
+  const int fd = open((out / "runs" / ".held.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  ASSERT_GE(fd, 0);
+  struct ::flock lock {};
+  lock.l_type = F_WRLCK;
+  lock.l_whence = SEEK_SET;
+  ASSERT_EQ(fcntl(fd, F_OFD_SETLK, &lock), 0);
+
+  auto r = batch("'" + manifest + "' --out '" + out.string() + "'" + kSmall);
+  EXPECT_EQ(r.exit_code, 0) << "leaving a job to its runner is no failure: " << r.err;
+  EXPECT_NE(r.err.find("'held' (line 1): another process runs it now"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "runs" / "held")) << "its folder is the runner's";
+  EXPECT_TRUE(fs::exists(out / "runs" / "free" / "result.json"));
+  EXPECT_NE(r.out.find("1 done, 0 failed, 0 interrupted, 1 running, 0 pending"), std::string::npos) << r.out;
+  EXPECT_EQ(summary_of(out)["jobs"][0]["status"], "running");
+  EXPECT_NE(slurp(out / "summary.html").find("running in another process"), std::string::npos);
+
+  close(fd);  // the runner ended (without a result): the next call runs the job
+  r = batch("'" + manifest + "' --out '" + out.string() + "'" + kSmall);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(summary_of(out)["jobs"][0]["status"], "done");
+  EXPECT_NE(r.err.find("'free' (line 2): done before, skipped"), std::string::npos) << r.err;
+}
 
 TEST(CliBatch, BadLinesFailOnlyTheirOwnJobWithTheirLineNumbers) {
   TempDir dir;

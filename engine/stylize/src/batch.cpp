@@ -194,6 +194,7 @@ const char* batch_status_name(BatchStatus status) {
   switch (status) {
     case BatchStatus::kPending: return "pending";
     case BatchStatus::kInterrupted: return "interrupted";
+    case BatchStatus::kRunning: return "running";
     case BatchStatus::kDone: return "done";
     case BatchStatus::kFailed: return "failed";
   }
@@ -274,6 +275,60 @@ std::optional<BatchResult> stored_result(const BatchJob& job, const fs::path& di
 
 namespace {
 
+// The lock a process holds while it runs a job: runs/.<name>.lock (a job
+// name never starts with '.', so no run folder is called so). A POSIX
+// open-file-description lock, not flock: F_OFD_GETLK tests it without taking
+// it, so a summary looking at a job never makes a starting run think the job
+// busy.
+fs::path job_lock_path(const fs::path& out, const BatchJob& job) { return out / "runs" / ("." + job.name + ".lock"); }
+
+struct ::flock whole_file_lock(short type) {
+  struct ::flock lock {};
+  lock.l_type = type;
+  lock.l_whence = SEEK_SET;
+  return lock;  // l_start = l_len = 0: the whole file
+}
+
+// Holds the job's lock for its lifetime, if no other process does (held()).
+class JobLock {
+ public:
+  explicit JobLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ < 0) throw FileAccessError("cannot open lock file '" + path.string() + "': " + std::strerror(errno));
+    struct ::flock lock = whole_file_lock(F_WRLCK);
+    held_ = ::fcntl(fd_, F_OFD_SETLK, &lock) == 0;
+    if (!held_ && errno != EAGAIN && errno != EACCES) {
+      const int error = errno;
+      ::close(fd_);
+      throw FileAccessError("cannot lock '" + path.string() + "': " + std::strerror(error));
+    }
+  }
+  ~JobLock() { ::close(fd_); }  // releases the lock
+  JobLock(const JobLock&) = delete;
+  JobLock& operator=(const JobLock&) = delete;
+  bool held() const { return held_; }
+
+ private:
+  int fd_;
+  bool held_ = false;
+};
+
+// Whether a process holds the job's lock now (a test: nothing is taken).
+bool running_elsewhere(const fs::path& out, const BatchJob& job) {
+  const int fd = ::open(job_lock_path(out, job).c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return false;  // never run
+  struct ::flock lock = whole_file_lock(F_WRLCK);
+  const bool locked = ::fcntl(fd, F_OFD_GETLK, &lock) == 0 && lock.l_type != F_UNLCK;
+  ::close(fd);
+  return locked;
+}
+
+BatchResult running_result(const BatchJob& job) {
+  BatchResult r = result_of(job);
+  r.status = BatchStatus::kRunning;
+  r.skipped = true;
+  return r;
+}
+
 // A failure no run can mend: the line's own error or a folder that is not
 // the job's (nullopt = the job may run).
 std::optional<BatchResult> unrunnable(const BatchJob& job, const fs::path& dir) {
@@ -290,6 +345,7 @@ std::optional<BatchResult> unrunnable(const BatchJob& job, const fs::path& dir) 
 
 BatchResult batch_job_state(const BatchJob& job, const fs::path& out) {
   const fs::path dir = batch_run_dir(out, job);
+  if (job.error.empty() && running_elsewhere(out, job)) return running_result(job);  // its folder is in flux
   if (auto refusal = unrunnable(job, dir)) return *refusal;
   if (auto stored = stored_result(job, dir)) return *stored;
   BatchResult r = result_of(job);
@@ -319,7 +375,7 @@ void prepare_folder(const BatchJob& job, const fs::path& dir) {
   fs::create_directories(dir / "renders", ec);
   if (ec) throw FileAccessError("cannot create run folder '" + dir.string() + "': " + ec.message());
   if (!fs::exists(dir / "job.json", ec)) write_file_atomically(dir / "job.json", job.spec);
-  remove_stale_temporaries(dir);  // a killed run's leftovers; no other process runs this job
+  remove_stale_temporaries(dir);  // a killed run's leftovers: the job's lock keeps other runs out
   remove_stale_temporaries(dir / "renders");
   fs::remove(dir / "result.json", ec);  // an earlier failure, retried now
 }
@@ -362,9 +418,25 @@ BatchResult run_in_folder(const BatchJob& job, const fs::path& dir, const BatchR
   return r;
 }
 
+// The job's lock file, its folder created.
+fs::path lock_of(const BatchJob& job, const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out / "runs", ec);
+  if (ec) throw FileAccessError("cannot create '" + (out / "runs").string() + "': " + ec.message());
+  return job_lock_path(out, job);
+}
+
 }  // namespace
 
 BatchResult run_batch_job(const BatchJob& job, const fs::path& out, const BatchRunOptions& options) {
+  if (!job.error.empty()) return failed_result(job, job.error);
+  std::optional<JobLock> lock;
+  try {
+    lock.emplace(lock_of(job, out));
+  } catch (const Error& e) {
+    return failed_result(job, "line " + std::to_string(job.line) + ": " + e.what());
+  }
+  if (!lock->held()) return running_result(job);  // e.g. a resubmitted array task while the first still runs
   const fs::path dir = batch_run_dir(out, job);
   if (auto refusal = unrunnable(job, dir)) return *refusal;
   if (auto stored = stored_result(job, dir); stored && stored->status == BatchStatus::kDone) {
@@ -416,7 +488,7 @@ std::string run_path(const BatchResult& r, const char* file) { return "runs/" + 
 
 json summary_json(const std::vector<BatchResult>& results, const fs::path& manifest) {
   json jobs = json::array();
-  std::map<std::string, int> counts = {{"pending", 0}, {"interrupted", 0}, {"done", 0}, {"failed", 0}};
+  std::map<std::string, int> counts = {{"pending", 0}, {"running", 0}, {"interrupted", 0}, {"done", 0}, {"failed", 0}};
   for (const BatchResult& r : results) {
     json j = result_json(r);
     j["run"] = "runs/" + r.name;
@@ -458,7 +530,8 @@ std::string html_row(const BatchResult& r) {
            std::to_string(r.vertices) + "</td><td><a href=\"" + render + "\"><img src=\"" + render +
            "\" alt=\"final render of " + html_escape(r.name) + "\"></a></td>";
   } else {
-    row += "<td colspan=\"4\">" + html_escape(r.error) + "</td>";
+    const std::string note = r.status == BatchStatus::kRunning ? "running in another process" : r.error;
+    row += "<td colspan=\"4\">" + html_escape(note) + "</td>";
   }
   return row + "</tr>\n";
 }

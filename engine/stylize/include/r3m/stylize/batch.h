@@ -43,12 +43,13 @@ std::vector<BatchJob> read_batch_manifest(const std::filesystem::path& manifest,
 /// Where a job stands, from its run folder.
 enum class BatchStatus {
   kPending,      ///< nothing run yet
+  kRunning,      ///< another process holds its lock (runs/.<name>.lock) and runs it now
   kInterrupted,  ///< a checkpoint, no result yet: the next call resumes it
   kDone,         ///< finished; the next call skips it
   kFailed,       ///< its line or its run failed (`error`)
 };
 
-/// "pending", "interrupted", "done", "failed".
+/// "pending", "running", "interrupted", "done", "failed".
 const char* batch_status_name(BatchStatus status);
 
 /// A job's result (result.json), or its state when it has none.
@@ -61,7 +62,7 @@ struct BatchResult {
   double final_loss = 0;          ///< loss of the last iteration (done)
   std::size_t vertices = 0, faces = 0;  ///< of the final base mesh (done)
   int64_t resumed_from = 0;       ///< the checkpoint's iteration the finishing call started at (0 = fresh)
-  bool skipped = false;           ///< this call found it done and ran nothing
+  bool skipped = false;           ///< this call found it done (or running elsewhere) and ran nothing
 };
 
 /// The run folder of a job.
@@ -78,10 +79,12 @@ struct BatchRunOptions {
   std::function<void(const BatchJob&, const IterationLog&)> on_iteration;
 };
 
-/// Runs one job: skips it when done, resumes it from its checkpoint, else
-/// starts it; writes the run's files, then result.json (atomically). A job
-/// that fails returns kFailed with its error (written to result.json where
-/// the folder is the job's own); nothing throws but std::bad_alloc.
+/// Runs one job under its lock: skips it when done, resumes it from its
+/// checkpoint, else starts it; writes the run's files, then result.json
+/// (atomically). A job another process runs is left to it (kRunning,
+/// skipped). A job that fails returns kFailed with its error (written to
+/// result.json where the folder is the job's own); nothing throws but
+/// std::bad_alloc.
 BatchResult run_batch_job(const BatchJob& job, const std::filesystem::path& out, const BatchRunOptions& options = {});
 
 /// Rebuilds <out>/summary.json and <out>/summary.html from the state of
