@@ -7,9 +7,10 @@
 # Starts munged, slurmctld and slurmd for localhost (own key, socket, ports,
 # state and logs in a temporary folder; nothing of the system's own setup is
 # used), submits `sbatch --array=0-2 --wait`, compares, and stops every daemon
-# it started on exit, whatever happens. Exit 77 (CTest's skip code) when
-# slurm-wlm or munge is not installed or it does not run as root (slurmd
-# starts job steps as the submitting user).
+# it started on exit, whatever happens (every wait is bounded: about 4 min at
+# most). Exit 77 (CTest's skip code) when slurmctld, slurmd, slurm-client or
+# munge is not installed or it does not run as root (slurmd starts job steps
+# as the submitting user).
 set -euo pipefail
 
 cli=$(realpath "${1:?usage: test_batch_slurm.sh TEXTR3MESH_CLI}")
@@ -94,23 +95,27 @@ for _ in $(seq 60); do
 done
 [ "$(sinfo -h -o %T 2>/dev/null)" = idle ] || { echo "FAIL: the node did not come up"; exit 1; }
 
-# Three small target-guided jobs, as tests/cli/test_cli_batch.cpp runs them.
+# The three small target-guided jobs of CliBatch.WholeAndPerIndexRunsGiveTheSameOutputsAndRerunsSkip.
 small="--render-size 32 --n-views 2 --nsf-width 32 --nsf-fourier-features 16 --render-every 0 --checkpoint-every 0"
 cat >"$tmp/jobs.jsonl" <<JOBS
 {"name": "sphere-to-cube", "mesh": "$assets/icosphere3.obj", "target": "$assets/cube.obj", "config": {"iterations": 3, "seed": 1}}
-{"name": "cube-to-cylinder", "mesh": "$assets/cube.obj", "target": "$assets/cylinder.obj", "config": {"iterations": 2}}
+{"name": "cube-to-cylinder", "mesh": "$assets/cube.obj", "target": "$assets/cylinder.obj", "config": {"iterations": 2, "nsf": {"width": 16}}}
 {"mesh": "$assets/icosphere3.obj", "target": "$assets/cylinder.obj", "config": {"iterations": 2, "seed": 7}}
 JOBS
 # shellcheck disable=SC2086  # $small: several options
-TEXTR3MESH_CLI="$cli" timeout 150 sbatch --wait --array=0-2 --cpus-per-task=1 --mem=0 --time=5 \
+TEXTR3MESH_CLI="$cli" timeout 120 sbatch --wait --array=0-2 --cpus-per-task=1 --mem=0 --time=5 \
   --output="$tmp/task-%a.out" --chdir="$tmp" "$here/batch.sbatch" "$tmp/jobs.jsonl" "$tmp/slurm" $small
 # shellcheck disable=SC2086
-env -u SLURM_ARRAY_TASK_ID "$cli" --threads 1 batch "$tmp/jobs.jsonl" --out "$tmp/local" $small 2>/dev/null
+timeout 60 env -u SLURM_ARRAY_TASK_ID "$cli" --threads 1 batch "$tmp/jobs.jsonl" --out "$tmp/local" $small 2>/dev/null
 
 for job in sphere-to-cube cube-to-cylinder job-2; do
   for file in mesh.obj mesh.ply base.obj renders/final.png result.json; do
     cmp -s "$tmp/slurm/runs/$job/$file" "$tmp/local/runs/$job/$file" || { echo "FAIL: $job/$file differs"; exit 1; }
   done
+done
+for task in 0 1 2; do  # one job per task: task K ran job K (the CLI's stderr is in the task's output)
+  [ "$(grep -c ': done, ' "$tmp/task-$task.out")" -eq 1 ] && grep -q "^job $task .*: done, " "$tmp/task-$task.out" ||
+    { echo "FAIL: task $task did not run job $task alone"; cat "$tmp/task-$task.out"; exit 1; }
 done
 grep -q '"done": 3' "$tmp/slurm/summary.json" || { echo "FAIL: the summary lacks a job"; cat "$tmp/slurm/summary.json"; exit 1; }
 echo "PASS: 3 array tasks gave the outputs of one batch call"
