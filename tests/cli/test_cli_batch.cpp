@@ -227,8 +227,13 @@ TEST(CliBatch, BadLinesFailOnlyTheirOwnJobWithTheirLineNumbers) {
     EXPECT_EQ(job["error"].get<std::string>().rfind(expected[i].second, 0), 0u) << job;
     EXPECT_NE(r.err.find("failed: " + expected[i].second), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out / "runs" / job["name"].get<std::string>())) << "no folder for a bad line";
+    EXPECT_FALSE(job.contains("run")) << "no link to a folder that is not there: " << job;
   }
-  EXPECT_NE(slurp(out / "summary.html").find("line 4: mesh &#39;missing.obj&#39;"), std::string::npos);
+  EXPECT_EQ(jobs[0]["run"], "runs/good");
+  const std::string html = slurp(out / "summary.html");
+  EXPECT_NE(html.find("line 4: mesh &#39;missing.obj&#39;"), std::string::npos) << html;
+  EXPECT_NE(html.find("<a href=\"runs/good/\">good</a>"), std::string::npos) << html;
+  EXPECT_EQ(html.find("<a href=\"runs/job-"), std::string::npos) << "bad lines have no folder to link: " << html;
 
   // A changed line does not reuse the run folder made for the old one.
   std::string changed = slurp(manifest);

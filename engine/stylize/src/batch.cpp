@@ -343,7 +343,9 @@ std::optional<BatchResult> unrunnable(const BatchJob& job, const fs::path& dir) 
 
 }  // namespace
 
-BatchResult batch_job_state(const BatchJob& job, const fs::path& out) {
+namespace {
+
+BatchResult state_in_folder(const BatchJob& job, const fs::path& out) {
   const fs::path dir = batch_run_dir(out, job);
   if (job.error.empty() && running_elsewhere(out, job)) return running_result(job);  // its folder is in flux
   if (auto refusal = unrunnable(job, dir)) return *refusal;
@@ -351,6 +353,15 @@ BatchResult batch_job_state(const BatchJob& job, const fs::path& out) {
   BatchResult r = result_of(job);
   std::error_code ec;
   if (fs::exists(dir / "checkpoint.pt", ec)) r.status = BatchStatus::kInterrupted;
+  return r;
+}
+
+}  // namespace
+
+BatchResult batch_job_state(const BatchJob& job, const fs::path& out) {
+  BatchResult r = state_in_folder(job, out);
+  std::error_code ec;
+  r.has_run_dir = fs::is_directory(batch_run_dir(out, job), ec);
   return r;
 }
 
@@ -491,7 +502,7 @@ json summary_json(const std::vector<BatchResult>& results, const fs::path& manif
   std::map<std::string, int> counts = {{"pending", 0}, {"running", 0}, {"interrupted", 0}, {"done", 0}, {"failed", 0}};
   for (const BatchResult& r : results) {
     json j = result_json(r);
-    j["run"] = "runs/" + r.name;
+    if (r.has_run_dir) j["run"] = "runs/" + r.name;
     if (r.status == BatchStatus::kDone) {
       j["render"] = run_path(r, "renders/final.png");
       j["mesh"] = run_path(r, "mesh.ply");
@@ -519,9 +530,11 @@ std::string html_escape(const std::string& text) {
 
 std::string html_row(const BatchResult& r) {
   const std::string status = batch_status_name(r.status);
+  const std::string name = r.has_run_dir ? "<a href=\"" + html_escape("runs/" + r.name) + "/\">" +
+                                               html_escape(r.name) + "</a>"
+                                         : html_escape(r.name);
   std::string row = "<tr class=\"" + status + "\"><td>" + std::to_string(r.index) + "</td><td>" +
-                    std::to_string(r.line) + "</td><td><a href=\"" + html_escape("runs/" + r.name) + "/\">" +
-                    html_escape(r.name) + "</a></td><td>" + status + "</td>";
+                    std::to_string(r.line) + "</td><td>" + name + "</td><td>" + status + "</td>";
   if (r.status == BatchStatus::kDone) {
     char loss[32];
     std::snprintf(loss, sizeof loss, "%.6g", r.final_loss);

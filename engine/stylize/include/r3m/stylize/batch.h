@@ -62,6 +62,7 @@ struct BatchResult {
   double final_loss = 0;          ///< loss of the last iteration (done)
   std::size_t vertices = 0, faces = 0;  ///< of the final base mesh (done)
   int64_t resumed_from = 0;       ///< the checkpoint's iteration the finishing call started at (0 = fresh)
+  bool has_run_dir = false;       ///< its run folder exists (batch_job_state; a bad line has none)
   bool skipped = false;           ///< this call found it done (or running elsewhere) and ran nothing
 };
 
