@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Runs a 3-job manifest as a Slurm array on a throwaway single-node Slurm and
-# checks it gives what one `batch` call without Slurm gives.
+# checks it gives what one `batch` call without Slurm gives; then cancels a
+# running task (scancel) and checks that resubmitting it resumes the job from
+# its checkpoint to the uninterrupted result.
 #
 #   scripts/slurm/test_batch_slurm.sh path/to/textr3mesh-cli
 #
 # Starts munged, slurmctld and slurmd for localhost (own key, socket, ports,
 # state and logs in a temporary folder; nothing of the system's own setup is
-# used), submits `sbatch --array=0-2 --wait`, compares, and stops every daemon
-# it started on exit, whatever happens (every wait is bounded: about 4 min at
+# used), submits `sbatch --array=0-2 --wait`, compares, cancels and resubmits
+# the long job, compares, and stops every daemon
+# it started on exit, whatever happens (every wait is bounded: about 6 min at
 # most). Exit 77 (CTest's skip code) when slurmctld, slurmd, slurm-client or
 # munge is not installed or it does not run as root (slurmd starts job steps
 # as the submitting user).
@@ -103,10 +106,10 @@ cat >"$tmp/jobs.jsonl" <<JOBS
 {"mesh": "$assets/icosphere3.obj", "target": "$assets/cylinder.obj", "config": {"iterations": 2, "seed": 7}}
 JOBS
 # shellcheck disable=SC2086  # $small: several options
-TEXTR3MESH_CLI="$cli" timeout 120 sbatch --wait --array=0-2 --cpus-per-task=1 --mem=0 --time=5 \
+TEXTR3MESH_CLI="$cli" timeout 90 sbatch --wait --array=0-2 --cpus-per-task=1 --mem=0 --time=5 \
   --output="$tmp/task-%a.out" --chdir="$tmp" "$here/batch.sbatch" "$tmp/jobs.jsonl" "$tmp/slurm" $small
 # shellcheck disable=SC2086
-timeout 60 env -u SLURM_ARRAY_TASK_ID "$cli" --threads 1 batch "$tmp/jobs.jsonl" --out "$tmp/local" $small 2>/dev/null
+timeout 30 env -u SLURM_ARRAY_TASK_ID "$cli" --threads 1 batch "$tmp/jobs.jsonl" --out "$tmp/local" $small 2>/dev/null
 
 for job in sphere-to-cube cube-to-cylinder job-2; do
   for file in mesh.obj mesh.ply base.obj renders/final.png result.json; do
@@ -118,4 +121,28 @@ for task in 0 1 2; do  # one job per task: task K ran job K (the CLI's stderr is
     { echo "FAIL: task $task did not run job $task alone"; cat "$tmp/task-$task.out"; exit 1; }
 done
 grep -q '"done": 3' "$tmp/slurm/summary.json" || { echo "FAIL: the summary lacks a job"; cat "$tmp/slurm/summary.json"; exit 1; }
-echo "PASS: 3 array tasks gave the outputs of one batch call"
+
+# A task cancelled mid-run (scancel: SIGTERM first, as at the time limit)
+# checkpoints; the same submission again resumes it to the uninterrupted result.
+cat >"$tmp/long.jsonl" <<JOBS
+{"name": "long", "mesh": "$assets/icosphere3.obj", "target": "$assets/cube.obj", "config": {"iterations": 80, "checkpoint_every": 2}}
+JOBS
+submit_long() {  # sbatch options...
+  # shellcheck disable=SC2086
+  TEXTR3MESH_CLI="$cli" timeout 90 sbatch --parsable "$@" --array=0 --cpus-per-task=1 --mem=0 --time=5 --chdir="$tmp" \
+    "$here/batch.sbatch" "$tmp/long.jsonl" "$tmp/slurm-long" $small
+}
+id=$(submit_long --output="$tmp/long-1.out")
+for _ in $(seq 300); do [ -f "$tmp/slurm-long/runs/long/checkpoint.pt" ] && break; sleep 0.1; done
+scancel "$id"
+for _ in $(seq 300); do [ -z "$(squeue -h -j "$id" 2>/dev/null)" ] && break; sleep 0.1; done
+[ ! -f "$tmp/slurm-long/runs/long/result.json" ] || { echo "FAIL: the job ended before scancel"; exit 1; }
+grep -q "interrupted, checkpoint written" "$tmp/long-1.out" ||
+  { echo "FAIL: the cancelled task did not checkpoint on SIGTERM"; cat "$tmp/long-1.out"; exit 1; }
+submit_long --wait --output="$tmp/long-2.out" >/dev/null
+grep -q "(resumed from iteration " "$tmp/long-2.out" || { echo "FAIL: no resume"; cat "$tmp/long-2.out"; exit 1; }
+# shellcheck disable=SC2086
+timeout 30 env -u SLURM_ARRAY_TASK_ID "$cli" --threads 1 batch "$tmp/long.jsonl" --out "$tmp/local-long" $small 2>/dev/null
+cmp -s "$tmp/slurm-long/runs/long/mesh.obj" "$tmp/local-long/runs/long/mesh.obj" ||
+  { echo "FAIL: the resumed job differs from the uninterrupted one"; exit 1; }
+echo "PASS: 3 array tasks gave the outputs of one batch call; a cancelled task resumed to the uninterrupted result"

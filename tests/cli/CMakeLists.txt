@@ -9,5 +9,5 @@ if(TARGET textr3mesh-cli)
   # 77 (skipped) where slurm or munge is not installed or it is not root.
   add_test(NAME cli.batch_slurm_array
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm/test_batch_slurm.sh $<TARGET_FILE:textr3mesh-cli>)
-  set_tests_properties(cli.batch_slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS r3m_tests_cli)
+  set_tests_properties(cli.batch_slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 420 LABELS r3m_tests_cli)
 endif()
