@@ -117,8 +117,9 @@ for job in sphere-to-cube cube-to-cylinder job-2; do
   done
 done
 for task in 0 1 2; do  # one job per task: task K ran job K (the CLI's stderr is in the task's output)
-  [ "$(grep -c ': done, ' "$tmp/task-$task.out")" -eq 1 ] && grep -q "^job $task .*: done, " "$tmp/task-$task.out" ||
-    { echo "FAIL: task $task did not run job $task alone"; cat "$tmp/task-$task.out"; exit 1; }
+  if [ "$(grep -c ': done, ' "$tmp/task-$task.out")" -ne 1 ] || ! grep -q "^job $task .*: done, " "$tmp/task-$task.out"; then
+    echo "FAIL: task $task did not run job $task alone"; cat "$tmp/task-$task.out"; exit 1
+  fi
 done
 grep -q '"done": 3' "$tmp/slurm/summary.json" || { echo "FAIL: the summary lacks a job"; cat "$tmp/slurm/summary.json"; exit 1; }
 
