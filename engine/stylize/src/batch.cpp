@@ -360,6 +360,9 @@ BatchResult state_in_folder(const BatchJob& job, const fs::path& out) {
 
 BatchResult batch_job_state(const BatchJob& job, const fs::path& out) {
   BatchResult r = state_in_folder(job, out);
+  // A runner that took the lock after the test above may have a half-made
+  // folder (no job.json yet): that is its run, not a foreign folder.
+  if (r.status != BatchStatus::kDone && job.error.empty() && running_elsewhere(out, job)) r = running_result(job);
   std::error_code ec;
   r.has_run_dir = fs::is_directory(batch_run_dir(out, job), ec);
   return r;
