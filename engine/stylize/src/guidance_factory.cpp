@@ -57,7 +57,7 @@ std::unique_ptr<Guidance> make_guidance(const StylizeConfig& config, const clip:
 MeshScorer make_scorer(const StylizeConfig& config) {
   if (config.score_model.empty()) return {};
   if (config.prompts.empty())
-    throw ConfigError("score_model scores the run against its text prompts, and it has none; give --prompt");
+    throw ConfigError("score_model scores against text prompts and this run has no text prompt; give --prompt or drop score_model");
   if (!fs::is_regular_file(config.score_model))
     throw FileNotFoundError("score_model '" + config.score_model + "' not found; pass an existing CLIP weights file");
   // fp32 whatever the run's precision: the run's scores equal `evaluate`'s (also fp32 by default).
