@@ -21,5 +21,5 @@ r3m_target_defaults(r3m_engine)
 target_include_directories(r3m_engine PUBLIC ${R3M_ENGINE_INCLUDE_DIRS})
 target_link_libraries(r3m_engine
   PUBLIC OpenMeshCore OpenMeshTools ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
-  PRIVATE ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 CURL::libcurl fmt::fmt nanoflann::nanoflann)
+  PRIVATE ZLIB::ZLIB PkgConfig::STB PkgConfig::PCRE2 CURL::libcurl fmt::fmt nanoflann::nanoflann TinyGLTF::TinyGLTF)
 set_target_properties(r3m_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -16,6 +16,8 @@ packages=(
   libopenmesh-dev libtinyobjloader-dev
   # KD-tree of the ablation's mesh metrics (header-only).
   libnanoflann-dev
+  # glTF 2.0 (.glb) export of meshes.
+  libtinygltf-dev
   libglfw3-dev libimgui-dev libglm-dev libosmesa6-dev libstb-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   zlib1g-dev libpcre2-dev

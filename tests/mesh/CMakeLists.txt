@@ -5,10 +5,13 @@ r3m_add_test_suite(r3m_tests_mesh
   test_io_roundtrip.cpp
   test_primitives.cpp
   test_tensors.cpp
-  test_mesh_corpus.cpp)
+  test_mesh_corpus.cpp
+  test_gltf.cpp)
+if(TARGET r3m_tests_mesh)
+  target_link_libraries(r3m_tests_mesh PRIVATE TinyGLTF::TinyGLTF)  # the .glb tests read back with tinygltf too
+endif()
 r3m_add_benchmark(r3m_bench_mesh bench_mesh.cpp)
 if(TARGET r3m_bench_mesh)
   find_package(tinyobjloader REQUIRED)  # only the same-run baseline of the OBJ reader links it ("2rc10": no version)
   target_link_libraries(r3m_bench_mesh PRIVATE tinyobjloader::tinyobjloader)
 endif()
-

@@ -6,6 +6,7 @@
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
+#include "r3m/mesh/gltf.h"
 #include "r3m/mesh/io.h"
 
 namespace r3m {
@@ -86,11 +87,19 @@ void write_ply(const Mesh& mesh, std::ostream& out) {
 
 void save_mesh(const Mesh& mesh, const std::filesystem::path& path) {
   const std::string ext = mesh_extension(path);
-  if (ext != "obj" && ext != "ply") {
+  if (ext != "obj" && ext != "ply" && ext != "glb") {
     throw UnsupportedFormatError("cannot write '" + path.string() + "': unsupported output format '." + ext +
-                                 "'; use .obj or .ply");
+                                 "'; use .obj, .ply or .glb");
   }
-  write_file_atomically(path, [&](std::ostream& out) { ext == "obj" ? write_obj(mesh, out) : write_ply(mesh, out); });
+  write_file_atomically(path, [&](std::ostream& out) {
+    if (ext == "obj") {
+      write_obj(mesh, out);
+    } else if (ext == "ply") {
+      write_ply(mesh, out);
+    } else {
+      write_glb(glb_mesh(mesh), out);
+    }
+  });
 }
 
 }  // namespace r3m

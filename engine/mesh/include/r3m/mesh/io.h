@@ -1,7 +1,7 @@
 #pragma once
 /// Mesh files: OBJ, PLY (ascii/binary), OFF and STL (ascii/binary) in, each
 /// read by the engine's own strict reader (docs/mesh.md); OBJ with per-vertex
-/// colors and binary PLY out, written atomically.
+/// colors, binary PLY and .glb out, written atomically.
 #include <filesystem>
 #include <iosfwd>
 
@@ -30,8 +30,9 @@ MeshSoup read_mesh_soup(const std::filesystem::path& path, const LoadOptions& op
 /// lenient read accepted come first in the report's warnings.
 BuiltMesh load_mesh(const std::filesystem::path& path, const LoadOptions& options = {});
 
-/// Writes `mesh` as OBJ (`v x y z r g b` when it has colors) or binary PLY
-/// (uchar colors), chosen by the extension, atomically (temp file + rename).
+/// Writes `mesh` as OBJ (`v x y z r g b` when it has colors), binary PLY
+/// (uchar colors) or glTF binary .glb (float COLOR_0, see gltf.h), chosen by
+/// the extension, atomically (temp file + rename).
 /// Throws UnsupportedFormatError for other extensions, FileAccessError on I/O.
 void save_mesh(const Mesh& mesh, const std::filesystem::path& path);
 
