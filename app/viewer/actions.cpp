@@ -304,10 +304,10 @@ std::vector<fs::path> export_iteration(AppState& state) {
   std::vector<fs::path> paths;
   try {
     const Mesh mesh = current_mesh(state, snap);
-    for (const char* extension : {".obj", ".ply"}) paths.push_back(iteration_path(state, "mesh", extension));
+    for (const char* extension : {".obj", ".ply", ".glb"}) paths.push_back(iteration_path(state, "mesh", extension));
     fs::create_directories(paths[0].parent_path());
     for (const fs::path& path : paths) save_mesh(mesh, path);
-    state.log.info("saved iteration " + std::to_string(snap->iteration) + " as " + paths[0].string() + " and .ply");
+    state.log.info("saved iteration " + std::to_string(snap->iteration) + " as " + paths[0].string() + ", .ply and .glb");
     return paths;
   } catch (const std::exception& e) {
     report_error(state, e.what());

@@ -58,10 +58,10 @@ void redo(AppState& state);
 std::filesystem::path run_folder(AppState& state);
 /// The stylized mesh of a snapshot (default: the current one), in input coordinates.
 Mesh current_mesh(const AppState& state, std::shared_ptr<const Snapshot> snapshot = nullptr);
-/// OBJ or PLY by extension, atomically; errors go to the banner.
+/// OBJ, PLY or GLB by extension, atomically; errors go to the banner.
 bool export_mesh(AppState& state, const std::filesystem::path& path);
-/// The current snapshot as <run folder>/mesh-it<iteration>.obj and .ply,
-/// both from that one snapshot; earlier exports stay. The paths written
+/// The current snapshot as <run folder>/mesh-it<iteration>.obj, .ply and
+/// .glb, all from that one snapshot; earlier exports stay. The paths written
 /// (none on error: the banner says why).
 std::vector<std::filesystem::path> export_iteration(AppState& state);
 /// <run folder>/<stem>-it<iteration of the current snapshot>.<extension>.

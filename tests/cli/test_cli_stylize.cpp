@@ -35,7 +35,7 @@ TEST(CliStylize, TargetRunWritesEveryOutputAndResumes) {
   const std::string out = (dir / "run").string();
   auto r = run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 3 --out '" + out + "'" + kSmall);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"mesh.obj", "mesh.ply", "base.obj", "base.ply", "config.json", "log.jsonl",
+  for (const char* file : {"mesh.obj", "mesh.ply", "mesh.glb", "base.obj", "base.ply", "config.json", "log.jsonl",
                            "checkpoint.pt", "renders/final.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / "run" / file)) << file;
   }

@@ -194,6 +194,20 @@ TEST(Actions, ExportWritesTheMeshInInputCoordinates) {
   EXPECT_FALSE(write_run_folder(state)) << "no run yet";
 }
 
+TEST(Actions, ExportIterationWritesObjPlyAndGlbOfOneSnapshot) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(open_mesh(state, kMeshes + "horse.obj"));
+  const std::vector<std::filesystem::path> paths = export_iteration(state);
+  ASSERT_EQ(paths.size(), 3u) << state.banner_error;
+  EXPECT_EQ(paths[2].filename(), "mesh-it000000.glb");
+  const std::string glb = testing::slurp(paths[2]);
+  ASSERT_GE(glb.size(), 12u);
+  EXPECT_EQ(glb.substr(0, 4), "glTF");
+  const Mesh ply = load_mesh(paths[1]).mesh;
+  EXPECT_EQ(ply.n_vertices(), state.document->input.n_vertices());
+}
+
 TEST(Actions, BadWeightsOrMissingGuidanceGoToTheBannerNotACrash) {
   testing::TempDir dir;
   AppState state(test_options(dir));

@@ -167,7 +167,7 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::InputText("Output root", &state.settings.output_root);
   const bool has_mesh = state.document != nullptr;
   if (button("Save mesh", has_mesh)) export_iteration(state);
-  help_marker("The shown iteration as mesh-itNNNNNN.obj and .ply, both from one snapshot; earlier saves stay.");
+  help_marker("The shown iteration as mesh-itNNNNNN.obj, .ply and .glb (glTF 2.0), all from one snapshot; earlier saves stay.");
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) state.pending_screenshot = iteration_path(state, "screenshot", ".png");
   if (button("Write run folder", state.run.has_session())) write_run_folder(state);

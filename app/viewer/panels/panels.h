@@ -76,7 +76,7 @@ struct ViewsPanel {
   int size_ = 0;
 };
 
-/// OBJ/PLY of the current mesh, PNG screenshot, the run folder.
+/// OBJ/PLY/GLB of the current mesh, PNG screenshot, the run folder.
 struct ExportPanel {
   void Draw(AppState& state);
 };

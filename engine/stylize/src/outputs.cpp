@@ -103,6 +103,7 @@ void write_outputs(const Session& session, const std::filesystem::path& dir) {
   const Mesh base = session.base_mesh();
   save_mesh(stylized, dir / "mesh.obj");
   save_mesh(stylized, dir / "mesh.ply");
+  save_mesh(stylized, dir / "mesh.glb");
   save_mesh(base, dir / "base.obj");
   save_mesh(base, dir / "base.ply");
   write_file_atomically(dir / "config.json", config_to_json(session.config()) + "\n");

@@ -1,7 +1,8 @@
 #pragma once
-/// A run's files: final and base meshes (OBJ + PLY with vertex colors, input
-/// coordinates), config.json, log.jsonl (one line per iteration) and PNG
-/// grids of the views. Every file is written atomically.
+/// A run's files: the final mesh (OBJ + PLY + GLB) and the base mesh (OBJ +
+/// PLY), with vertex colors, in input coordinates; config.json, log.jsonl (one
+/// line per iteration) and PNG grids of the views. Every file is written
+/// atomically.
 #include <filesystem>
 #include <string>
 
@@ -24,7 +25,7 @@ ParsedLog parse_log_jsonl(const std::string& text);
 /// and tiles them into one [3, size, n_views * size] image, written as PNG.
 void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path);
 
-/// Writes mesh.obj/.ply (stylized), base.obj/.ply, config.json (the settings
+/// Writes mesh.obj/.ply/.glb (stylized), base.obj/.ply, config.json (the settings
 /// in force now), log.jsonl (with the session's events) and
 /// renders/final.png into `dir` (created if missing).
 void write_outputs(const Session& session, const std::filesystem::path& dir);
