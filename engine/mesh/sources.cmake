@@ -12,6 +12,8 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/corner_merge.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/io_write.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/gltf.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/uv_atlas.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/texture_bake.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/normalize.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/primitives.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/stats.cpp)

@@ -6,7 +6,8 @@ r3m_add_test_suite(r3m_tests_mesh
   test_primitives.cpp
   test_tensors.cpp
   test_mesh_corpus.cpp
-  test_gltf.cpp)
+  test_gltf.cpp
+  test_texture_bake.cpp)
 if(TARGET r3m_tests_mesh)
   target_link_libraries(r3m_tests_mesh PRIVATE TinyGLTF::TinyGLTF)  # the .glb tests read back with tinygltf too
 endif()
@@ -15,3 +16,4 @@ if(TARGET r3m_bench_mesh)
   find_package(tinyobjloader REQUIRED)  # only the same-run baseline of the OBJ reader links it ("2rc10": no version)
   target_link_libraries(r3m_bench_mesh PRIVATE tinyobjloader::tinyobjloader)
 endif()
+
