@@ -86,6 +86,15 @@ void check_out_dir(const fs::path& out, bool overwrite) {
   check_out_writable(out);
 }
 
+// The baked texture goes to <out>/textured at the very end; a file in its
+// place would fail the run only after all the work.
+void check_texture_folder(const fs::path& out, int64_t texture) {
+  std::error_code ec;
+  const fs::path folder = out / "textured";
+  if (texture > 0 && fs::exists(folder, ec) && !fs::is_directory(folder, ec))
+    throw NotAFileError("--texture: '" + folder.string() + "' is a file where the textured meshes go; remove it");
+}
+
 void report_progress(const IterationLog& log, int64_t total, double elapsed, bool terminal) {
   const double rate = static_cast<double>(log.iteration) / std::max(elapsed, 1e-9);
   const double eta = static_cast<double>(total - log.iteration) / std::max(rate, 1e-9);
@@ -101,12 +110,12 @@ void report_progress(const IterationLog& log, int64_t total, double elapsed, boo
   }
 }
 
-bool gives_iterations(const StylizeArgs& args) {
-  return std::any_of(args.fields.begin(), args.fields.end(), [](const auto& f) { return f.first == "iterations"; });
+bool gives_field(const StylizeArgs& args, const char* field) {
+  return std::any_of(args.fields.begin(), args.fields.end(), [field](const auto& f) { return f.first == field; });
 }
 
 // A new session, or (--resume DIR) the one checkpointed in DIR, which keeps
-// its own config apart from the iteration budget.
+// its own config apart from the iteration budget and the texture size.
 std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& config) {
   if (args.resume.empty()) {
     check_out_dir(args.out, args.overwrite);
@@ -120,12 +129,16 @@ std::unique_ptr<Session> open_session(const StylizeArgs& args, StylizeConfig& co
   const fs::path checkpoint = fs::path(args.resume) / "checkpoint.pt";
   if (!fs::exists(checkpoint)) throw FileNotFoundError("no checkpoint.pt in --resume '" + args.resume + "'");
   check_out_writable(args.out);
-  const int64_t iterations = config.iterations;
+  const int64_t iterations = config.iterations, texture = config.texture;
   auto session = Session::resume(checkpoint, guidance_of_checkpoint(checkpoint));
   config = session->config();
-  if (gives_iterations(args)) {
+  if (gives_field(args, "iterations")) {
     session->set_field("iterations", std::to_string(iterations));
     config.iterations = iterations;
+  }
+  if (gives_field(args, "texture")) {  // an output choice, not part of the run: --resume --texture bakes too
+    session->set_field("texture", std::to_string(texture));
+    config.texture = texture;
   }
   create_out_dirs(args.out);
   remove_stale_temporaries(args.out);  // left by a killed run; the checkpoint's folder is cleaned by resume
@@ -137,6 +150,7 @@ int run_stylize(const StylizeArgs& args) {
   if (args.resume.empty() && args.mesh.empty()) throw ConfigError("--mesh is required (or --resume DIR)");
   StylizeConfig config = make_config(args);
   const fs::path out = args.out;
+  check_texture_folder(out, config.texture);
   std::unique_ptr<Session> owned = open_session(args, config);
   Session& session = *owned;
   const fs::path checkpoint = out / "checkpoint.pt";

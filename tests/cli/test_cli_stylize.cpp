@@ -56,6 +56,52 @@ TEST(CliStylize, TargetRunWritesEveryOutputAndResumes) {
   EXPECT_NE(resumed.find(R"({"after_iteration":3,"event":"iterations","value":5})"), std::string::npos) << resumed;
 }
 
+TEST(CliStylize, TextureBakesATexturedFolderAlsoOnResume) {
+  TempDir dir;
+  const std::string out = (dir / "run").string();
+  auto r = run_cli("stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 2 --texture 256 --out '" + out +
+                   "'" + kSmall);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto textured = dir / "run" / "textured";
+  for (const char* file : {"mesh.obj", "mesh.mtl", "mesh.png", "mesh.glb"})
+    EXPECT_TRUE(std::filesystem::exists(textured / file)) << file;
+  EXPECT_EQ(testing::slurp(textured / "mesh.glb").substr(0, 4), "glTF");
+  EXPECT_NE(testing::slurp(textured / "mesh.obj").find("mtllib mesh.mtl"), std::string::npos);
+  auto png_width = [&] {
+    const std::string png = testing::slurp(textured / "mesh.png");
+    EXPECT_GE(png.size(), 24u);
+    std::uint32_t width = 0;
+    for (int i = 16; i < 20 && png.size() >= 24; ++i) width = width << 8 | static_cast<std::uint8_t>(png[i]);
+    return width;
+  };
+  EXPECT_EQ(png_width(), 256u);
+  EXPECT_EQ(nlohmann::json::parse(testing::slurp(dir / "run" / "config.json"))["texture"], 256);
+
+  r = run_cli("stylize --resume '" + out + "' --iters 3 --texture 512 --out '" + out + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(png_width(), 512u) << "--texture applies to a resumed run";
+}
+
+TEST(CliStylize, BadTextureSizesOrATexturedFileExit2BeforeAnyWork) {
+  TempDir dir;
+  const std::string base = "stylize --mesh '" + kSphere + "' --target '" + kCube + "' --iters 1 --out '" +
+                           (dir / "out").string() + "'" + kSmall;
+  for (const char* size : {"1000", "16384", "8", "-256", "abc", "1024.5"}) {
+    const auto r = run_cli(base + " --texture " + size);
+    EXPECT_EQ(r.exit_code, 2) << size << ": " << r.err;
+    EXPECT_EQ(r.err_lines(), 1) << size << ": " << r.err;
+    EXPECT_NE(r.err.find("texture"), std::string::npos) << size << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << size;
+  }
+  std::filesystem::create_directories(dir / "out");
+  dir.write("out/textured", "a file, not a folder");
+  const auto r = run_cli(base + " --texture 64 --overwrite");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err_lines(), 1) << r.err;
+  EXPECT_NE(r.err.find("textured"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "mesh.obj")) << "refused before the run";
+}
+
 TEST(CliStylize, BadUsageExits2WithOneLineAndWritesNothing) {
   TempDir dir;
   const std::string out = (dir / "out").string();

@@ -97,6 +97,17 @@ TEST(Config, BadValuesNameTheField) {
   expect_config_error("{not json", "not valid JSON");
 }
 
+TEST(Config, TextureIsZeroOrAPowerOfTwoUpTo8192) {
+  for (const char* bad : {"1000", "8", "16384", "-1024", "1024.5", "true"})
+    expect_config_error(std::string(R"({"texture": )") + bad + "}", "texture must be");
+  for (int good : {0, 16, 1024, 8192}) {
+    EXPECT_EQ(config_from_json(R"({"texture": )" + std::to_string(good) + "}").texture, good);
+  }
+  StylizeConfig config;
+  EXPECT_FALSE(set_config_field(config, "texture", "2048")) << "an output choice: no restart";
+  EXPECT_EQ(config.texture, 2048);
+}
+
 TEST(Config, SetFieldSaysWhenARestartIsNeeded) {
   StylizeConfig c;
   EXPECT_FALSE(set_config_field(c, "learning_rate", "0.002"));

@@ -116,6 +116,7 @@ std::vector<std::string> other_values(const ConfigFieldInfo& f) {
         number(0.5 * (f.range->min + f.range->max));
       }
       number(d.get<double>() + 1);
+      if (f.type == FieldType::Integer && !f.range) number(1024);  // texture takes powers of two only
       break;
     case FieldType::Choice:
       for (const std::string& c : f.choices) out.push_back(json(c).dump());

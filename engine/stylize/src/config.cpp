@@ -13,6 +13,7 @@
 
 #include "r3m/core/errors.h"
 #include "r3m/core/printable.h"
+#include "r3m/mesh/texture_bake.h"
 #include "r3m/stylize/config_fields.h"
 
 namespace r3m {
@@ -197,6 +198,9 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
                  FieldRange{0, 1000}},
         c.checkpoint_every);
   visit(FieldDoc{kOutputs, "threads", "libtorch threads (0 = all cores)", FieldRange{0, 64}}, c.threads);
+  // No slider range: most values between two powers of two are invalid.
+  visit(FieldDoc{kOutputs, "texture", "baked texture size for textured/ (0 = none; a power of two in [16, 8192])"},
+        c.texture);
 }
 
 json::json_pointer pointer_of(const std::string& dotted) {
@@ -362,6 +366,9 @@ void validate(const StylizeConfig& c) {
   require(c.render_every >= 0, "render_every", ">= 0", static_cast<double>(c.render_every));
   require(c.checkpoint_every >= 0, "checkpoint_every", ">= 0", static_cast<double>(c.checkpoint_every));
   require(c.threads >= 0 && c.threads <= 1024, "threads", "in [0, 1024] (0 = all cores)", c.threads);
+  if (c.texture != 0 && !is_valid_texture_size(c.texture))
+    throw ConfigError("texture must be 0 (none) or a power of two from 16 to 8192 (e.g. 1024), got " +
+                      std::to_string(c.texture));
   require(c.nsf.sigma > 0, "nsf.sigma", "> 0", c.nsf.sigma);
   // Upper bounds keep a typo from allocating gigabytes of network.
   require(c.nsf.fourier_features >= 1 && c.nsf.fourier_features <= 4096, "nsf.fourier_features", "in [1, 4096]",

@@ -9,6 +9,7 @@
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/mesh/io.h"
+#include "r3m/mesh/texture_bake.h"
 #include "r3m/render/image_io.h"
 #include "r3m/render/renderer.h"
 #include "r3m/render/views.h"
@@ -109,6 +110,10 @@ void write_outputs(const Session& session, const std::filesystem::path& dir) {
   write_file_atomically(dir / "config.json", config_to_json(session.config()) + "\n");
   write_file_atomically(dir / "log.jsonl", log_jsonl(snap->history, session.events()));
   write_view_grid(*snap, session.config(), dir / "renders" / "final.png");
+  // Last: baking can refuse the mesh (charts that do not fit), and the
+  // vertex-colored outputs above must exist whatever it says.
+  if (session.config().texture > 0)
+    save_textured_mesh(stylized, dir / "textured", AtlasOptions{static_cast<int>(session.config().texture)});
 }
 
 }  // namespace r3m

@@ -68,6 +68,7 @@ struct StylizeConfig {
   int64_t render_every = 100;      ///< iterations between render grids (0 = only at the end)
   int64_t checkpoint_every = 100;  ///< iterations between checkpoints (0 = only at the end)
   int threads = 0;                 ///< libtorch threads (0 = all cores)
+  int64_t texture = 0;             ///< baked texture size for textured/ (0 = none; a power of two in [16, 8192])
 };
 
 /// Throws ConfigError naming the first invalid field ("learning_rate must be > 0, got -1").

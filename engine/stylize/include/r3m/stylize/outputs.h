@@ -27,7 +27,8 @@ void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, cons
 
 /// Writes mesh.obj/.ply/.glb (stylized), base.obj/.ply, config.json (the settings
 /// in force now), log.jsonl (with the session's events) and
-/// renders/final.png into `dir` (created if missing).
+/// renders/final.png into `dir` (created if missing); with config.texture,
+/// last, textured/mesh.obj + mesh.mtl + mesh.png + mesh.glb (save_textured_mesh).
 void write_outputs(const Session& session, const std::filesystem::path& dir);
 
 }  // namespace r3m
