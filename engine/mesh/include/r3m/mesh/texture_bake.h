@@ -2,7 +2,8 @@
 /// Texture baking (docs/mesh.md, "Textures"): a UV atlas for a mesh — charts
 /// grown by normal cone, each projected on the plane of its seed face, packed
 /// on shelves with padding — and the per-vertex colors rasterized into the
-/// atlas image, with the padding around each chart dilated from its edge.
+/// atlas image, the padding around each chart filled from its edge faces
+/// (extrapolated, then dilated).
 #include <array>
 #include <cstdint>
 #include <filesystem>
