@@ -18,6 +18,8 @@ packages=(
   libnanoflann-dev
   # Animated GIF turntables (render --turntable, the viewer's Export panel).
   libgif-dev
+  # glTF 2.0 (.glb) export of meshes.
+  libtinygltf-dev
   libglfw3-dev libimgui-dev libglm-dev libosmesa6-dev libstb-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   zlib1g-dev libpcre2-dev

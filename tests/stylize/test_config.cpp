@@ -84,7 +84,7 @@ TEST(Config, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(config_to_json(back), json);
   EXPECT_EQ(back.prompts.size(), 2u);
   EXPECT_EQ(back.remesh_options.collapse_rule, CollapseRule::kLiteral);
-  EXPECT_EQ(config_field_names().size(), 71u) << "a new field needs a line in visit_fields";
+  EXPECT_EQ(config_field_names().size(), 72u) << "a new field needs a line in visit_fields";
 }
 
 TEST(Config, PartialJsonKeepsDefaults) {
@@ -104,6 +104,17 @@ TEST(Config, BadValuesNameTheField) {
   expect_config_error(R"({"learnig_rate": 0.1})", "unknown config field 'learnig_rate'");
   expect_config_error(R"({"remesh_options": {"alpha": 2}})", "remesh_options");
   expect_config_error("{not json", "not valid JSON");
+}
+
+TEST(Config, TextureIsZeroOrAPowerOfTwoUpTo8192) {
+  for (const char* bad : {"1000", "8", "16384", "-1024", "1024.5", "true"})
+    expect_config_error(std::string(R"({"texture": )") + bad + "}", "texture must be");
+  for (int good : {0, 16, 1024, 8192}) {
+    EXPECT_EQ(config_from_json(R"({"texture": )" + std::to_string(good) + "}").texture, good);
+  }
+  StylizeConfig config;
+  EXPECT_FALSE(set_config_field(config, "texture", "2048")) << "an output choice: no restart";
+  EXPECT_EQ(config.texture, 2048);
 }
 
 TEST(Config, SetFieldSaysWhenARestartIsNeeded) {

@@ -71,6 +71,7 @@ struct StylizeConfig {
   /// render_every iterations and at the end ("" = no score). May differ from `model`.
   std::string score_model;
   int threads = 0;                 ///< libtorch threads (0 = all cores)
+  int64_t texture = 0;             ///< baked texture size for textured/ (0 = none; a power of two in [16, 8192])
 };
 
 /// Throws ConfigError naming the first invalid field ("learning_rate must be > 0, got -1").
