@@ -144,12 +144,44 @@ std::vector<float> score_series(const IterationHistory& history) {
   return values;
 }
 
-void plot(const char* label, const std::vector<float>& values) {
+// Where a live change took effect: x positions of the iterations after it.
+struct PlotMarks {
+  std::vector<int64_t> guidance, fields;  // after_iteration of each event
+};
+
+PlotMarks marks_of(const std::vector<RunEvent>& events) {
+  PlotMarks marks;
+  for (const RunEvent& e : events) (e.field == "guidance" ? marks.guidance : marks.fields).push_back(e.after_iteration);
+  return marks;
+}
+
+// A series over iterations 1..n: ImGui's own line plot (hovering shows the
+// iteration and value), its range in the corner, and a vertical line where
+// the guidance (orange) or a field (grey) changed.
+void plot(const char* label, const std::vector<float>& values, const PlotMarks* marks = nullptr) {
   if (values.empty()) return;
   char overlay[64];
   std::snprintf(overlay, sizeof overlay, "%s %.4g", label, values.back());
   ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, FLT_MAX, FLT_MAX,
                    ImVec2(ImGui::GetContentRegionAvail().x, 48));
+  const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+  const float pad = ImGui::GetStyle().FramePadding.x;
+  const float left = lo.x + pad, right = std::min(hi.x, lo.x + ImGui::CalcItemWidth()) - pad;
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const auto [min_it, max_it] = std::minmax_element(values.begin(), values.end());
+  char range[64];
+  std::snprintf(range, sizeof range, "%.3g..%.3g", *min_it, *max_it);
+  draw->AddText(ImVec2(left, hi.y - ImGui::GetTextLineHeight() - 1), IM_COL32(160, 160, 160, 200), range);
+  if (!marks || values.size() < 2) return;
+  auto line_at = [&](int64_t after_iteration, ImU32 color) {
+    // Iteration i (1-based) is at index i - 1; the change acts from after_iteration + 1.
+    const float t = static_cast<float>(after_iteration) / static_cast<float>(values.size() - 1);
+    if (t < 0 || t > 1) return;
+    const float x = left + t * (right - left);
+    draw->AddLine(ImVec2(x, lo.y + 2), ImVec2(x, hi.y - 2), color, 1.5f);
+  };
+  for (int64_t i : marks->fields) line_at(i, IM_COL32(200, 200, 200, 140));
+  for (int64_t i : marks->guidance) line_at(i, IM_COL32(255, 150, 40, 220));
 }
 
 }  // namespace
@@ -161,12 +193,15 @@ void PlotsPanel::Draw(AppState& state) {
     return;
   }
   const IterationHistory& h = snap->history;
-  plot("loss", series(h, ""));
-  for (const char* term : {"full", "local", "displ"}) plot(term, series(h, term));
-  plot("E_a", series(h, "density"));
-  plot("vertices", series(h, "vertices"));
-  plot("seconds", series(h, "seconds"));
+  const PlotMarks marks = marks_of(state.run.has_session() ? state.run.session()->events() : std::vector<RunEvent>{});
+  plot("loss", series(h, ""), &marks);
+  for (const char* term : {"full", "local", "displ"}) plot(term, series(h, term), &marks);
+  plot("E_a", series(h, "density"), &marks);
+  plot("vertices", series(h, "vertices"), &marks);
+  plot("seconds", series(h, "seconds"), &marks);
   plot("MES", score_series(h));  // empty (not drawn) without a score_model
+  if (!marks.guidance.empty() || !marks.fields.empty())
+    ImGui::TextDisabled("lines: guidance (orange) and field (grey) changes");
   if (ImGui::TreeNode("Time per stage (last iteration)")) {  // issue 12: CLIP, rasterizer and NSF backward apart
     stage_bars(h.back());
     ImGui::TreePop();
