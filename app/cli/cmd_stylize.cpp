@@ -144,7 +144,6 @@ int run_stylize(const StylizeArgs& args) {
   check_texture_folder(out, config.texture);
   std::unique_ptr<Session> owned = open_session(args, config);
   Session& session = *owned;
-  const fs::path checkpoint = out / "checkpoint.pt";
   const std::string bf16_unit = cpu_bf16_support();
   std::fprintf(stderr, "precision %s (%s)\n", precision_name(session.config().precision),
                bf16_unit.empty() ? "this CPU has no native bf16" : ("this CPU has " + bf16_unit).c_str());
@@ -152,18 +151,12 @@ int run_stylize(const StylizeArgs& args) {
   std::signal(SIGINT, [](int) { g_interrupted = true; });
   const bool terminal = isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
-  while (session.iteration() < config.iterations && !g_interrupted) {
-    const IterationLog log = session.step();
-    report_progress(log, config.iterations,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), terminal);
-    if (config.render_every > 0 && log.iteration % config.render_every == 0) {
-      char name[32];
-      std::snprintf(name, sizeof name, "iter_%05lld.png", static_cast<long long>(log.iteration));
-      write_view_grid(*session.snapshot(), config, out / "renders" / name);
-    }
-    if (config.checkpoint_every > 0 && log.iteration % config.checkpoint_every == 0) session.save_checkpoint(checkpoint);
-  }
-  session.save_checkpoint(checkpoint);
+  run_with_outputs(
+      session, config, out, [] { return g_interrupted.load(); },
+      [&](const IterationLog& log) {
+        report_progress(log, config.iterations,
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), terminal);
+      });
   if (terminal) std::fprintf(stderr, "\n");
   write_outputs(session, out);
   if (g_interrupted) std::fprintf(stderr, "interrupted: outputs of iteration %lld written\n",

@@ -400,27 +400,15 @@ void prepare_folder(const BatchJob& job, const fs::path& dir) {
   fs::remove(dir / "result.json", ec);  // an earlier failure, retried now
 }
 
-void iterate(Session& session, const BatchJob& job, const fs::path& dir, const BatchRunOptions& options) {
-  const StylizeConfig& config = job.config;
-  const fs::path checkpoint = dir / "checkpoint.pt";
-  while (session.iteration() < config.iterations && !(options.stop && *options.stop)) {
-    const IterationLog log = session.step();
-    if (options.on_iteration) options.on_iteration(job, log);
-    if (config.render_every > 0 && log.iteration % config.render_every == 0) {
-      char name[32];
-      std::snprintf(name, sizeof name, "iter_%05lld.png", static_cast<long long>(log.iteration));
-      write_view_grid(*session.snapshot(), config, dir / "renders" / name);
-    }
-    if (config.checkpoint_every > 0 && log.iteration % config.checkpoint_every == 0) session.save_checkpoint(checkpoint);
-  }
-  session.save_checkpoint(checkpoint);
-}
-
 BatchResult run_in_folder(const BatchJob& job, const fs::path& dir, const BatchRunOptions& options) {
   prepare_folder(job, dir);
   BatchResult r = result_of(job);
   std::unique_ptr<Session> session = open_job_session(job, dir / "checkpoint.pt", r.resumed_from);
-  iterate(*session, job, dir, options);
+  run_with_outputs(
+      *session, job.config, dir, [&] { return options.stop && *options.stop; },
+      [&](const IterationLog& log) {
+        if (options.on_iteration) options.on_iteration(job, log);
+      });
   if (session->iteration() < job.config.iterations) {
     r.status = BatchStatus::kInterrupted;
     return r;

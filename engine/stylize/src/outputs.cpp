@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -98,6 +99,23 @@ void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, cons
                                    orbit_cameras(views.radius, views.elev, views.azim), render_options(config))
                                 .image;  // [B,3,H,W]
   write_png(path, at::cat(images.unbind(0), 2));
+}
+
+void run_with_outputs(Session& session, const StylizeConfig& config, const std::filesystem::path& dir,
+                      const std::function<bool()>& stop,
+                      const std::function<void(const IterationLog&)>& on_iteration) {
+  const std::filesystem::path checkpoint = dir / "checkpoint.pt";
+  while (session.iteration() < config.iterations && !(stop && stop())) {
+    const IterationLog log = session.step();
+    if (on_iteration) on_iteration(log);
+    if (config.render_every > 0 && log.iteration % config.render_every == 0) {
+      char name[32];
+      std::snprintf(name, sizeof name, "iter_%05lld.png", static_cast<long long>(log.iteration));
+      write_view_grid(*session.snapshot(), config, dir / "renders" / name);
+    }
+    if (config.checkpoint_every > 0 && log.iteration % config.checkpoint_every == 0) session.save_checkpoint(checkpoint);
+  }
+  session.save_checkpoint(checkpoint);
 }
 
 void write_outputs(const Session& session, const std::filesystem::path& dir) {
