@@ -93,6 +93,7 @@ struct AppState {
   std::chrono::steady_clock::time_point written_at = std::chrono::steady_clock::now();
   std::string pending_open;                  ///< a dropped file, opened next frame
   std::filesystem::path pending_screenshot;  ///< written after the next frame
+  std::filesystem::path pending_viewport_png;  ///< the viewport alone, transparent background, at the next frame
   bool quit_requested = false;
   bool closing = false;  ///< the window is closing: the run is stopping to write its outputs
 

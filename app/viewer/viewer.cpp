@@ -164,6 +164,22 @@ void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uin
   write_png(path, bytes.permute({2, 0, 1}).to(at::kFloat).div(255.0));
 }
 
+std::vector<std::uint8_t> transparent_from_black_and_white(const std::vector<std::uint8_t>& on_black,
+                                                          const std::vector<std::uint8_t>& on_white) {
+  // Over black a pixel is a * c, over white a * c + (1 - a): a = 1 - (white - black).
+  std::vector<std::uint8_t> rgba(on_black.size() / 3 * 4);
+  for (std::size_t p = 0; p < on_black.size() / 3; ++p) {
+    int spread = 0;
+    for (int k = 0; k < 3; ++k) spread += on_white[3 * p + k] - on_black[3 * p + k];
+    const double alpha = std::clamp(1.0 - spread / (3.0 * 255.0), 0.0, 1.0);
+    for (int k = 0; k < 3; ++k) {
+      rgba[4 * p + k] = alpha > 0 ? static_cast<std::uint8_t>(std::min(255.0, on_black[3 * p + k] / alpha + 0.5)) : 0;
+    }
+    rgba[4 * p + 3] = static_cast<std::uint8_t>(alpha * 255.0 + 0.5);
+  }
+  return rgba;
+}
+
 Viewer::Viewer(const GlApi& gl, AppState& state)
     : gl_(gl), state_(state), mesh_renderer_(gl), imgui_renderer_(gl), views_panel_(imgui_renderer_) {}
 
@@ -367,7 +383,8 @@ DrawOptions Viewer::draw_options() const {
 bool Viewer::needs_frame(bool input) {
   if (input) settle_frames_ = kSettleFrames;
   if (settle_frames_ > 0) return true;
-  const bool pending = !state_.pending_open.empty() || !state_.pending_screenshot.empty() || state_.closing ||
+  const bool pending = !state_.pending_open.empty() || !state_.pending_screenshot.empty() ||
+                       !state_.pending_viewport_png.empty() || state_.closing ||
                        state_.quit_requested;
   const bool moved = state_.run.job_ready() || state_.run.phase() != drawn_phase_ ||
                      state_.current_snapshot() != uploaded_ || state_.log.version() != drawn_log_version_ ||
@@ -395,11 +412,12 @@ void Viewer::frame(int fb_width, int fb_height) {
   draw_overlay(vp);
   ImGui::Render();
 
+  const float aspect = static_cast<float>(vp.width) / static_cast<float>(std::max(vp.height, 1));
+  if (!state_.pending_viewport_png.empty()) write_viewport_png(vp, aspect, fb_width, fb_height);
   gl_.Viewport(0, 0, fb_width, fb_height);
   const ImVec4 bg = ImGui::GetStyleColorVec4(ImGuiCol_WindowBg);
   gl_.ClearColor(bg.x, bg.y, bg.z, 1.0f);
   gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const float aspect = static_cast<float>(vp.width) / static_cast<float>(std::max(vp.height, 1));
   mesh_renderer_.draw(state_.camera.view_projection(aspect), vp, draw_options());
   imgui_renderer_.render(ImGui::GetDrawData());
   settle_frames_ = std::max(settle_frames_ - 1, 0);
@@ -416,6 +434,35 @@ void Viewer::frame(int fb_width, int fb_height) {
     }
   }
   ++frames_;
+}
+
+// The mesh alone (no panels, no overlay) drawn over black and over white,
+// so the background's alpha follows without an alpha channel in the window.
+void Viewer::write_viewport_png(const Viewport& vp, float aspect, int fb_width, int fb_height) {
+  const auto path = std::exchange(state_.pending_viewport_png, {});
+  std::vector<std::uint8_t> shots[2];
+  for (int white = 0; white < 2; ++white) {
+    DrawOptions options = draw_options();
+    options.background = glm::vec3(static_cast<float>(white));  // the renderer clears the viewport to it
+    mesh_renderer_.draw(state_.camera.view_projection(aspect), vp, options);
+    const std::vector<std::uint8_t> frame = read_pixels_rgb(gl_, fb_width, fb_height);
+    // GL's viewport origin is the bottom left; the frame is read top row first.
+    const int top = fb_height - vp.y - vp.height;
+    for (int y = 0; y < vp.height; ++y) {
+      const auto row = frame.begin() + (static_cast<std::ptrdiff_t>(top + y) * fb_width + vp.x) * 3;
+      shots[white].insert(shots[white].end(), row, row + static_cast<std::ptrdiff_t>(vp.width) * 3);
+    }
+  }
+  try {
+    const std::vector<std::uint8_t> rgba = transparent_from_black_and_white(shots[0], shots[1]);
+    at::Tensor bytes = at::empty({vp.height, vp.width, 4}, at::kByte);
+    std::memcpy(bytes.data_ptr<std::uint8_t>(), rgba.data(), rgba.size());
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    write_png(path, bytes.permute({2, 0, 1}).to(at::kFloat).div(255.0));
+    state_.log.info("viewport " + path.string() + " (transparent background)");
+  } catch (const std::exception& e) {
+    report_error(state_, e.what());
+  }
 }
 
 }  // namespace r3m::viewer

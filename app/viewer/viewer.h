@@ -40,6 +40,11 @@ std::vector<Marker> thin_markers(std::vector<Marker> markers, std::size_t max_ma
 /// Writes top-down RGB8 pixels as PNG, atomically.
 void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height);
 
+/// RGBA (straight alpha) from the same RGB picture over a black and over a
+/// white background: what a transparent screenshot needs without an alpha buffer.
+std::vector<std::uint8_t> transparent_from_black_and_white(const std::vector<std::uint8_t>& on_black,
+                                                          const std::vector<std::uint8_t>& on_white);
+
 class Viewer {
  public:
   Viewer(const GlApi& gl, AppState& state);
@@ -70,6 +75,7 @@ class Viewer {
   Viewport viewport_rect(int fb_width, int fb_height) const;
   void handle_input(const Viewport& viewport);
   void draw_overlay(const Viewport& viewport);
+  void write_viewport_png(const Viewport& viewport, float aspect, int fb_width, int fb_height);
   DrawOptions draw_options() const;
 
   const GlApi& gl_;

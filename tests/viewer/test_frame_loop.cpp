@@ -3,12 +3,14 @@
 // it is stuck inside an iteration), new snapshots reach the GPU, display
 // modes change the pixels, and the run folder is written.
 #include <gtest/gtest.h>
+#include <stb_image.h>
 
 #include <ATen/ATen.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -132,6 +134,43 @@ TEST_F(FrameLoop, DisplayModesChangeTheViewportPixels) {
   EXPECT_GT(changed_viewport_pixels(heat, wire, kWidth, kHeight), 2000);
   EXPECT_EQ(viewer.mesh_renderer().vertex_count(), 510u);
   EXPECT_EQ(context_.gl().GetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
+// Export > Viewport PNG: the viewport alone as RGBA, the background fully
+// transparent, the mesh opaque with its own colors.
+TEST_F(FrameLoop, ViewportPngIsTheMeshOnATransparentBackground) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  state_.display.surface = Surface::Grey;
+  Viewer viewer(context_.gl(), state_);
+  viewer.frame(kWidth, kHeight);
+  const auto path = dir_.path() / "viewport.png";
+  state_.pending_viewport_png = path;
+  viewer.frame(kWidth, kHeight);
+  ASSERT_TRUE(std::filesystem::exists(path)) << state_.banner_error;
+  int width = 0, height = 0, channels = 0;
+  std::unique_ptr<stbi_uc, void (*)(void*)> rgba(stbi_load(path.c_str(), &width, &height, &channels, 4), stbi_image_free);
+  ASSERT_TRUE(rgba);
+  EXPECT_EQ(channels, 4);
+  EXPECT_LT(width, kWidth) << "the viewport, not the window";
+  int clear = 0, opaque = 0;
+  for (int p = 0; p < width * height; ++p) {
+    const stbi_uc a = rgba.get()[4 * p + 3];
+    clear += a == 0;
+    opaque += a == 255;
+  }
+  // Suzanne covers ~15 % of the viewport: most pixels clear, thousands opaque.
+  EXPECT_GT(clear, width * height / 2);
+  EXPECT_GT(opaque, 2000);
+  EXPECT_EQ(rgba.get()[3], 0) << "a corner is background";
+  EXPECT_TRUE(state_.pending_viewport_png.empty());
+}
+
+TEST(TransparentScreenshot, AlphaAndColorFollowFromBlackAndWhiteBackgrounds) {
+  // An opaque red pixel, a background pixel and an edge pixel 60 % covered by grey 100.
+  const std::vector<std::uint8_t> black = {200, 0, 0, 0, 0, 0, 60, 60, 60};
+  const std::vector<std::uint8_t> white = {200, 0, 0, 255, 255, 255, 162, 162, 162};
+  const std::vector<std::uint8_t> rgba = transparent_from_black_and_white(black, white);
+  EXPECT_EQ(rgba, (std::vector<std::uint8_t>{200, 0, 0, 255, 0, 0, 0, 0, 100, 100, 100, 153}));
 }
 
 // Mouse and keys through ImGui's io, as the GLFW backend feeds them.

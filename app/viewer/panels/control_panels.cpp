@@ -171,6 +171,8 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) state.pending_screenshot = iteration_path(state, "screenshot", ".png");
   ImGui::SameLine();
+  if (button("Viewport PNG", has_mesh)) state.pending_viewport_png = iteration_path(state, "viewport", ".png");
+  help_marker("The mesh alone, without panels, on a transparent background: viewport-itNNNNNN.png.");
   if (button("Turntable GIF", has_mesh)) export_turntable(state);
   help_marker("The shown iteration from 36 azimuths as turntable-itNNNNNN.gif (as render --turntable 36).");
   if (button("Write run folder", state.run.has_session())) write_run_folder(state);

@@ -19,16 +19,17 @@ void append_bytes(void* context, void* data, int size) {
 }  // namespace
 
 void write_png(const std::filesystem::path& path, const at::Tensor& image) {
-  if (!image.defined() || image.dim() != 3 || image.size(0) != 3 || image.size(1) < 1 || image.size(2) < 1 ||
-      !image.is_floating_point())
-    throw InputError("write_png needs a float image [3,H,W] for " + path.string());
+  if (!image.defined() || image.dim() != 3 || (image.size(0) != 3 && image.size(0) != 4) || image.size(1) < 1 ||
+      image.size(2) < 1 || !image.is_floating_point())
+    throw InputError("write_png needs a float image [3,H,W] or [4,H,W] for " + path.string());
+  const int channels = static_cast<int>(image.size(0));
   const at::Tensor hwc = (image.detach().to(at::kFloat).clamp(0, 1) * 255.0f + 0.5f)
                              .to(at::kByte)
                              .permute({1, 2, 0})
                              .contiguous();
   const int h = static_cast<int>(hwc.size(0)), w = static_cast<int>(hwc.size(1));
   std::string png;
-  if (!stbi_write_png_to_func(append_bytes, &png, w, h, 3, hwc.data_ptr<uint8_t>(), 3 * w))
+  if (!stbi_write_png_to_func(append_bytes, &png, w, h, channels, hwc.data_ptr<uint8_t>(), channels * w))
     throw FileAccessError("could not encode the PNG for " + path.string());
   write_file_atomically(path, png);
 }
