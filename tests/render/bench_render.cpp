@@ -1,9 +1,12 @@
 // Forward + backward of 15 views at 224 x 224 (the stylizer's per-set load)
-// on meshes of ~1k, ~50k and ~200k faces, one and two threads.
+// on meshes of ~1k, ~50k and ~200k faces, one and two threads; and a
+// turntable's 36 frames at 256: rendered, then encoded as a GIF, with PNG
+// encoding of the same frames as the baseline of the encoder.
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
 #include <map>
 
 #include "r3m/core/runtime.h"
@@ -11,7 +14,10 @@
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/mesh/normalize.h"
 #include "r3m/mesh/primitives.h"
+#include "r3m/render/gif.h"
+#include "r3m/render/image_io.h"
 #include "r3m/render/renderer.h"
+#include "r3m/render/turntable.h"
 #include "r3m/render/views.h"
 
 namespace {
@@ -54,6 +60,40 @@ void BM_RenderFwdBwd(benchmark::State& s) { run(s, true, true); }
 void BM_RenderFwdBwdNoAA(benchmark::State& s) { run(s, false, true); }
 void BM_RenderForward(benchmark::State& s) { run(s, true, false); }
 
+// 36 frames of person.obj at 256 x 256, colored by position (many colors).
+const at::Tensor& turntable_of_person() {
+  static const at::Tensor frames = [] {
+    const r3m::MeshTensors m = bench_mesh(1);
+    r3m::TurntableOptions o;
+    o.render.size = 256;
+    return r3m::turntable_frames(m.vertices, m.faces, (m.vertices + 0.5).clamp(0, 1), o);
+  }();
+  return frames;
+}
+
+void BM_TurntableFrames(benchmark::State& state) {
+  r3m::tune_allocator();
+  const r3m::MeshTensors m = bench_mesh(1);
+  r3m::TurntableOptions o;
+  o.render.size = 256;
+  for (auto _ : state) benchmark::DoNotOptimize(r3m::turntable_frames(m.vertices, m.faces, at::Tensor(), o).data_ptr());
+}
+
+void BM_EncodeGif(benchmark::State& state) {
+  const at::Tensor& frames = turntable_of_person();
+  for (auto _ : state) benchmark::DoNotOptimize(r3m::encode_gif(frames).size());
+}
+
+// Baseline: the same 36 frames as PNGs (stb, through the atomic writer to /dev/shm or /tmp).
+void BM_WritePngs(benchmark::State& state) {
+  const at::Tensor& frames = turntable_of_person();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  for (auto _ : state) {
+    for (int64_t f = 0; f < frames.size(0); ++f) r3m::write_png(dir / "r3m_bench_frame.png", frames[f]);
+  }
+  std::filesystem::remove(dir / "r3m_bench_frame.png");
+}
+
 void args(benchmark::internal::Benchmark* b) {
   for (int64_t mesh : {0, 1, 2})
     for (int64_t threads : {1, 2}) b->Args({mesh, threads});
@@ -65,3 +105,6 @@ void args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_RenderFwdBwd)->Apply(args);
 BENCHMARK(BM_RenderFwdBwdNoAA)->Apply(args);
 BENCHMARK(BM_RenderForward)->Apply(args);
+BENCHMARK(BM_TurntableFrames)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EncodeGif)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WritePngs)->Unit(benchmark::kMillisecond)->UseRealTime();
