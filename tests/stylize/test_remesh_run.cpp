@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <cmath>
 #include <unordered_map>
 #include <vector>
@@ -206,8 +207,36 @@ struct SplitSites {
   std::size_t parents = 0;
   double mean_curvature = 0;    // summed over passes
   std::size_t passes = 0;
+  double split_bend = 0;        // bend angle of the split edges, summed
+  std::size_t split_edges = 0;
+  double mean_bend = 0;         // mean bend over the interior edges, summed over passes
   double ratio() const { return parents && passes ? (parent_curvature / parents) / (mean_curvature / passes) : 0; }
+  double bend_ratio() const { return split_edges && passes ? (split_bend / split_edges) / (mean_bend / passes) : 0; }
 };
+
+// The bend of each interior edge of `mesh` at `positions` (rows in handle
+// order): the angle between its two faces' normals, keyed by its ends' ids.
+std::map<std::pair<VertexId, VertexId>, double> edge_bends(const Mesh& mesh, const at::Tensor& positions) {
+  const auto p = positions.accessor<float, 2>();
+  auto point = [&](TriMesh::VertexHandle v) { return OpenMesh::Vec3d(p[v.idx()][0], p[v.idx()][1], p[v.idx()][2]); };
+  std::map<std::pair<VertexId, VertexId>, double> bends;
+  const TriMesh& tri = mesh.tri();
+  for (auto e : tri.edges()) {
+    if (tri.is_boundary(e)) continue;
+    OpenMesh::Vec3d n[2];
+    for (unsigned side = 0; side < 2; ++side) {
+      const auto h = tri.halfedge_handle(e, side);
+      const auto a = point(tri.from_vertex_handle(h)), b = point(tri.to_vertex_handle(h));
+      const auto c = point(tri.to_vertex_handle(tri.next_halfedge_handle(h)));
+      n[side] = OpenMesh::cross(b - a, c - a);
+    }
+    VertexId u = mesh.id(tri.from_vertex_handle(tri.halfedge_handle(e, 0)));
+    VertexId w = mesh.id(tri.to_vertex_handle(tri.halfedge_handle(e, 0)));
+    if (w < u) std::swap(u, w);
+    bends[{u, w}] = std::atan2(OpenMesh::cross(n[0], n[1]).norm(), OpenMesh::dot(n[0], n[1]));
+  }
+  return bends;
+}
 
 void step_through_pass(Session& session, const StylizeConfig& c, SplitSites& sites) {
   const auto before = session.snapshot();
@@ -219,8 +248,18 @@ void step_through_pass(Session& session, const StylizeConfig& c, SplitSites& sit
     kappa.emplace(field.ids[i], field.curvature[i]);
     sum += field.curvature[i];
   }
+  const auto bends = edge_bends(base, before->vertices);
+  double bend_sum = 0;
+  for (const auto& [edge, bend] : bends) bend_sum += bend;
+  sites.mean_bend += bends.empty() ? 0 : bend_sum / static_cast<double>(bends.size());
   session.step();
   for (const SplitRecord& split : session.snapshot()->last_remesh.splits) {
+    VertexId u = split.parents[0], w = split.parents[1];
+    if (w < u) std::swap(u, w);
+    if (const auto found = bends.find({u, w}); found != bends.end()) {  // an edge this pass made has none
+      sites.split_bend += found->second;
+      ++sites.split_edges;
+    }
     for (VertexId parent : split.parents) {
       const auto found = kappa.find(parent);  // a parent made by this pass has no value
       if (found == kappa.end()) continue;
@@ -234,11 +273,12 @@ void step_through_pass(Session& session, const StylizeConfig& c, SplitSites& sit
 
 // Issue 11 item 5: under CLIP guidance (the tiny random-weight model) a run
 // adds vertices within the budget and keeps a closed manifold.
-SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations) {
+SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, bool edge_bends = false) {
   const clip::Clip model =
       clip::Clip::load(kData + "/clip/tiny-clip.pt", kData + "/clip/bpe_simple_vocab_16e6.txt.gz");
   StylizeConfig c = remesh_run_config(iterations);
   c.learning_rate = 1e-2;
+  c.remesh_options.sizing.edge_bends = edge_bends;
   Session session(start, c, ClipGuidance::from_text(model, "a candle made of colorful crochet"));
   SplitSites sites;
   for (int64_t i = 1; i <= iterations; ++i) {
@@ -258,20 +298,35 @@ SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations) {
   return sites;
 }
 
-// Growth only: that the splits sit where the stylized surface bends does
-// not hold under the tiny CLIP's 30 iterations. Split parents' curvature over
-// the mesh mean (recorded as split_curvature_ratio) measured 1.000 on the
-// cube and 0.993 on the icosphere: the bends are milder than the variation of
-// the edge lengths, and the 1/3-power law turns a 1.5x curvature peak into
-// only 13 % shorter targets (docs/method.md).
+// Growth at the defaults: there the splits do not sit where the stylized
+// surface bends. Split parents' curvature over the mesh mean (recorded as
+// split_curvature_ratio) measured 1.009 on the cube and 0.993 on the
+// icosphere, the split edges' bend over the mean bend (split_bend_ratio)
+// 0.646 and 1.022: vertex normals cannot tell a cube's flat face diagonals
+// from its bent edges, and the icosphere's edge lengths vary more (about
+// 15 %) than its bends shorten the targets.
 TEST(RemeshingUnderClip, CubeGrows) {
   const SplitSites sites = expect_growth_under_clip(make_cube(), 30);
   RecordProperty("split_curvature_ratio", std::to_string(sites.ratio()));
+  RecordProperty("split_bend_ratio", std::to_string(sites.bend_ratio()));
 }
 
 TEST(RemeshingUnderClip, IcosphereGrows) {
   const SplitSites sites = expect_growth_under_clip(make_icosphere(2), 30);
   RecordProperty("split_curvature_ratio", std::to_string(sites.ratio()));
+  RecordProperty("split_bend_ratio", std::to_string(sites.bend_ratio()));
+}
+
+// With remesh_options.edge_bends each edge also gets a target from its own
+// bend, and the splits go where the surface bends: split edges' bend over
+// the mean measured 1.100 on the cube (0.646 without) and 1.502 on the
+// icosphere (1.022 without). Not the default: the issue-11 ablation was
+// worse with it on all five meshes (docs/method.md).
+TEST(RemeshingUnderClip, EdgeBendsPutTheSplitsOnTheBends) {
+  const SplitSites cube = expect_growth_under_clip(make_cube(), 30, true);
+  const SplitSites sphere = expect_growth_under_clip(make_icosphere(2), 30, true);
+  EXPECT_GT(cube.bend_ratio(), 1.0);
+  EXPECT_GT(sphere.bend_ratio(), 1.3);
 }
 
 }  // namespace

@@ -78,6 +78,7 @@ class Remesher {
       const int v = handles[row].idx();
       stylized_[v] = to_d(stylized[v]);
       target_[v] = sizing.target_length[row];
+      sizing_ = &sizing;
       // A collapse may not make an edge the next pass would split again.
       limit_[v] = options.split_length_factor * sizing.target_length[row];
     }
@@ -117,6 +118,7 @@ class Remesher {
   bool try_collapse_edge(EH e, RemeshReport& report);
   double stylized_length(EH e) const;
   double relative_length(EH e) const;
+  double bend_target(EH e) const;  // h of the edge's own bend (infinite on a boundary or without edge_bends)
   bool collapse_ok(HH h) const;
   bool flip_ok(EH e) const;
   std::array<VH, 4> flip_quad(EH e) const;
@@ -128,6 +130,7 @@ class Remesher {
   std::vector<float> limit_;  // longest edge a collapse may create around a vertex
   std::vector<Vec3d> stylized_;  // kTargetLength: M^S positions by handle (new vertices: midpoints)
   std::vector<float> target_;    // kTargetLength: target edge length by handle
+  const SizingField* sizing_ = nullptr;  // kTargetLength: for edge bend targets (outlives the Remesher)
   double min_split_length_ = 0.0;
   double min_area2_ = 0.0;
   double normal_cos_ = 0.5;
@@ -276,9 +279,25 @@ double Remesher::stylized_length(EH e) const {
 }
 
 // An edge's M^S length over the smaller target of its ends.
+double Remesher::bend_target(EH e) const {
+  if (!sizing_ || !sizing_->edge_bends || tri_.is_boundary(e)) return std::numeric_limits<double>::infinity();
+  Vec3d normal[2], centroid[2];
+  for (int side = 0; side < 2; ++side) {
+    const HH h = tri_.halfedge_handle(e, static_cast<unsigned>(side));
+    const Vec3d a = stylized_[tri_.from_vertex_handle(h).idx()], b = stylized_[tri_.to_vertex_handle(h).idx()];
+    const Vec3d c = stylized_[tri_.to_vertex_handle(tri_.next_halfedge_handle(h)).idx()];
+    normal[side] = OpenMesh::cross(b - a, c - a);
+    centroid[side] = (a + b + c) / 3.0;
+  }
+  const double angle = std::atan2(OpenMesh::cross(normal[0], normal[1]).norm(), OpenMesh::dot(normal[0], normal[1]));
+  const double spacing = (centroid[0] - centroid[1]).norm();
+  return spacing > 0 ? sizing_->target_for(angle / spacing) : std::numeric_limits<double>::infinity();
+}
+
 double Remesher::relative_length(EH e) const {
   const HH h = tri_.halfedge_handle(e, 0);
-  const double target = std::min(target_[tri_.to_vertex_handle(h).idx()], target_[tri_.from_vertex_handle(h).idx()]);
+  const double target = std::min({static_cast<double>(target_[tri_.to_vertex_handle(h).idx()]),
+                                  static_cast<double>(target_[tri_.from_vertex_handle(h).idx()]), bend_target(e)});
   return target > 0 ? stylized_length(e) / target : 0.0;
 }
 

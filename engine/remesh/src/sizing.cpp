@@ -97,6 +97,8 @@ void validate(const SizingOptions& o) {
   }
 }
 
+double SizingField::target_for(double kappa) const { return std::max(min_length, c / std::pow(kappa + floor, exponent)); }
+
 SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
                            const SizingOptions& options) {
   validate(options);
@@ -132,6 +134,8 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   for (auto f : tri.faces()) weighted += g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e);
   const double c = std::sqrt(2.0 / std::sqrt(3.0) * weighted / static_cast<double>(std::max<std::size_t>(1, target_vertices)));
   const double min_length = options.min_length * side;
+  field.c = c, field.floor = floor, field.exponent = e, field.min_length = min_length;
+  field.edge_bends = options.edge_bends;
   for (auto v : handles) {
     field.ids.push_back(mesh.id(v));
     field.curvature.push_back(static_cast<float>(kappa[v.idx()]));

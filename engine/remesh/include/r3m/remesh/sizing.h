@@ -32,6 +32,14 @@ struct SizingOptions {
   /// Shortest target, as a fraction of the largest bounding-box side
   /// (default 0.004: below it the NSF's Fourier features resolve no detail).
   float min_length = 0.004f;
+  /// Edges also get a target from their own bend (default false): the angle
+  /// between their two faces' normals over the distance of the faces'
+  /// centroids (1/R on a sampled sphere). Vertex normals average a cube's
+  /// corner over its faces, so without it a cube's flat face diagonals and
+  /// its bent edges get the same target. Splits then sit on bends (split
+  /// edges' bend 1.5x the mean under the tiny CLIP, 1.0x without), but the
+  /// issue-11 ablation was worse on all five meshes (docs/method.md).
+  bool edge_bends = false;
 };
 
 /// Per-vertex sizing field, one entry per live vertex in to_tensors(mesh) row order.
@@ -40,6 +48,11 @@ struct SizingField {
   std::vector<float> curvature;      ///< kappa_p: normal change per unit length along the edges, smoothed
   std::vector<float> target_length;  ///< h_p = c / (kappa_p + floor)^exponent, clamped below by min_length
   std::size_t target_vertices = 0;   ///< the vertex count c was solved for
+  double c = 0, floor = 0, exponent = 1.0 / 3.0, min_length = 0;  ///< of h(kappa) = max(min_length, c / (kappa + floor)^exponent)
+  bool edge_bends = false;           ///< SizingOptions::edge_bends
+
+  /// h(kappa) of this field, for a curvature measured elsewhere (an edge's bend).
+  double target_for(double kappa) const;
 };
 
 /// The sizing field of `mesh`'s topology at `positions` ([n,3] float32 rows
