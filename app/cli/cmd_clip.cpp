@@ -56,9 +56,7 @@ int run_clip(const ClipArgs& args) {
   if (args.texts.empty() && args.images.empty())
     throw ConfigError("nothing to embed; give at least one --text or --image");
   const clip::ClipOptions options{parse_precision(args.precision)};
-  const std::string vocab =
-      args.vocab.empty() ? (clip::default_cache_dir() / clip::vocab_file().file_name).string() : args.vocab;
-  const clip::Clip model = clip::Clip::load(args.model, vocab, options);
+  const clip::Clip model = clip::Clip::load(args.model, clip::vocab_path(args.vocab), options);
   c10::AutoGradMode no_grad(false);
   const nlohmann::json j = {{"text", text_entries(model, args.texts)},
                             {"image", image_entries(model, args.images)},

@@ -47,11 +47,9 @@ void write_renders(const std::filesystem::path& dir, const at::Tensor& renders) 
 
 int run_evaluate(const EvaluateArgs& a) {
   if (a.prompt.empty()) throw ConfigError("--prompt is empty; give the text the mesh should match");
-  const std::string vocab =
-      a.vocab.empty() ? (clip::default_cache_dir() / clip::vocab_file().file_name).string() : a.vocab;
   const BuiltMesh built = load_mesh(a.mesh, LoadOptions{a.lenient});
   const MeshTensors t = to_tensors(built.mesh);
-  const clip::Clip model = clip::Clip::load(a.model, vocab, clip::ClipOptions{parse_precision(a.precision)});
+  const clip::Clip model = clip::Clip::load(a.model, clip::vocab_path(a.vocab), clip::ClipOptions{parse_precision(a.precision)});
   const MesOptions options;
   const at::Tensor renders =
       mes_renders(t.vertices, t.faces, built.mesh.has_colors() ? t.colors : at::Tensor(),

@@ -27,7 +27,6 @@ namespace r3m::cli {
 
 namespace {
 
-
 struct RenderArgs {
   std::string mesh;
   bool lenient = false;

@@ -157,11 +157,21 @@ std::vector<Marker> thin_markers(std::vector<Marker> markers, std::size_t max_ma
   }
 }
 
-void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height) {
+namespace {
+
+// Rows of `channels` bytes per pixel, top row first, as an 8-bit PNG.
+void write_png_bytes(const std::filesystem::path& path, const std::vector<std::uint8_t>& pixels, int width,
+                     int height, int channels) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  at::Tensor bytes = at::empty({height, width, 3}, at::kByte);
-  std::memcpy(bytes.data_ptr<std::uint8_t>(), rgb.data(), rgb.size());
+  at::Tensor bytes = at::empty({height, width, channels}, at::kByte);
+  std::memcpy(bytes.data_ptr<std::uint8_t>(), pixels.data(), pixels.size());
   write_png(path, bytes.permute({2, 0, 1}).to(at::kFloat).div(255.0));
+}
+
+}  // namespace
+
+void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height) {
+  write_png_bytes(path, rgb, width, height, 3);
 }
 
 std::vector<std::uint8_t> transparent_from_black_and_white(const std::vector<std::uint8_t>& on_black,
@@ -454,11 +464,7 @@ void Viewer::write_viewport_png(const Viewport& vp, float aspect, int fb_width, 
     }
   }
   try {
-    const std::vector<std::uint8_t> rgba = transparent_from_black_and_white(shots[0], shots[1]);
-    at::Tensor bytes = at::empty({vp.height, vp.width, 4}, at::kByte);
-    std::memcpy(bytes.data_ptr<std::uint8_t>(), rgba.data(), rgba.size());
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    write_png(path, bytes.permute({2, 0, 1}).to(at::kFloat).div(255.0));
+    write_png_bytes(path, transparent_from_black_and_white(shots[0], shots[1]), vp.width, vp.height, 4);
     state_.log.info("viewport " + path.string() + " (transparent background)");
   } catch (const std::exception& e) {
     report_error(state_, e.what());

@@ -111,6 +111,10 @@ std::filesystem::path default_cache_dir() {
   throw ConfigError("neither XDG_CACHE_HOME nor HOME is set; cannot choose a model cache folder");
 }
 
+std::filesystem::path vocab_path(const std::string& given) {
+  return given.empty() ? default_cache_dir() / vocab_file().file_name : std::filesystem::path(given);
+}
+
 std::filesystem::path download_verified(const RemoteFile& remote, const FetchOptions& options) {
   const std::filesystem::path dir = options.cache_dir.empty() ? default_cache_dir() : options.cache_dir;
   std::error_code ec;

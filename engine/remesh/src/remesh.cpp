@@ -71,6 +71,7 @@ class Remesher {
   Remesher(Mesh& mesh, const SizingField& sizing, const std::vector<Vec3>& stylized, const RemeshOptions& options,
            double scale)
       : Remesher(mesh, options, scale) {
+    sizing_ = &sizing;
     const auto handles = remesh_detail::live_vertices(tri_);
     stylized_.assign(tri_.n_vertices(), Vec3d(0, 0, 0));
     target_.assign(tri_.n_vertices(), 0.f);
@@ -78,7 +79,6 @@ class Remesher {
       const int v = handles[row].idx();
       stylized_[v] = to_d(stylized[v]);
       target_[v] = sizing.target_length[row];
-      sizing_ = &sizing;
       // A collapse may not make an edge the next pass would split again.
       limit_[v] = options.split_length_factor * sizing.target_length[row];
     }
@@ -278,9 +278,8 @@ double Remesher::stylized_length(EH e) const {
   return (stylized_[tri_.to_vertex_handle(h).idx()] - stylized_[tri_.from_vertex_handle(h).idx()]).norm();
 }
 
-// An edge's M^S length over the smaller target of its ends.
 double Remesher::bend_target(EH e) const {
-  if (!sizing_ || !sizing_->edge_bends || tri_.is_boundary(e)) return std::numeric_limits<double>::infinity();
+  if (!sizing_ || !options_.sizing.edge_bends || tri_.is_boundary(e)) return std::numeric_limits<double>::infinity();
   Vec3d normal[2], centroid[2];
   for (int side = 0; side < 2; ++side) {
     const HH h = tri_.halfedge_handle(e, static_cast<unsigned>(side));
@@ -294,6 +293,7 @@ double Remesher::bend_target(EH e) const {
   return spacing > 0 ? sizing_->target_for(angle / spacing) : std::numeric_limits<double>::infinity();
 }
 
+// An edge's M^S length over the smallest of its ends' targets and its bend's.
 double Remesher::relative_length(EH e) const {
   const HH h = tri_.halfedge_handle(e, 0);
   const double target = std::min({static_cast<double>(target_[tri_.to_vertex_handle(h).idx()]),

@@ -135,11 +135,10 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   const double c = std::sqrt(2.0 / std::sqrt(3.0) * weighted / static_cast<double>(std::max<std::size_t>(1, target_vertices)));
   const double min_length = options.min_length * side;
   field.c = c, field.floor = floor, field.exponent = e, field.min_length = min_length;
-  field.edge_bends = options.edge_bends;
   for (auto v : handles) {
     field.ids.push_back(mesh.id(v));
     field.curvature.push_back(static_cast<float>(kappa[v.idx()]));
-    field.target_length.push_back(static_cast<float>(std::max(min_length, c / std::pow(kappa[v.idx()] + floor, e))));
+    field.target_length.push_back(static_cast<float>(field.target_for(kappa[v.idx()])));
   }
   return field;
 }

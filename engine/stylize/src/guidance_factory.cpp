@@ -20,7 +20,7 @@ ClipPaths clip_paths(const StylizeConfig& config) {
   ClipPaths paths;
   paths.weights =
       config.model.empty() ? cache / clip::known_models().front().weights.file_name : fs::path(config.model);
-  paths.vocab = config.vocab.empty() ? cache / clip::vocab_file().file_name : fs::path(config.vocab);
+  paths.vocab = clip::vocab_path(config.vocab);
   return paths;
 }
 

@@ -40,6 +40,9 @@ const RemoteFile& vocab_file();
 /// $XDG_CACHE_HOME/textr3mesh, else $HOME/.cache/textr3mesh.
 std::filesystem::path default_cache_dir();
 
+/// `given`, or the vocabulary in the fetch-model cache when it is empty.
+std::filesystem::path vocab_path(const std::string& given);
+
 /// Progress of one file: bytes present so far and the total (0 if unknown).
 using ProgressFn = std::function<void(const std::string& file_name, uint64_t done, uint64_t total)>;
 

@@ -49,7 +49,6 @@ struct SizingField {
   std::vector<float> target_length;  ///< h_p = c / (kappa_p + floor)^exponent, clamped below by min_length
   std::size_t target_vertices = 0;   ///< the vertex count c was solved for
   double c = 0, floor = 0, exponent = 1.0 / 3.0, min_length = 0;  ///< of h(kappa) = max(min_length, c / (kappa + floor)^exponent)
-  bool edge_bends = false;           ///< SizingOptions::edge_bends
 
   /// h(kappa) of this field, for a curvature measured elsewhere (an edge's bend).
   double target_for(double kappa) const;
