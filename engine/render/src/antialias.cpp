@@ -32,11 +32,12 @@ struct ViewData {
 };
 
 // Per-view projections and silhouette flags, computed once per view so that
-// the (many) pixel pairs on a dense mesh's interior are rejected by one load.
+// the (many) pixel pairs on a dense mesh's interior are rejected by one load;
+// the forward keeps them for the backward.
 template <typename T>
 struct ViewGeometry {
-  std::vector<T> ndc;              // [V,2] x/w, y/w
-  std::vector<uint8_t> silhouette; // [F] bit k: edge k is a silhouette edge
+  T* ndc;               // [V,2] x/w, y/w
+  uint8_t* silhouette;  // [F] bit k: edge k is a silhouette edge
 };
 
 // One silhouette crossing between the centers of pixels a (covered by the
@@ -74,9 +75,8 @@ T edge_fn(T u1, T v1, T u2, T v2, T x, T y) {
 }
 
 template <typename T>
-ViewGeometry<T> view_geometry(const ViewData<T>& d) {
-  ViewGeometry<T> g;
-  g.ndc.assign(2 * d.n_vertices, T(0));
+void fill_view_geometry(const ViewData<T>& d, const ViewGeometry<T>& g) {
+  std::fill(g.ndc, g.ndc + 2 * d.n_vertices, T(0));
   std::vector<int8_t> facing(d.n_faces, 0);
   std::vector<uint8_t> valid(d.n_vertices, 0);
   for (int64_t v = 0; v < d.n_vertices; ++v) valid[v] = vertex_ndc(d.clip, v, g.ndc[2 * v], g.ndc[2 * v + 1]);
@@ -89,14 +89,13 @@ ViewGeometry<T> view_geometry(const ViewData<T>& d) {
     const T area = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
     facing[f] = static_cast<int8_t>(area > 0 ? 1 : (area < 0 ? -1 : 0));
   }
-  g.silhouette.assign(d.n_faces, 0);
+  std::fill(g.silhouette, g.silhouette + d.n_faces, uint8_t{0});
   for (int64_t f = 0; f < d.n_faces; ++f)
     for (int k = 0; k < 3; ++k) {
       const int64_t n = d.opp[3 * f + k];
       // The surface continues across the edge when the neighbour faces the same way.
       if (n < 0 || facing[n] == 0 || facing[n] != facing[f]) g.silhouette[f] |= static_cast<uint8_t>(1 << k);
     }
-  return g;
 }
 
 template <typename T>
@@ -132,8 +131,7 @@ bool find_crossing(const ViewData<T>& d, const ViewGeometry<T>& g, const Image& 
 
 // Calls fn(crossing) for every silhouette crossing of the view, in pixel order.
 template <typename T, typename Fn>
-void for_crossings(const ViewData<T>& d, const Image& im, Fn&& fn) {
-  const ViewGeometry<T> g = view_geometry(d);
+void for_crossings(const ViewData<T>& d, const ViewGeometry<T>& g, const Image& im, Fn&& fn) {
   Crossing<T> x;
   for (int64_t r = 0; r < im.h; ++r)
     for (int64_t i = 0; i < im.w; ++i) {
@@ -146,8 +144,8 @@ void for_crossings(const ViewData<T>& d, const Image& im, Fn&& fn) {
 // ---------------------------------------------------------------- kernels
 
 template <typename T>
-void forward_view(const ViewData<T>& d, const Image& im, T* out) {
-  for_crossings(d, im, [&](const Crossing<T>& x) {
+void forward_view(const ViewData<T>& d, const ViewGeometry<T>& g, const Image& im, T* out) {
+  for_crossings(d, g, im, [&](const Crossing<T>& x) {
     for (int64_t c = 0; c < im.c; ++c)
       out[x.target * im.c + c] += x.weight * (d.color[x.other * im.c + c] - d.color[x.target * im.c + c]);
   });
@@ -164,8 +162,9 @@ void chain_to_clip(const T* clip, int64_t v, T du, T dv, T* grad) {
 }
 
 template <typename T>
-void backward_view(const ViewData<T>& d, const Image& im, const T* grad_out, T* grad_color, T* grad_clip) {
-  for_crossings(d, im, [&](const Crossing<T>& x) {
+void backward_view(const ViewData<T>& d, const ViewGeometry<T>& g, const Image& im, const T* grad_out,
+                   T* grad_color, T* grad_clip) {
+  for_crossings(d, g, im, [&](const Crossing<T>& x) {
     T dt = 0;
     for (int64_t c = 0; c < im.c; ++c) {
       const T g = grad_out[x.target * im.c + c];
@@ -189,6 +188,7 @@ void backward_view(const ViewData<T>& d, const Image& im, const T* grad_out, T* 
 
 struct Inputs {
   at::Tensor color, clip, fid, depth, faces, opp;
+  at::Tensor ndc, silhouette;  // [B,V,2], [B,F] uint8: ViewGeometry per view, filled by the forward
 };
 
 Image image_of(const at::Tensor& color) { return {color.size(1), color.size(2), color.size(3)}; }
@@ -202,13 +202,26 @@ ViewData<T> view_data(const Inputs& in, int64_t view) {
           in.color.data_ptr<T>() + view * hw * im.c, in.clip.size(1), in.faces.size(0)};
 }
 
-at::Tensor antialias_forward(const Inputs& in) {
+template <typename T>
+ViewGeometry<T> view_geometry(const Inputs& in, int64_t view) {
+  return {in.ndc.data_ptr<T>() + view * 2 * in.clip.size(1), in.silhouette.data_ptr<uint8_t>() + view * in.faces.size(0)};
+}
+
+// Fills in.ndc and in.silhouette.
+at::Tensor antialias_forward(Inputs& in) {
   at::Tensor out = in.color.clone();
   const Image im = image_of(in.color);
+  const int64_t b = in.color.size(0);
+  in.ndc = at::empty({b, in.clip.size(1), 2}, in.clip.options());
+  in.silhouette = at::empty({b, in.faces.size(0)}, at::kByte);
   AT_DISPATCH_FLOATING_TYPES(in.color.scalar_type(), "antialias", [&] {
-    at::parallel_for(0, in.color.size(0), 1, [&](int64_t begin, int64_t end) {
-      for (int64_t view = begin; view < end; ++view)
-        forward_view(view_data<scalar_t>(in, view), im, out.data_ptr<scalar_t>() + view * im.h * im.w * im.c);
+    at::parallel_for(0, b, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t view = begin; view < end; ++view) {
+        const ViewData<scalar_t> d = view_data<scalar_t>(in, view);
+        const ViewGeometry<scalar_t> g = view_geometry<scalar_t>(in, view);
+        fill_view_geometry(d, g);
+        forward_view(d, g, im, out.data_ptr<scalar_t>() + view * im.h * im.w * im.c);
+      }
     });
   });
   return out;
@@ -224,7 +237,8 @@ std::pair<at::Tensor, at::Tensor> antialias_backward(const Inputs& in, const at:
     at::parallel_for(0, in.color.size(0), 1, [&](int64_t begin, int64_t end) {
       for (int64_t view = begin; view < end; ++view) {
         const int64_t off = view * im.h * im.w * im.c;
-        backward_view(view_data<scalar_t>(in, view), im, grad_out.data_ptr<scalar_t>() + off,
+        backward_view(view_data<scalar_t>(in, view), view_geometry<scalar_t>(in, view), im,
+                      grad_out.data_ptr<scalar_t>() + off,
                       grad_color.data_ptr<scalar_t>() + off, grad_clip.data_ptr<scalar_t>() + view * v * 4);
       }
     });
@@ -237,16 +251,17 @@ class AntialiasFunction : public torch::autograd::Function<AntialiasFunction> {
   static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& color, const at::Tensor& clip,
                             const at::Tensor& fid, const at::Tensor& depth, const at::Tensor& faces,
                             const at::Tensor& opp) {
-    const Inputs in{color.contiguous(), clip.contiguous(), fid.contiguous(), depth.contiguous(), faces.contiguous(),
-                    opp.contiguous()};
-    ctx->save_for_backward({in.color, in.clip, in.fid, in.depth, in.faces, in.opp});
-    return antialias_forward(in);
+    Inputs in{color.contiguous(), clip.contiguous(), fid.contiguous(), depth.contiguous(), faces.contiguous(),
+              opp.contiguous(), {}, {}};
+    at::Tensor out = antialias_forward(in);
+    ctx->save_for_backward({in.color, in.clip, in.fid, in.depth, in.faces, in.opp, in.ndc, in.silhouette});
+    return out;
   }
 
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grads) {
     const auto s = ctx->get_saved_variables();
-    auto [grad_color, grad_clip] = antialias_backward({s[0], s[1], s[2], s[3], s[4], s[5]}, grads[0]);
+    auto [grad_color, grad_clip] = antialias_backward({s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]}, grads[0]);
     return {grad_color, grad_clip, at::Tensor(), at::Tensor(), at::Tensor(), at::Tensor()};
   }
 };

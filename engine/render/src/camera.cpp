@@ -1,6 +1,8 @@
 #include "r3m/render/camera.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+#include <torch/csrc/autograd/custom_function.h>
 
 #include <cmath>
 #include <string>
@@ -51,6 +53,56 @@ void write_view(double* m, const double* eye) {
   m[15] = 1.0;
 }
 
+// clip[b,v] = mvp[b] (p_v, 1): a broadcast matmul of [V,4] by [B,4,4] is one
+// BLAS call per view with K = 4, which OpenBLAS runs slower than this loop
+// (it splits each tiny product across threads). The backward sums views per
+// vertex, in view order, whatever the thread count.
+class ClipSpaceFunction : public torch::autograd::Function<ClipSpaceFunction> {
+ public:
+  static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& points_in, const at::Tensor& mvp_in) {
+    const at::Tensor points = points_in.contiguous(), mvp = mvp_in.contiguous();
+    const int64_t b = mvp.size(0), v = points.size(0);
+    at::Tensor out = at::empty({b, v, 4}, points.options());
+    AT_DISPATCH_FLOATING_TYPES(points.scalar_type(), "to_clip_space", [&] {
+      const scalar_t *p = points.data_ptr<scalar_t>(), *m = mvp.data_ptr<scalar_t>();
+      scalar_t* o = out.data_ptr<scalar_t>();
+      at::parallel_for(0, b * v, 8192, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+          const scalar_t* mi = m + 16 * (i / v);
+          const scalar_t* pi = p + 3 * (i % v);
+          for (int r = 0; r < 4; ++r)
+            o[4 * i + r] = mi[4 * r] * pi[0] + mi[4 * r + 1] * pi[1] + mi[4 * r + 2] * pi[2] + mi[4 * r + 3];
+        }
+      });
+    });
+    ctx->save_for_backward({mvp});
+    return out;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const at::Tensor mvp = ctx->get_saved_variables()[0], g = grads[0].contiguous();
+    const int64_t b = g.size(0), v = g.size(1);
+    at::Tensor out = at::empty({v, 3}, g.options());
+    AT_DISPATCH_FLOATING_TYPES(g.scalar_type(), "to_clip_space_backward", [&] {
+      const scalar_t *gp = g.data_ptr<scalar_t>(), *m = mvp.data_ptr<scalar_t>();
+      scalar_t* o = out.data_ptr<scalar_t>();
+      at::parallel_for(0, v, 2048, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+          scalar_t acc[3] = {0, 0, 0};
+          for (int64_t view = 0; view < b; ++view) {
+            const scalar_t *gi = gp + 4 * (view * v + i), *mi = m + 16 * view;
+            for (int c = 0; c < 3; ++c)
+              acc[c] += mi[c] * gi[0] + mi[4 + c] * gi[1] + mi[8 + c] * gi[2] + mi[12 + c] * gi[3];
+          }
+          for (int c = 0; c < 3; ++c) o[3 * i + c] = acc[c];
+        }
+      });
+    });
+    return {out, at::Tensor()};
+  }
+};
+
 }  // namespace
 
 at::Tensor Cameras::mvp() const { return at::matmul(proj, view); }
@@ -92,8 +144,12 @@ Cameras orbit_cameras(const at::Tensor& radius, const at::Tensor& elev, const at
 at::Tensor to_clip_space(const at::Tensor& points, const at::Tensor& mvp) {
   if (points.dim() != 2 || points.size(1) != 3) throw InputError("to_clip_space points must be [V,3]");
   if (mvp.dim() != 3 || mvp.size(1) != 4 || mvp.size(2) != 4) throw InputError("to_clip_space mvp must be [B,4,4]");
-  const at::Tensor hom = at::cat({points, at::ones({points.size(0), 1}, points.options())}, 1);
-  return at::matmul(hom.unsqueeze(0), mvp.to(points.scalar_type()).transpose(1, 2));
+  const at::Tensor m = mvp.to(points.scalar_type());
+  if (m.requires_grad()) {  // camera gradients: ATen's matmul differentiates both
+    const at::Tensor hom = at::cat({points, at::ones({points.size(0), 1}, points.options())}, 1);
+    return at::matmul(hom.unsqueeze(0), m.transpose(1, 2));
+  }
+  return ClipSpaceFunction::apply(points, m);
 }
 
 }  // namespace r3m

@@ -48,28 +48,46 @@ struct Frame {
   int64_t h, w;
 };
 
+// A vertex's projection, computed once per view and shared by its faces.
 template <typename T>
-void set_up_face(FaceSetup<T>& s, const T* clip, const int64_t* face, Frame fr, bool cull) {
+struct VertexSetup {
+  T u, v, zn, inv_w;  // NDC position, NDC depth, 1/w
+  int64_t fx, fy;     // fixed-point screen position
+  bool valid;         // in front of the camera, finite and inside the guard band
+};
+
+template <typename T>
+void set_up_vertex(VertexSetup<T>& s, const T* c, Frame fr) {
   s.valid = false;
-  double sx[3], sy[3];
-  for (int k = 0; k < 3; ++k) {
-    const T* c = clip + 4 * face[k];
-    if (!(c[3] > T(0)) || !std::isfinite(static_cast<double>(c[0] + c[1] + c[2] + c[3]))) return;
-    s.inv_w[k] = T(1) / c[3];
-    s.u[k] = c[0] * s.inv_w[k];
-    s.v[k] = c[1] * s.inv_w[k];
-    s.zn[k] = c[2] * s.inv_w[k];
-    sx[k] = (static_cast<double>(s.u[k]) + 1.0) * 0.5 * static_cast<double>(fr.w);
-    sy[k] = (static_cast<double>(s.v[k]) + 1.0) * 0.5 * static_cast<double>(fr.h);
-    if (std::abs(sx[k]) > kGuardPixels || std::abs(sy[k]) > kGuardPixels) return;
-  }
-  const T area = (s.u[1] - s.u[0]) * (s.v[2] - s.v[0]) - (s.u[2] - s.u[0]) * (s.v[1] - s.v[0]);
+  if (!(c[3] > T(0)) || !std::isfinite(static_cast<double>(c[0] + c[1] + c[2] + c[3]))) return;
+  s.inv_w = T(1) / c[3];
+  s.u = c[0] * s.inv_w;
+  s.v = c[1] * s.inv_w;
+  s.zn = c[2] * s.inv_w;
+  const double sx = (static_cast<double>(s.u) + 1.0) * 0.5 * static_cast<double>(fr.w);
+  const double sy = (static_cast<double>(s.v) + 1.0) * 0.5 * static_cast<double>(fr.h);
+  if (std::abs(sx) > kGuardPixels || std::abs(sy) > kGuardPixels) return;
+  // Any rounding works as long as a vertex always rounds the same way.
+  s.fx = static_cast<int64_t>(std::floor(sx * kSub + 0.5));
+  s.fy = static_cast<int64_t>(std::floor(sy * kSub + 0.5));
+  s.valid = true;
+}
+
+template <typename T>
+void set_up_face(FaceSetup<T>& s, const VertexSetup<T>* vertices, const int64_t* face, Frame fr, bool cull) {
+  s.valid = false;
+  const VertexSetup<T>* corner[3] = {vertices + face[0], vertices + face[1], vertices + face[2]};
   int64_t fx[3], fy[3];
   for (int k = 0; k < 3; ++k) {
-    // Any rounding works as long as a vertex always rounds the same way.
-    fx[k] = static_cast<int64_t>(std::floor(sx[k] * kSub + 0.5));
-    fy[k] = static_cast<int64_t>(std::floor(sy[k] * kSub + 0.5));
+    if (!corner[k]->valid) return;
+    s.inv_w[k] = corner[k]->inv_w;
+    s.u[k] = corner[k]->u;
+    s.v[k] = corner[k]->v;
+    s.zn[k] = corner[k]->zn;
+    fx[k] = corner[k]->fx;
+    fy[k] = corner[k]->fy;
   }
+  const T area = (s.u[1] - s.u[0]) * (s.v[2] - s.v[0]) - (s.u[2] - s.u[0]) * (s.v[1] - s.v[0]);
   const int64_t area_fixed = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fx[2] - fx[0]) * (fy[1] - fy[0]);
   if (area_fixed == 0 || area == T(0) || (cull && area_fixed < 0)) return;
   const int order[2][3] = {{0, 1, 2}, {0, 2, 1}};
@@ -207,11 +225,17 @@ void raster_tile(const std::vector<FaceSetup<T>>& setup, const Bins& bins, const
 }
 
 template <typename T>
-void raster_view(const T* clip, const int64_t* faces, int64_t n_faces, const RasterizeOptions& o, ViewOut<T> out) {
+void raster_view(const T* clip, int64_t n_vertices, const int64_t* faces, int64_t n_faces, const RasterizeOptions& o,
+                 ViewOut<T> out) {
   const Frame fr{o.height, o.width};
+  std::vector<VertexSetup<T>> vertices(n_vertices);
+  at::parallel_for(0, n_vertices, 4096, [&](int64_t begin, int64_t end) {
+    for (int64_t v = begin; v < end; ++v) set_up_vertex(vertices[v], clip + 4 * v, fr);
+  });
   std::vector<FaceSetup<T>> setup(n_faces);
   at::parallel_for(0, n_faces, 4096, [&](int64_t begin, int64_t end) {
-    for (int64_t f = begin; f < end; ++f) set_up_face(setup[f], clip, faces + 3 * f, fr, o.cull_backfaces);
+    for (int64_t f = begin; f < end; ++f)
+      set_up_face(setup[f], vertices.data(), faces + 3 * f, fr, o.cull_backfaces);
   });
   const TileGrid g{o.tile_size, (o.width + o.tile_size - 1) / o.tile_size, (o.height + o.tile_size - 1) / o.tile_size};
   const Bins bins = bin_faces(setup, g);
@@ -340,7 +364,7 @@ RasterOutput rasterize_forward(const at::Tensor& clip_in, const at::Tensor& face
       for (int64_t view = begin; view < end; ++view) {
         ViewOut<scalar_t> out{r.face_id.data_ptr<int64_t>() + view * hw, r.bary.data_ptr<scalar_t>() + view * hw * 3,
                               r.depth.data_ptr<scalar_t>() + view * hw};
-        raster_view<scalar_t>(clip.data_ptr<scalar_t>() + view * v * 4, faces.data_ptr<int64_t>(), f, o, out);
+        raster_view<scalar_t>(clip.data_ptr<scalar_t>() + view * v * 4, v, faces.data_ptr<int64_t>(), f, o, out);
       }
     };
     // Whole views per thread: face set-up and binning are serial within a
