@@ -6,6 +6,7 @@
 #include <ATen/Parallel.h>
 #include <torch/csrc/autograd/custom_function.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -74,14 +75,41 @@ inline void gelu_backward_loop(const T* x, const T* g, T* out, int64_t n) {
   }
 }
 
+// bf16 goes through fp32 scratch blocks: GCC vectorizes the fused loop with
+// the conversions inside it badly (register spills: 10x slower than fp32,
+// measured), and the three plain loops well (1.6x fp32's time).
+constexpr int64_t kBlock = 512;
+
+inline void to_float(const std::uint16_t* in, float* out, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) out[i] = load(in[i]);
+}
+inline void to_bf16(const float* in, std::uint16_t* out, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) store(out[i], in[i]);
+}
+
 #define R3M_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 R3M_CLONES void gelu_forward_f32(const float* x, float* y, int64_t n) { gelu_forward_loop(x, y, n); }
-R3M_CLONES void gelu_forward_bf16(const std::uint16_t* x, std::uint16_t* y, int64_t n) { gelu_forward_loop(x, y, n); }
+R3M_CLONES void gelu_forward_bf16(const std::uint16_t* x, std::uint16_t* y, int64_t n) {
+  float in[kBlock], out[kBlock];
+  for (int64_t b = 0; b < n; b += kBlock) {
+    const int64_t m = std::min(kBlock, n - b);
+    to_float(x + b, in, m);
+    gelu_forward_loop(in, out, m);
+    to_bf16(out, y + b, m);
+  }
+}
 R3M_CLONES void gelu_backward_f32(const float* x, const float* g, float* out, int64_t n) {
   gelu_backward_loop(x, g, out, n);
 }
 R3M_CLONES void gelu_backward_bf16(const std::uint16_t* x, const std::uint16_t* g, std::uint16_t* out, int64_t n) {
-  gelu_backward_loop(x, g, out, n);
+  float xs[kBlock], gs[kBlock], os[kBlock];
+  for (int64_t b = 0; b < n; b += kBlock) {
+    const int64_t m = std::min(kBlock, n - b);
+    to_float(x + b, xs, m);
+    to_float(g + b, gs, m);
+    gelu_backward_loop(xs, gs, os, m);
+    to_bf16(os, out + b, m);
+  }
 }
 #undef R3M_CLONES
 
