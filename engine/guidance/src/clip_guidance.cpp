@@ -10,6 +10,12 @@ namespace {
 at::Tensor unit(const at::Tensor& v) { return v / v.norm(); }
 }  // namespace
 
+std::vector<at::Tensor> Guidance::losses(const std::vector<RenderSet>& sets) {
+  std::vector<at::Tensor> out;
+  for (const RenderSet& set : sets) out.push_back(loss(set));
+  return out;
+}
+
 void CombinedGuidance::add(double weight, std::unique_ptr<Guidance> guidance) {
   parts_.emplace_back(weight, std::move(guidance));
 }
@@ -18,6 +24,15 @@ at::Tensor CombinedGuidance::loss(const RenderSet& set) {
   at::Tensor total = at::zeros({});
   for (auto& [weight, guidance] : parts_) total = total + weight * guidance->loss(set);
   return total;
+}
+
+std::vector<at::Tensor> CombinedGuidance::losses(const std::vector<RenderSet>& sets) {
+  std::vector<at::Tensor> totals(sets.size(), at::zeros({}));
+  for (auto& [weight, guidance] : parts_) {
+    const std::vector<at::Tensor> part = guidance->losses(sets);
+    for (size_t s = 0; s < sets.size(); ++s) totals[s] = totals[s] + weight * part[s];
+  }
+  return totals;
 }
 
 std::string CombinedGuidance::describe() const {
@@ -60,9 +75,23 @@ at::Tensor ClipGuidance::augmented(const RenderSet& set) const {
   return set.images;
 }
 
-at::Tensor ClipGuidance::loss(const RenderSet& set) {
-  const at::Tensor mean_embedding = model_.encode_renders(augmented(set)).mean(0);
-  return -at::cosine_similarity(mean_embedding, target_, 0);
+at::Tensor ClipGuidance::loss(const RenderSet& set) { return losses({set})[0]; }
+
+std::vector<at::Tensor> ClipGuidance::losses(const std::vector<RenderSet>& sets) {
+  std::vector<at::Tensor> images;
+  for (const RenderSet& set : sets) images.push_back(augmented(set));
+  for (const at::Tensor& batch : images) {  // one batch needs one image size
+    if (!batch.sizes().slice(1).equals(images.front().sizes().slice(1))) return Guidance::losses(sets);
+  }
+  const at::Tensor embeddings = model_.encode_renders(images.size() == 1 ? images.front() : at::cat(images));
+  std::vector<at::Tensor> out;
+  int64_t row = 0;
+  for (const at::Tensor& batch : images) {
+    const at::Tensor mean_embedding = embeddings.narrow(0, row, batch.size(0)).mean(0);
+    out.push_back(-at::cosine_similarity(mean_embedding, target_, 0));
+    row += batch.size(0);
+  }
+  return out;
 }
 
 double ClipGuidance::similarity(const at::Tensor& images) const {

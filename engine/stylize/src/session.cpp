@@ -335,10 +335,11 @@ IterationLog Session::step() {
                                                         {ViewSetKind::Displ, RenderSetKind::Displ}};
   const double weights[] = {c.weight_full, c.weight_local, c.weight_displ};
   const char* names[] = {"full", "local", "displ"};
-  double render_seconds = 0, guidance_seconds = 0;
+  std::vector<RenderSet> render_sets;
+  std::vector<int> set_index;
+  auto tr = Clock::now();
   for (int s = 0; s < 3; ++s) {
     if (weights[s] == 0) continue;
-    auto tr = Clock::now();
     const ViewSet views = sample_view_set(sets[s].first, front, mix_seed(c.seed, log.iteration, s), c.local_min_radius);
     RenderSet set;
     set.kind = sets[s].second;
@@ -352,13 +353,17 @@ IterationLog Session::step() {
         render(stylized, mesh.faces, views.grey ? grey : colors, set.cameras, options, o.topology).image);
     set.images = cut(cuts.renders.back());
     cuts.render_cuts.push_back(set.images);
-    render_seconds += seconds_since(tr);
-    auto tg = Clock::now();
-    const at::Tensor term = o.guidance->loss(set);
-    guidance_seconds += seconds_since(tg);
-    log.terms[names[s]] = term.item<double>();
-    total = total + weights[s] * term;
     if (s == 0) full_views = set.images.detach();
+    render_sets.push_back(std::move(set));
+    set_index.push_back(s);
+  }
+  const double render_seconds = seconds_since(tr);
+  auto tg = Clock::now();
+  const std::vector<at::Tensor> terms = o.guidance->losses(render_sets);  // one CLIP batch for all sets
+  const double guidance_seconds = seconds_since(tg);
+  for (size_t k = 0; k < terms.size(); ++k) {
+    log.terms[names[set_index[k]]] = terms[k].item<double>();
+    total = total + weights[set_index[k]] * terms[k];
   }
   log.seconds["render"] = render_seconds;
   log.seconds["guidance"] = guidance_seconds;

@@ -26,6 +26,7 @@ class ClipGuidance : public Guidance {
                                                   const ClipGuidanceOptions& options = {});
 
   at::Tensor loss(const RenderSet& set) override;
+  std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets) override;
   std::string describe() const override { return description_; }
 
   /// Cosine of the mean embedding of `images` ([B,3,H,W], no augmentation)

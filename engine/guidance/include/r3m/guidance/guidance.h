@@ -37,6 +37,10 @@ class Guidance {
   virtual ~Guidance() = default;
   /// 0-dim float32 tensor, differentiable w.r.t. set.images / set.vertices.
   virtual at::Tensor loss(const RenderSet& set) = 0;
+  /// One loss per set, each what loss(set) gives. CLIP overrides it to
+  /// encode every set's images in one batch: one pass of larger matmuls
+  /// instead of one per set (a step's three sets of 5 views: 15 images).
+  virtual std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets);
   /// How it reads in logs: "clip text 'a candle'".
   virtual std::string describe() const = 0;
 };
@@ -47,6 +51,7 @@ class CombinedGuidance : public Guidance {
   void add(double weight, std::unique_ptr<Guidance> guidance);
   bool empty() const { return parts_.empty(); }
   at::Tensor loss(const RenderSet& set) override;
+  std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets) override;
   std::string describe() const override;
 
  private:
