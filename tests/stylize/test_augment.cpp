@@ -3,6 +3,7 @@
 
 #include <ATen/ATen.h>
 
+#include "r3m/core/errors.h"
 #include "r3m/guidance/augment.h"
 
 namespace r3m {
@@ -12,6 +13,30 @@ TEST(Augment, IdentityHomographyKeepsTheImage) {
   const at::Tensor images = at::rand({2, 3, 16, 20});
   const at::Tensor warped = warp_homography(images, at::eye(3, at::kDouble).expand({2, 3, 3}), 1.0);
   EXPECT_TRUE(at::allclose(warped, images, 1e-5, 1e-5));
+}
+
+// The warp computes its grid and its inside weight in one loop; this is the
+// composite it replaced: the grid from a matmul, the weight by grid-sampling
+// an all-ones image. A perspective homography with a fractional shift puts
+// taps on both sides of every border.
+TEST(Augment, WarpEqualsGridSamplingWithAnAllOnesMask) {
+  const int64_t h = 24, w = 32;
+  at::manual_seed(3);
+  const at::Tensor images = at::rand({2, 3, h, w});
+  const at::Tensor hs = at::stack({at::tensor({1.1, 0.05, -2.3, -0.04, 0.95, 3.7, 1e-3, -2e-3, 1.0}, at::kDouble),
+                                   at::tensor({0.8, 0.0, 5.5, 0.1, 1.2, -4.25, 0.0, 4e-3, 1.0}, at::kDouble)})
+                           .view({2, 3, 3});
+  const at::Tensor ys = at::arange(h, at::kDouble).view({h, 1}).expand({h, w});
+  const at::Tensor xs = at::arange(w, at::kDouble).view({1, w}).expand({h, w});
+  const at::Tensor mapped = at::matmul(at::stack({xs, ys, at::ones_like(xs)}, -1).view({1, -1, 3}), hs.transpose(1, 2));
+  const at::Tensor x = mapped.select(2, 0) / mapped.select(2, 2), y = mapped.select(2, 1) / mapped.select(2, 2);
+  const at::Tensor grid = at::stack({(2 * x + 1) / w - 1, (2 * y + 1) / h - 1}, -1).view({2, h, w, 2}).to(at::kFloat);
+  const at::Tensor inside = at::grid_sampler(at::ones({2, 1, h, w}), grid, 0, 0, false);
+  const at::Tensor expected = at::grid_sampler(images, grid, 0, 0, false) + (1 - inside) * 0.7;
+  const at::Tensor warped = warp_homography(images, hs, 0.7);
+  EXPECT_LT((warped - expected).abs().max().item<double>(), 1e-5);
+  EXPECT_GT((inside < 1).sum().item<int64_t>(), 100) << "the homographies must reach outside the image";
+  EXPECT_THROW(warp_homography(images, hs[0], 0.7), InputError);
 }
 
 TEST(Augment, ShiftFillsFromOutside) {

@@ -1,6 +1,7 @@
 #include "r3m/guidance/augment.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 
 #include <array>
 #include <cmath>
@@ -47,23 +48,59 @@ at::Tensor homography(const std::array<Point, 4>& from, const std::array<Point, 
   return at::cat({h, at::ones({1}, at::kDouble)}).view({3, 3});
 }
 
+// grid_sample's grid for `homographies` (output pixel -> input pixel) and,
+// per output pixel, the bilinear weight that falls inside the input: what
+// grid-sampling an all-ones image gives, without sampling one. One pass over
+// the pixels; neither needs a gradient (the homographies are constants).
+void homography_grid(const at::Tensor& homographies, int64_t height, int64_t width, at::Tensor& grid,
+                     at::Tensor& inside) {
+  const int64_t batch = homographies.size(0);
+  grid = at::empty({batch, height, width, 2}, at::kFloat);
+  inside = at::empty({batch, 1, height, width}, at::kFloat);
+  const at::Tensor h = homographies.to(at::kDouble).contiguous();
+  const double* hp = h.data_ptr<double>();
+  float* g = grid.data_ptr<float>();
+  float* in = inside.data_ptr<float>();
+  // The weight of the two taps along one axis that land inside [0, n-1].
+  auto axis_weight = [](float coordinate, int64_t n) {
+    const float lo = std::floor(coordinate), t = coordinate - lo;
+    const auto i = static_cast<int64_t>(lo);
+    return (i >= 0 && i < n ? 1.0f - t : 0.0f) + (i + 1 >= 0 && i + 1 < n ? t : 0.0f);
+  };
+  at::parallel_for(0, batch * height, 16, [&](int64_t begin, int64_t end) {
+    for (int64_t row = begin; row < end; ++row) {
+      const double* m = hp + 9 * (row / height);
+      const auto y = static_cast<double>(row % height);
+      for (int64_t col = 0; col < width; ++col) {
+        const auto x = static_cast<double>(col);
+        const double w = m[6] * x + m[7] * y + m[8];
+        const double u = (m[0] * x + m[1] * y + m[2]) / w, v = (m[3] * x + m[4] * y + m[5]) / w;
+        // align_corners=false: pixel centers at (2 i + 1) / n - 1.
+        const auto gx = static_cast<float>((2 * u + 1) / static_cast<double>(width) - 1);
+        const auto gy = static_cast<float>((2 * v + 1) / static_cast<double>(height) - 1);
+        const int64_t at = row * width + col;
+        g[2 * at] = gx;
+        g[2 * at + 1] = gy;
+        // grid_sample's unnormalization of the same float grid value.
+        const float ix = ((gx + 1.0f) * static_cast<float>(width) - 1.0f) / 2.0f;
+        const float iy = ((gy + 1.0f) * static_cast<float>(height) - 1.0f) / 2.0f;
+        in[at] = axis_weight(ix, width) * axis_weight(iy, height);
+      }
+    }
+  });
+}
+
 }  // namespace
 
 at::Tensor warp_homography(const at::Tensor& images, const at::Tensor& homographies, double fill) {
   check_images(images);
-  const int64_t batch = images.size(0), height = images.size(2), width = images.size(3);
-  const at::Tensor ys = at::arange(height, at::kDouble).view({height, 1}).expand({height, width});
-  const at::Tensor xs = at::arange(width, at::kDouble).view({1, width}).expand({height, width});
-  const at::Tensor pixels = at::stack({xs, ys, at::ones_like(xs)}, -1).view({1, -1, 3});  // [1,HW,3]
-  const at::Tensor mapped = at::matmul(pixels, homographies.transpose(1, 2));               // [B,HW,3]
-  const at::Tensor x = mapped.select(2, 0) / mapped.select(2, 2);
-  const at::Tensor y = mapped.select(2, 1) / mapped.select(2, 2);
-  // grid_sample with align_corners=false: pixel centers at (2 i + 1) / n - 1.
-  const at::Tensor grid = at::stack({(2 * x + 1) / width - 1, (2 * y + 1) / height - 1}, -1)
-                              .view({batch, height, width, 2})
-                              .to(at::kFloat);
+  if (homographies.dim() != 3 || homographies.size(0) != images.size(0) || homographies.size(1) != 3 ||
+      homographies.size(2) != 3)
+    throw InputError("warp_homography takes one 3x3 homography per image [B,3,3], B = " +
+                     std::to_string(images.size(0)));
+  at::Tensor grid, inside;
+  homography_grid(homographies, images.size(2), images.size(3), grid, inside);
   const at::Tensor warped = at::grid_sampler(images, grid, /*bilinear*/ 0, /*zeros*/ 0, false);
-  const at::Tensor inside = at::grid_sampler(at::ones({batch, 1, height, width}), grid, 0, 0, false);
   return warped + (1 - inside) * fill;
 }
 
