@@ -30,6 +30,27 @@ const std::string kSmall =
 
 int count_lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
+// Offset of the middle of the largest record's data in a zip archive, from
+// its central directory (libtorch writes sizes there and in data
+// descriptors, not in the local headers); 0 when there is none.
+size_t middle_of_largest_zip_record(const std::string& zip) {
+  auto u16 = [&](size_t at) {
+    return static_cast<size_t>(static_cast<unsigned char>(zip[at])) |
+           static_cast<size_t>(static_cast<unsigned char>(zip[at + 1])) << 8;
+  };
+  auto u32 = [&](size_t at) { return u16(at) | u16(at + 2) << 16; };
+  const size_t end = zip.rfind(std::string("PK\x05\x06", 4));
+  if (end == std::string::npos || end + 22 > zip.size()) return 0;
+  size_t best = 0, best_size = 0;
+  for (size_t entry = u32(end + 16), n = 0; n < u16(end + 10) && entry + 46 <= zip.size(); ++n) {
+    const size_t size = u32(entry + 20), local = u32(entry + 42);
+    if (size > best_size && local + 30 <= zip.size())
+      best = local + 30 + u16(local + 26) + u16(local + 28) + size / 2, best_size = size;
+    entry += 46 + u16(entry + 28) + u16(entry + 30) + u16(entry + 32);
+  }
+  return best;
+}
+
 TEST(CliStylize, TargetRunWritesEveryOutputAndResumes) {
   TempDir dir;
   const std::string out = (dir / "run").string();
@@ -106,11 +127,11 @@ TEST(CliStylize, BadUsageExits2WithOneLineAndWritesNothing) {
   TempDir dir;
   const std::string out = (dir / "out").string();
   const std::string cases[] = {
-      "stylize --mesh '" + kCube + "' --out '" + out + "'",                                  // no guidance
+      "stylize --mesh '" + kCube + "' --out '" + out + "'",  // no guidance
       "stylize --mesh '" + kCube + "' --target '" + kCube + "' --out '" + out + "' --learning-rate -1",
       "stylize --mesh /nonexistent.obj --target '" + kCube + "' --out '" + out + "'",
       "stylize --mesh '" + kCube + "' --prompt hi --model /nonexistent.pt --out '" + out + "'",
-      "stylize --resume '" + dir.path().string() + "' --out '" + out + "'",                    // no checkpoint
+      "stylize --resume '" + dir.path().string() + "' --out '" + out + "'",  // no checkpoint
   };
   for (const std::string& args : cases) {
     const auto r = run_cli(args);
@@ -256,7 +277,12 @@ TEST(CliStylize, CorruptCheckpointExits2WithOneLine) {
                 .exit_code,
             0);
   std::string bytes = testing::slurp(run / "checkpoint.pt");
-  for (size_t i = 0; i < 8; ++i) bytes[bytes.size() / 2 + i] = '\x5a';
+  // Into the largest record's data: a fixed offset such as the file's middle
+  // can land in a local header's alignment padding, which no CRC covers
+  // (and record order varies between runs).
+  const size_t at = middle_of_largest_zip_record(bytes);
+  ASSERT_GT(at, 0u);
+  for (size_t i = 0; i < 8; ++i) bytes[at + i] = '\x5a';
   std::ofstream(run / "checkpoint.pt", std::ios::binary) << bytes;
   const auto r = run_cli("stylize --resume '" + run.string() + "' --iters 5 --out '" + run.string() + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;

@@ -25,7 +25,7 @@ TEST(Augment, WarpEqualsGridSamplingWithAnAllOnesMask) {
   const at::Tensor images = at::rand({2, 3, h, w});
   const at::Tensor hs = at::stack({at::tensor({1.1, 0.05, -2.3, -0.04, 0.95, 3.7, 1e-3, -2e-3, 1.0}, at::kDouble),
                                    at::tensor({0.8, 0.0, 5.5, 0.1, 1.2, -4.25, 0.0, 4e-3, 1.0}, at::kDouble)})
-                           .view({2, 3, 3});
+                            .view({2, 3, 3});
   const at::Tensor ys = at::arange(h, at::kDouble).view({h, 1}).expand({h, w});
   const at::Tensor xs = at::arange(w, at::kDouble).view({1, w}).expand({h, w});
   const at::Tensor mapped = at::matmul(at::stack({xs, ys, at::ones_like(xs)}, -1).view({1, -1, 3}), hs.transpose(1, 2));

@@ -204,7 +204,8 @@ ViewData<T> view_data(const Inputs& in, int64_t view) {
 
 template <typename T>
 ViewGeometry<T> view_geometry(const Inputs& in, int64_t view) {
-  return {in.ndc.data_ptr<T>() + view * 2 * in.clip.size(1), in.silhouette.data_ptr<uint8_t>() + view * in.faces.size(0)};
+  return {in.ndc.data_ptr<T>() + view * 2 * in.clip.size(1),
+          in.silhouette.data_ptr<uint8_t>() + view * in.faces.size(0)};
 }
 
 // Fills in.ndc and in.silhouette.

@@ -59,7 +59,8 @@ void write_view(double* m, const double* eye) {
 // vertex, in view order, whatever the thread count.
 class ClipSpaceFunction : public torch::autograd::Function<ClipSpaceFunction> {
  public:
-  static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& points_in, const at::Tensor& mvp_in) {
+  static at::Tensor forward(torch::autograd::AutogradContext* ctx, const at::Tensor& points_in,
+                            const at::Tensor& mvp_in) {
     const at::Tensor points = points_in.contiguous(), mvp = mvp_in.contiguous();
     const int64_t b = mvp.size(0), v = points.size(0);
     at::Tensor out = at::empty({b, v, 4}, points.options());
