@@ -104,5 +104,30 @@ TEST(Views, PaperSetsHaveTheirRadiiAndColors) {
   EXPECT_THROW(sample_front_views(FrontViewOptions{0}, 1), ConfigError);
 }
 
+// to_clip_space is one kernel (forward and backward) instead of a broadcast
+// matmul; both must agree with the matmul formula, values and gradients,
+// and camera matrices that need a gradient take the matmul path.
+TEST(Camera, ClipSpaceKernelEqualsTheHomogeneousMatmul) {
+  at::manual_seed(5);
+  const Cameras cams = orbit_cameras(at::full({3}, 2.5, at::kDouble), at::tensor({-0.5, 0.0, 0.7}, at::kDouble),
+                                     at::tensor({0.0, 2.1, 4.4}, at::kDouble));
+  const at::Tensor mvp = cams.mvp().to(at::kDouble);
+  const at::Tensor points = at::randn({257, 3}, at::kDouble).requires_grad_(true);
+  const at::Tensor weights = at::randn({3, 257, 4}, at::kDouble);
+  const at::Tensor clip = to_clip_space(points, mvp);
+  (clip * weights).sum().backward();
+  const at::Tensor grad = points.grad().clone();
+  points.grad().zero_();
+  const at::Tensor hom = at::cat({points, at::ones({257, 1}, at::kDouble)}, 1);
+  const at::Tensor expected = at::matmul(hom.unsqueeze(0), mvp.transpose(1, 2));
+  (expected * weights).sum().backward();
+  EXPECT_LT((clip - expected).abs().max().item<double>(), 1e-12);
+  EXPECT_LT((grad - points.grad()).abs().max().item<double>(), 1e-12);
+  const at::Tensor learnable = mvp.clone().requires_grad_(true);
+  (to_clip_space(points.detach(), learnable) * weights).sum().backward();
+  const at::Tensor camera_grad = learnable.grad();
+  EXPECT_GT(camera_grad.abs().sum().item<double>(), 0.0);
+}
+
 }  // namespace
 }  // namespace r3m

@@ -42,7 +42,8 @@ Cameras orbit_cameras(const at::Tensor& radius, const at::Tensor& elev, const at
                       const PerspectiveOptions& options = {});
 
 /// World points [V,3] -> homogeneous clip positions [B,V,4] under `mvp`
-/// ([B,4,4]); differentiable (plain tensor ops), dtype of `points`.
+/// ([B,4,4]); differentiable with respect to both, dtype of `points`. One
+/// kernel when `mvp` needs no gradient (the render path), a matmul otherwise.
 at::Tensor to_clip_space(const at::Tensor& points, const at::Tensor& mvp);
 
 }  // namespace r3m
