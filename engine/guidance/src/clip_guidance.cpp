@@ -10,12 +10,6 @@ namespace {
 at::Tensor unit(const at::Tensor& v) { return v / v.norm(); }
 }  // namespace
 
-std::vector<at::Tensor> Guidance::losses(const std::vector<RenderSet>& sets) {
-  std::vector<at::Tensor> out;
-  for (const RenderSet& set : sets) out.push_back(loss(set));
-  return out;
-}
-
 void CombinedGuidance::add(double weight, std::unique_ptr<Guidance> guidance) {
   parts_.emplace_back(weight, std::move(guidance));
 }

@@ -40,7 +40,13 @@ class Guidance {
   /// One loss per set, each what loss(set) gives. CLIP overrides it to
   /// encode every set's images in one batch: one pass of larger matmuls
   /// instead of one per set (a step's three sets of 5 views: 15 images).
-  virtual std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets);
+  /// Inline: Guidance keeps no key function, so code that links no guidance
+  /// sources (the fuzzers' engine) still gets its vtable and typeinfo.
+  virtual std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets) {
+    std::vector<at::Tensor> out;
+    for (const RenderSet& set : sets) out.push_back(loss(set));
+    return out;
+  }
   /// How it reads in logs: "clip text 'a candle'".
   virtual std::string describe() const = 0;
 };
