@@ -14,11 +14,7 @@ void CombinedGuidance::add(double weight, std::unique_ptr<Guidance> guidance) {
   parts_.emplace_back(weight, std::move(guidance));
 }
 
-at::Tensor CombinedGuidance::loss(const RenderSet& set) {
-  at::Tensor total = at::zeros({});
-  for (auto& [weight, guidance] : parts_) total = total + weight * guidance->loss(set);
-  return total;
-}
+at::Tensor CombinedGuidance::loss(const RenderSet& set) { return losses({set})[0]; }
 
 std::vector<at::Tensor> CombinedGuidance::losses(const std::vector<RenderSet>& sets) {
   std::vector<at::Tensor> totals(sets.size(), at::zeros({}));
