@@ -302,9 +302,10 @@ SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, bool 
 // surface bends. Split parents' curvature over the mesh mean (recorded as
 // split_curvature_ratio) measured 1.009 on the cube and 0.993 on the
 // icosphere, the split edges' bend over the mean bend (split_bend_ratio)
-// 0.646 and 1.022: vertex normals cannot tell a cube's flat face diagonals
-// from its bent edges, and the icosphere's edge lengths vary more (about
-// 15 %) than its bends shorten the targets.
+// 0.646 and 1.022 (0.644 and 1.167 since issue 12's clip-space kernel):
+// vertex normals cannot tell a cube's flat face diagonals from its bent
+// edges, and the icosphere's edge lengths vary more (about 15 %) than its
+// bends shorten the targets.
 TEST(RemeshingUnderClip, CubeGrows) {
   const SplitSites sites = expect_growth_under_clip(make_cube(), 30);
   RecordProperty("split_curvature_ratio", std::to_string(sites.ratio()));
@@ -320,7 +321,7 @@ TEST(RemeshingUnderClip, IcosphereGrows) {
 // With remesh_options.edge_bends each edge also gets a target from its own
 // bend, and the splits go where the surface bends: split edges' bend over
 // the mean measured 1.100 on the cube (0.646 without) and 1.502 on the
-// icosphere (1.022 without). Not the default: the issue-11 ablation was
+// icosphere (1.022 without; 1.325 since issue 12's clip-space kernel). Not the default: the issue-11 ablation was
 // worse with it on all five meshes (docs/method.md).
 TEST(RemeshingUnderClip, EdgeBendsPutTheSplitsOnTheBends) {
   const SplitSites cube = expect_growth_under_clip(make_cube(), 30, true);
