@@ -17,6 +17,7 @@
 
 #include "../common/temp_dir.h"
 #include "actions.h"
+#include "frame_harness.h"
 #include "gl/offscreen_context.h"
 #include "viewer.h"
 
@@ -25,17 +26,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 const std::string kData = R3M_SHARED_DATA;
-
-struct ImGuiScope {
-  ImGuiScope(int width, int height) {
-    ImGui::CreateContext();
-    ImGuiIO& io = ImGui::GetIO();
-    io.IniFilename = nullptr;
-    io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
-    io.DeltaTime = 1.0f / 60.0f;
-  }
-  ~ImGuiScope() { ImGui::DestroyContext(); }
-};
 
 // A guidance that holds the worker inside loss() until the test lets go:
 // frames drawn meanwhile prove the UI never waits for an iteration.
