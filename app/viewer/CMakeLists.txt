@@ -15,6 +15,7 @@ add_library(r3m_viewer STATIC
   document.cpp
   run_controller.cpp
   actions.cpp
+  pick.cpp
   panels/control_panels.cpp
   panels/view_panels.cpp
   panels/hyperparameters_panel.cpp

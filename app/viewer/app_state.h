@@ -32,6 +32,7 @@ struct DisplaySettings {
   bool base_mesh = false;  ///< show M (undisplaced) instead of the stylized mesh
   bool wireframe = false;
   bool ghost = false;  ///< the input mesh, translucent
+  bool split = false;  ///< input | output side by side, one camera
   bool markers = true;
   bool show_splits = true, show_collapses = true, show_flips = true;
   int fade_passes = 3;  ///< markers of this many passes, older ones fainter

@@ -17,16 +17,20 @@ namespace r3m::viewer {
 namespace {
 
 // The GLFW backend indexes io.KeysDown by GLFW key codes (letters are ASCII).
-constexpr int kKeyTab = 258, kKeyF1 = 290;
+constexpr int kKeyEscape = 256, kKeyTab = 258, kKeyF1 = 290;
+constexpr float kClickSlop = 3.0f;  // points a press may move and still be a click (a pick), not a drag
+constexpr int kSplitGap = 2;        // framebuffer pixels between the split view's halves
 
 constexpr const char* kShortcuts[][2] = {
     {"drag", "orbit"},
+    {"click", "pick the face and vertex under the cursor (Esc clears)"},
     {"right drag, Shift+drag", "pan"},
     {"wheel", "zoom"},
     {"double-click", "recenter on the mesh"},
     {"F", "frame the mesh"},
     {"0", "the optimizer's camera"},
     {"1 / 3 / 7", "front / side / top"},
+    {"S", "split view: input | output, one camera"},
     {"Ctrl+Z, Ctrl+Shift+Z or Ctrl+Y", "undo, redo an edit"},
     {"Ctrl+Enter in the prompt", "apply the prompt"},
     {"Ctrl+click a slider", "type a value (applied on Enter)"},
@@ -208,6 +212,7 @@ void Viewer::sync_gpu() {
     mesh_renderer_.upload_scalar(heat);
     std::tie(auto_min_, auto_max_) = robust_range(heat);
     anchors_ = snap && !d.base_mesh ? marker_anchors(*snap) : MarkerAnchors{};
+    if (snap) follow_picked(*snap);
     uploaded_ = snap;
     uploaded_base_ = d.base_mesh;
     uploaded_quantity_ = d.quantity;
@@ -215,7 +220,9 @@ void Viewer::sync_gpu() {
   if (state_.document != uploaded_ghost_) {
     mesh_renderer_.upload_ghost(state_.document ? geometry_of(state_.document->normalized) : MeshGeometry{});
     uploaded_ghost_ = state_.document;
+    picked_.reset();  // its rows belong to the previous mesh
   }
+  if (d.split) sync_input_gpu();
   // Markers change with a new pass, a new snapshot (anchors) or a toggle.
   const MarkerKey key{state_.markers.passes.empty() ? -1 : state_.markers.passes.back().first,
                       state_.markers.passes.size(),
@@ -239,6 +246,25 @@ void Viewer::sync_gpu() {
   heat_max_ = d.auto_range ? auto_max_ : std::max(d.range_max, d.range_min + 1e-6f);
   display_panel_.shown_min = heat_min_;
   display_panel_.shown_max = heat_max_;
+}
+
+void Viewer::sync_input_gpu() {
+  const auto input = state_.document ? state_.document->preview : nullptr;
+  if (input == uploaded_input_ && state_.display.quantity == uploaded_input_quantity_) return;
+  if (!input_renderer_) input_renderer_ = std::make_unique<MeshRenderer>(gl_);
+  input_renderer_->upload_mesh(input ? geometry_of(*input, false) : MeshGeometry{});
+  input_renderer_->upload_scalar(input ? heat_values(*input, state_.display.quantity) : std::vector<float>{});
+  uploaded_input_ = input;
+  uploaded_input_quantity_ = state_.display.quantity;
+}
+
+// A pick on the output follows its vertex into each new snapshot by stable id.
+void Viewer::follow_picked(const Snapshot& snapshot) {
+  if (!picked_ || picked_->input) return;
+  if (follow_pick(snapshot, state_.display.base_mesh, *picked_)) return;
+  state_.log.info("the picked vertex (id " + std::to_string(picked_->vertex_id) + ") is gone at iteration " +
+                  std::to_string(snapshot.iteration) + ": remeshing removed it");
+  picked_.reset();
 }
 
 void Viewer::draw_panels() {
@@ -315,9 +341,13 @@ void Viewer::handle_input(const Viewport& vp) {
     if (!ctrl && ImGui::IsKeyPressed('3')) state_.camera.look_from(azim + 90, 0);
     if (!ctrl && ImGui::IsKeyPressed('7')) state_.camera.look_from(azim, 89);
     if (!ctrl && ImGui::IsKeyPressed(kKeyTab)) panels_shown_ = !panels_shown_;
+    if (!ctrl && ImGui::IsKeyPressed('S')) state_.display.split = !state_.display.split;
+    if (ImGui::IsKeyPressed(kKeyEscape)) picked_.reset();
     if (ImGui::IsKeyPressed(kKeyF1)) shortcuts_shown_ = !shortcuts_shown_;
   }
   if (io.WantCaptureMouse) return;
+  // A click (released where it was pressed) picks, as in Polyscope; a drag orbits.
+  if (ImGui::IsMouseReleased(0) && io.MouseDragMaxDistanceSqr[0] <= kClickSlop * kClickSlop) pick_at(io.MousePos);
   const float scale = scale_;
   const bool pan = ImGui::IsMouseDragging(1, 0.0f) || (ImGui::IsMouseDragging(0, 0.0f) && io.KeyShift);
   if (pan) {
@@ -418,17 +448,23 @@ void Viewer::frame(int fb_width, int fb_height) {
   ImGui::NewFrame();
   draw_panels();
   const Viewport vp = viewport_rect(fb_width, fb_height);
+  fb_height_ = fb_height;
+  layout_viewports(vp);
   handle_input(vp);
   draw_overlay(vp);
+  draw_pick_panel(vp);
+  draw_pick_mark();
+  draw_split_labels();
   ImGui::Render();
 
-  const float aspect = static_cast<float>(vp.width) / static_cast<float>(std::max(vp.height, 1));
-  if (!state_.pending_viewport_png.empty()) write_viewport_png(vp, aspect, fb_width, fb_height);
+  if (!state_.pending_viewport_png.empty()) {
+    write_viewport_png(viewports_.back(), aspect(viewports_.size() - 1), fb_width, fb_height);
+  }
   gl_.Viewport(0, 0, fb_width, fb_height);
   const ImVec4 bg = ImGui::GetStyleColorVec4(ImGuiCol_WindowBg);
   gl_.ClearColor(bg.x, bg.y, bg.z, 1.0f);
   gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  mesh_renderer_.draw(state_.camera.view_projection(aspect), vp, draw_options());
+  draw_meshes();
   imgui_renderer_.render(ImGui::GetDrawData());
   settle_frames_ = std::max(settle_frames_ - 1, 0);
   drawn_phase_ = state_.run.phase();
@@ -444,6 +480,130 @@ void Viewer::frame(int fb_width, int fb_height) {
     }
   }
   ++frames_;
+}
+
+float Viewer::aspect(std::size_t i) const {
+  if (i >= viewports_.size()) return 1.0f;
+  return static_cast<float>(viewports_[i].width) / static_cast<float>(std::max(viewports_[i].height, 1));
+}
+
+// The split view halves the viewport: equal widths, so one camera draws both
+// sides alike and a point sits at the same place in each.
+void Viewer::layout_viewports(const Viewport& vp) {
+  const int half = (vp.width - kSplitGap) / 2;
+  if (!state_.display.split || !state_.document || half < 32) {
+    viewports_ = {vp};
+    if (picked_ && picked_->input) picked_.reset();  // its side is gone
+    return;
+  }
+  viewports_ = {{vp.x, vp.y, half, vp.height}, {vp.x + vp.width - half, vp.y, half, vp.height}};
+}
+
+void Viewer::draw_meshes() {
+  const std::size_t out = viewports_.size() - 1;
+  mesh_renderer_.draw(state_.camera.view_projection(aspect(out)), viewports_[out], draw_options());
+  if (viewports_.size() < 2 || !input_renderer_) return;
+  DrawOptions input = draw_options();
+  input.markers = input.ghost = false;  // no passes on the input, and it is the ghost
+  input_renderer_->draw(state_.camera.view_projection(aspect(0)), viewports_[0], input);
+}
+
+void Viewer::pick_at(ImVec2 point) {
+  const glm::vec2 pixel(point.x * scale_, point.y * scale_);
+  for (std::size_t i = 0; i < viewports_.size(); ++i) {
+    const auto ndc = viewport_ndc(viewports_[i], fb_height_, pixel);
+    if (!ndc) continue;
+    const bool input = viewports_.size() > 1 && i == 0;
+    const auto snap = input ? state_.document->preview : state_.current_snapshot();
+    const Ray ray = camera_ray(state_.camera, aspect(i), *ndc);
+    picked_ = snap ? pick(*snap, !input && state_.display.base_mesh, ray) : std::nullopt;
+    if (picked_) picked_->input = input;
+    return;
+  }
+}
+
+namespace {
+
+void text_vec3(const char* label, const glm::vec3& v) { ImGui::Text("%s (%.4f, %.4f, %.4f)", label, v.x, v.y, v.z); }
+
+}  // namespace
+
+// The picked face and vertex, bottom left of the viewport; the values follow
+// the vertex through new snapshots (its stable id), the face is the clicked one.
+void Viewer::draw_pick_panel(const Viewport& vp) {
+  if (!picked_) return;
+  const PickResult& p = *picked_;
+  const float x = static_cast<float>(vp.x) / scale_ + 8, bottom = static_cast<float>(fb_height_ - vp.y) / scale_ - 8;
+  ImGui::SetNextWindowPos(ImVec2(x, bottom), ImGuiCond_Always, ImVec2(0, 1));
+  ImGui::SetNextWindowBgAlpha(0.75f);
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                 ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_AlwaysAutoResize |
+                                 ImGuiWindowFlags_NoFocusOnAppearing;
+  ImGui::Begin("##pick", nullptr, flags);
+  ImGui::Text("Picked on the %s (Esc clears)", p.input ? "input" : "output");
+  ImGui::Text("face %lld at iteration %lld: vertices %lld %lld %lld", static_cast<long long>(p.face),
+              static_cast<long long>(p.iteration), static_cast<long long>(p.corners[0]),
+              static_cast<long long>(p.corners[1]), static_cast<long long>(p.corners[2]));
+  ImGui::Text("vertex %lld (id %lld), values at iteration %lld", static_cast<long long>(p.vertex),
+              static_cast<long long>(p.vertex_id), static_cast<long long>(p.shown_iteration));
+  text_vec3("position, unit box", p.position);
+  if (state_.document) {
+    const Vec3 in = state_.document->transform.invert(Vec3(p.position.x, p.position.y, p.position.z));
+    text_vec3("position, input", to_glm(in));
+  }
+  const bool heatmap = state_.display.surface == Surface::Heatmap;
+  for (int q = 0; q < kHeatQuantityCount; ++q) {
+    const bool shown = heatmap && q == static_cast<int>(state_.display.quantity);  // the one the colors show
+    const ImVec4 color = shown ? ImVec4(1.0f, 0.85f, 0.3f, 1.0f) : ImGui::GetStyleColorVec4(ImGuiCol_Text);
+    if (std::isnan(p.heat[q])) {
+      ImGui::TextColored(color, "%s: -", kHeatQuantityNames[q]);
+    } else {
+      ImGui::TextColored(color, "%s: %.5g", kHeatQuantityNames[q], p.heat[q]);
+    }
+  }
+  if (p.color.x >= 0) ImGui::Text("color (%.3f, %.3f, %.3f)", p.color.x, p.color.y, p.color.z);
+  ImGui::End();
+}
+
+// A ring on the picked vertex and the clicked face's outline (while the
+// snapshot it was picked on is shown), over the mesh and under the panels.
+void Viewer::draw_pick_mark() {
+  if (!picked_) return;
+  ImDrawList* draw = ImGui::GetBackgroundDrawList();
+  const ImU32 color = IM_COL32(255, 220, 40, 255);
+  for (std::size_t i = 0; i < viewports_.size(); ++i) {
+    if ((viewports_.size() > 1 && i == 0) != picked_->input) continue;
+    const glm::mat4 vp = state_.camera.view_projection(aspect(i));
+    auto to_points = [&](glm::vec3 world) -> std::optional<ImVec2> {
+      const auto pixel = window_pixel(vp, viewports_[i], fb_height_, world);
+      if (!pixel || !viewport_ndc(viewports_[i], fb_height_, *pixel)) return std::nullopt;
+      return ImVec2(pixel->x / scale_, pixel->y / scale_);
+    };
+    if (picked_->shown_iteration == picked_->iteration) {
+      const auto a = to_points(picked_->corner_positions[0]), b = to_points(picked_->corner_positions[1]),
+                 c = to_points(picked_->corner_positions[2]);
+      if (a && b && c) draw->AddTriangle(*a, *b, *c, color, 1.5f);
+    }
+    if (const auto at = to_points(picked_->position)) {
+      draw->AddCircle(*at, 7.0f, color, 0, 2.0f);
+      draw->AddCircleFilled(*at, 2.5f, color);
+    }
+  }
+}
+
+void Viewer::draw_split_labels() {
+  if (viewports_.size() < 2) return;
+  ImDrawList* draw = ImGui::GetBackgroundDrawList();
+  const auto snap = state_.current_snapshot();
+  const std::string output = "output, iteration " + std::to_string(snap ? snap->iteration : 0);
+  const char* labels[2] = {"input", output.c_str()};
+  for (int i = 0; i < 2; ++i) {
+    const Viewport& v = viewports_[static_cast<std::size_t>(i)];
+    const ImVec2 size = ImGui::CalcTextSize(labels[i]);
+    const ImVec2 at((static_cast<float>(v.x + v.width) / scale_) - size.x - 10,
+                    static_cast<float>(fb_height_ - v.y) / scale_ - size.y - 8);
+    draw->AddText(at, IM_COL32(230, 230, 230, 220), labels[i]);
+  }
 }
 
 // The mesh alone (no panels, no overlay) drawn over black and over white,

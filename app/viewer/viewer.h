@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <tuple>
 #include <unordered_map>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "gl/imgui_renderer.h"
 #include "gl/mesh_renderer.h"
 #include "panels/panels.h"
+#include "pick.h"
 
 namespace r3m::viewer {
 
@@ -67,6 +69,14 @@ class Viewer {
   /// The iteration of the snapshot on the GPU (-1 before the first upload).
   std::int64_t shown_iteration() const { return shown_iteration_; }
   const MeshRenderer& mesh_renderer() const { return mesh_renderer_; }
+  /// The last frame's viewports: the output alone, or input | output (split view).
+  const std::vector<Viewport>& viewports() const { return viewports_; }
+  /// The aspect the camera was drawn at in viewports()[i].
+  float aspect(std::size_t i) const;
+  /// What the last click picked (nullopt: nothing, or a click beside the mesh).
+  const std::optional<PickResult>& picked() const { return picked_; }
+  /// What a click does: picks at a window point (ImGui points) in the last frame's viewports.
+  void pick_at(ImVec2 point);
 
  private:
   void sync_gpu();
@@ -75,12 +85,20 @@ class Viewer {
   Viewport viewport_rect(int fb_width, int fb_height) const;
   void handle_input(const Viewport& viewport);
   void draw_overlay(const Viewport& viewport);
+  void layout_viewports(const Viewport& viewport);
+  void sync_input_gpu();
+  void follow_picked(const Snapshot& snapshot);
+  void draw_meshes();
+  void draw_pick_panel(const Viewport& viewport);
+  void draw_pick_mark();
+  void draw_split_labels();
   void write_viewport_png(const Viewport& viewport, float aspect, int fb_width, int fb_height);
   DrawOptions draw_options() const;
 
   const GlApi& gl_;
   AppState& state_;
   MeshRenderer mesh_renderer_;
+  std::unique_ptr<MeshRenderer> input_renderer_;  // split view's left side, made on first use
   ImGuiRenderer imgui_renderer_;
   PromptPanel prompt_panel_;
   MeshPanel mesh_panel_;
@@ -96,6 +114,11 @@ class Viewer {
   std::shared_ptr<const Snapshot> uploaded_;
   MarkerAnchors anchors_;                           // of uploaded_ (empty when the base mesh is shown)
   std::shared_ptr<const Document> uploaded_ghost_;  // held, so a new document never shares its address
+  std::shared_ptr<const Snapshot> uploaded_input_;  // what input_renderer_ holds
+  HeatQuantity uploaded_input_quantity_ = HeatQuantity::Ratio;
+  std::vector<Viewport> viewports_;
+  std::optional<PickResult> picked_;
+  int fb_height_ = 1;
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
   // What the uploaded markers were built from.

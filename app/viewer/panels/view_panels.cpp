@@ -43,6 +43,7 @@ void DisplayPanel::Draw(AppState& state) {
   ImGui::Checkbox("Wireframe", &d.wireframe);
   ImGui::SameLine();
   ImGui::Checkbox("Ghost input", &d.ghost);
+  ImGui::Checkbox("Split view: input | output (S)", &d.split);
   if (d.surface == Surface::Heatmap) {
     int quantity = static_cast<int>(d.quantity);
     ImGui::Combo("Quantity", &quantity, kHeatQuantityNames, kHeatQuantityCount);
