@@ -33,10 +33,11 @@ struct Fixture {
   ~Fixture() { ImGui::DestroyContext(); }
 };
 
-void run_frames(benchmark::State& bench, bool new_snapshot, Surface surface, bool markers = true) {
+void run_frames(benchmark::State& bench, bool new_snapshot, Surface surface, bool markers = true, bool split = false) {
   Fixture f;
   f.state.display.surface = surface;
   f.state.display.markers = markers;
+  f.state.display.split = split;
   Viewer viewer(f.context.gl(), f.state);
   viewer.frame(kWidth, kHeight);
   for (auto _ : bench) {
@@ -51,6 +52,9 @@ void BM_FrameUnchangedSnapshot(benchmark::State& s) { run_frames(s, false, Surfa
 void BM_FrameNewSnapshot(benchmark::State& s) { run_frames(s, true, Surface::Colors); }
 void BM_FrameUnchangedNoMarkers(benchmark::State& s) { run_frames(s, false, Surface::Colors, false); }
 void BM_FrameNewNoMarkers(benchmark::State& s) { run_frames(s, true, Surface::Colors, false); }
+// Input | output side by side: the input drawn a second time.
+void BM_FrameUnchangedSplitView(benchmark::State& s) { run_frames(s, false, Surface::Colors, true, true); }
+BENCHMARK(BM_FrameUnchangedSplitView)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FrameUnchangedNoMarkers)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FrameNewNoMarkers)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_FrameNewSnapshotHeatmap(benchmark::State& s) { run_frames(s, true, Surface::Heatmap); }
@@ -106,6 +110,21 @@ void BM_FrameEveryVertexMarked(benchmark::State& bench) {
 }
 BENCHMARK(BM_FrameEveryVertexMarked)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"subdivided", "thinned"})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A click's pick (issue 16 item 12: a CPU ray cast, no GL readback) through
+// the center of the view, on suzanne subdivided 1:4 four times (248k faces).
+void BM_PickSubdividedSuzanne(benchmark::State& bench) {
+  Mesh mesh = load_mesh(std::string(R3M_SHARED_DATA) + "/meshes/suzanne.obj").mesh;
+  for (int i = 0; i < 4; ++i) mesh = subdivide_midpoint(mesh);
+  const std::string path = (std::filesystem::temp_directory_path() / "r3m-bench-suzanne-256.ply").string();
+  save_mesh(mesh, path);
+  AppState state{AppOptions{"/nonexistent", false}};
+  if (!open_mesh(state, path)) throw Error(state.banner_error);
+  const Ray ray = camera_ray(state.camera, 1.0f, glm::vec2(0.0f));
+  for (auto _ : bench) benchmark::DoNotOptimize(pick(*state.document->preview, false, ray));
+  bench.counters["faces"] = static_cast<double>(state.document->stats.faces);
+}
+BENCHMARK(BM_PickSubdividedSuzanne)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(BM_FrameUnchangedSnapshot)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FrameNewSnapshot)->Unit(benchmark::kMillisecond)->UseRealTime();
