@@ -19,6 +19,7 @@ add_library(r3m_viewer STATIC
   panels/control_panels.cpp
   panels/view_panels.cpp
   panels/hyperparameters_panel.cpp
+  panels/file_browser.cpp
   viewer.cpp
   launch.cpp
   offscreen.cpp

@@ -66,6 +66,9 @@ struct PromptState {
   }
 };
 
+/// Which field the file browser fills: the mesh to open, the target mesh, the image prompt.
+enum class BrowseFor { Nothing, Mesh, Target, Image };
+
 /// How the viewer was opened (from the command line).
 struct AppOptions {
   std::filesystem::path settings_dir;  ///< settings.json and imgui.ini
@@ -93,6 +96,7 @@ struct AppState {
   std::int64_t written_iteration = -1;       ///< the iteration the run folder holds (-1 = none)
   std::chrono::steady_clock::time_point written_at = std::chrono::steady_clock::now();
   std::string pending_open;                  ///< a dropped file, opened next frame
+  BrowseFor pending_browse = BrowseFor::Nothing;  ///< a panel asked for the file browser (the viewer draws it)
   std::filesystem::path pending_screenshot;  ///< written after the next frame
   std::filesystem::path pending_viewport_png;  ///< the viewport alone, transparent background, at the next frame
   bool quit_requested = false;

@@ -31,6 +31,7 @@ constexpr const char* kShortcuts[][2] = {
     {"0", "the optimizer's camera"},
     {"1 / 3 / 7", "front / side / top"},
     {"S", "split view: input | output, one camera"},
+    {"Ctrl+O", "open a mesh: the file browser (arrows, Enter, Backspace up)"},
     {"Ctrl+Z, Ctrl+Shift+Z or Ctrl+Y", "undo, redo an edit"},
     {"Ctrl+Enter in the prompt", "apply the prompt"},
     {"Ctrl+click a slider", "type a value (applied on Enter)"},
@@ -267,6 +268,39 @@ void Viewer::follow_picked(const Snapshot& snapshot) {
   picked_.reset();
 }
 
+namespace {
+
+// Where the browser starts: the field's file if set, else the open mesh's folder.
+std::filesystem::path browse_start(const AppState& state, BrowseFor what) {
+  const std::string& field = what == BrowseFor::Target ? state.prompt.target
+                             : what == BrowseFor::Image ? state.prompt.image
+                                                        : state.mesh_path_input;
+  if (!field.empty()) return field;
+  return state.document ? std::filesystem::path(state.document->path) : std::filesystem::current_path();
+}
+
+FileBrowserOptions browse_options(BrowseFor what) {
+  if (what == BrowseFor::Image) return {"Image prompt", {".png", ".jpg", ".jpeg"}};
+  return {what == BrowseFor::Target ? "Target mesh" : "Open mesh", {".obj", ".ply", ".off", ".stl"}};
+}
+
+}  // namespace
+
+void Viewer::draw_browser() {
+  if (state_.pending_browse != BrowseFor::Nothing) {
+    browsing_ = std::exchange(state_.pending_browse, BrowseFor::Nothing);
+    browser_.open(browse_start(state_, browsing_), browse_options(browsing_));
+  }
+  const std::optional<std::string> chosen = browser_.Draw();
+  if (!chosen) return;
+  if (browsing_ == BrowseFor::Mesh) {
+    state_.mesh_path_input = *chosen;
+    state_.pending_open = *chosen;  // next frame, as a dropped file
+  } else {
+    (browsing_ == BrowseFor::Target ? state_.prompt.target : state_.prompt.image) = *chosen;
+  }
+}
+
 void Viewer::draw_panels() {
   draw_shortcuts();
   if (!panels_shown_) return;
@@ -334,6 +368,7 @@ void Viewer::handle_input(const Viewport& vp) {
     const bool ctrl = io.KeyCtrl;
     if (ctrl && ImGui::IsKeyPressed('Z')) io.KeyShift ? redo(state_) : undo(state_);
     if (ctrl && ImGui::IsKeyPressed('Y')) redo(state_);
+    if (ctrl && ImGui::IsKeyPressed('O')) state_.pending_browse = BrowseFor::Mesh;
     if (!ctrl && ImGui::IsKeyPressed('F')) frame_mesh(state_);
     if (!ctrl && ImGui::IsKeyPressed('0')) optimizer_view(state_);
     const float azim = static_cast<float>(state_.config.center_azim_deg);
@@ -447,6 +482,7 @@ void Viewer::frame(int fb_width, int fb_height) {
 
   ImGui::NewFrame();
   draw_panels();
+  draw_browser();
   const Viewport vp = viewport_rect(fb_width, fb_height);
   fb_height_ = fb_height;
   layout_viewports(vp);

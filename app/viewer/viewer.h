@@ -15,6 +15,7 @@
 #include "gl/gl_api.h"
 #include "gl/imgui_renderer.h"
 #include "gl/mesh_renderer.h"
+#include "panels/file_browser.h"
 #include "panels/panels.h"
 #include "pick.h"
 
@@ -75,6 +76,7 @@ class Viewer {
   float aspect(std::size_t i) const;
   /// What the last click picked (nullopt: nothing, or a click beside the mesh).
   const std::optional<PickResult>& picked() const { return picked_; }
+  const FileBrowser& file_browser() const { return browser_; }
   /// What a click does: picks at a window point (ImGui points) in the last frame's viewports.
   void pick_at(ImVec2 point);
 
@@ -82,6 +84,7 @@ class Viewer {
   void sync_gpu();
   void draw_panels();
   void draw_shortcuts();
+  void draw_browser();
   Viewport viewport_rect(int fb_width, int fb_height) const;
   void handle_input(const Viewport& viewport);
   void draw_overlay(const Viewport& viewport);
@@ -109,6 +112,8 @@ class Viewer {
   ViewsPanel views_panel_;
   ExportPanel export_panel_;
   LogPanel log_panel_;
+  FileBrowser browser_;
+  BrowseFor browsing_ = BrowseFor::Nothing;  // the field browser_ fills
 
   // What the GPU holds, to upload only when it changes.
   std::shared_ptr<const Snapshot> uploaded_;

@@ -6,6 +6,7 @@
 #include <ATen/ATen.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "../common/temp_dir.h"
@@ -240,6 +241,104 @@ TEST_F(ViewerTools, SplitViewDrawsInputAndOutputWithOneCamera) {
   press('S');
   EXPECT_EQ(viewer_->viewports().size(), 1u);
   EXPECT_FALSE(viewer_->picked()) << "a pick on the input goes with its side";
+}
+
+// A folder of meshes and other files, as a user's might be.
+void make_folder(const testing::TempDir& dir) {
+  std::filesystem::create_directories(dir / "sub");
+  std::filesystem::create_directories(dir / ".git");
+  std::filesystem::copy_file(kMeshDir + "suzanne.obj", dir / "monkey.obj");
+  for (const char* name : {"B.PLY", "c.off", "d.stl", "notes.txt", ".hidden.obj", "shot.png"}) dir.write(name, "x");
+}
+
+std::vector<BrowserEntry> entries(std::initializer_list<const char*> folders, std::initializer_list<const char*> files) {
+  std::vector<BrowserEntry> out;
+  for (const char* f : folders) out.push_back({f, true});
+  for (const char* f : files) out.push_back({f, false});
+  return out;
+}
+
+TEST(FileBrowserListing, FoldersThenMatchingFilesAndOneLineForABadFolderOrPath) {
+  testing::TempDir dir;
+  make_folder(dir);
+  std::string error;
+  EXPECT_EQ(list_folder(dir.path(), {".obj", ".ply", ".off", ".stl"}, &error),
+            entries({"sub"}, {"B.PLY", "c.off", "d.stl", "monkey.obj"}));
+  EXPECT_TRUE(error.empty()) << error;
+  EXPECT_EQ(list_folder(dir.path(), {".png"}, &error), entries({"sub"}, {"shot.png"}));
+  EXPECT_TRUE(list_folder(dir / "missing", {}, &error).empty());
+  EXPECT_NE(error.find("cannot list"), std::string::npos) << error;
+  FileBrowser browser;
+  browser.open(dir / "monkey.obj");
+  EXPECT_EQ(browser.folder(), dir.path()) << "a file's folder";
+  EXPECT_FALSE(browser.submit("nothing-here.obj"));
+  EXPECT_EQ(browser.error(), "no such file or folder: " + (dir / "nothing-here.obj").string());
+  EXPECT_EQ(browser.entries().size(), 5u) << "the listing stays";
+  browser.enter(dir / "missing");
+  EXPECT_EQ(browser.folder(), dir.path());
+  EXPECT_FALSE(browser.error().empty());
+}
+
+// Ctrl+O, the arrows and Enter through ImGui's io as the GLFW backend sends them.
+TEST_F(ViewerTools, TheFileBrowserListsMeshesAndOpensTheSelectedOneWithEnter) {
+  testing::TempDir folder;
+  make_folder(folder);
+  open(kMeshDir + "suzanne.obj");
+  ImGuiIO& io = ImGui::GetIO();
+  constexpr int kEnter = 257, kBackspace = 259, kDown = 264;  // GLFW key codes
+  io.KeyMap[ImGuiKey_Enter] = kEnter;
+  io.KeyMap[ImGuiKey_Backspace] = kBackspace;
+  io.KeyMap[ImGuiKey_DownArrow] = kDown;
+  io.KeyMap[ImGuiKey_UpArrow] = 265;
+  io.KeyMap[ImGuiKey_Escape] = 256;
+  io.KeyMap[ImGuiKey_A] = 'A';
+  state_.mesh_path_input = (folder / "sub").string();
+  io.KeyCtrl = true;
+  press('O');
+  io.KeyCtrl = false;
+  const FileBrowser& browser = viewer_->file_browser();
+  ASSERT_TRUE(browser.is_open());
+  EXPECT_EQ(browser.folder(), folder / "sub") << "starts at the typed path";
+  press(kBackspace);
+  EXPECT_EQ(browser.folder(), folder.path()) << "Backspace: up";
+  EXPECT_EQ(browser.entries(), entries({"sub"}, {"B.PLY", "c.off", "d.stl", "monkey.obj"}));
+
+  // A typed relative path: Ctrl+A, "sub", Enter enters it; Backspace goes back up.
+  const ImVec2 field = browser.path_field_center();
+  click({field.x, field.y});
+  io.KeyCtrl = true;
+  press('A');
+  io.KeyCtrl = false;
+  for (const char c : std::string("sub")) {
+    io.AddInputCharacter(static_cast<unsigned int>(c));
+    viewer_->frame(kWidth, kHeight);
+  }
+  press(kEnter);
+  EXPECT_EQ(browser.folder(), folder / "sub") << browser.error();
+  EXPECT_TRUE(browser.is_open());
+  press(kBackspace);
+  ASSERT_EQ(browser.folder(), folder.path());
+
+  // Down x5 ends on monkey.obj (the last entry); Enter opens it.
+  for (int i = 0; i < 5; ++i) press(kDown);
+  EXPECT_EQ(browser.selected(), 4);
+  press(kEnter);
+  viewer_->frame(kWidth, kHeight);
+  EXPECT_FALSE(browser.is_open());
+  ASSERT_TRUE(state_.document);
+  EXPECT_EQ(std::filesystem::path(state_.document->path), folder / "monkey.obj") << state_.banner_error;
+  EXPECT_EQ(state_.mesh_path_input, (folder / "monkey.obj").string());
+
+  // The Target field's browser: a click selects, Enter fills the field (no mesh opened).
+  state_.pending_browse = BrowseFor::Target;
+  viewer_->frame(kWidth, kHeight);
+  ASSERT_TRUE(browser.is_open());
+  const ImVec2 ply = browser.entry_center(1);
+  click({ply.x, ply.y});
+  EXPECT_EQ(browser.selected(), 1);
+  press(kEnter);
+  EXPECT_EQ(state_.prompt.target, (folder / "B.PLY").string());
+  EXPECT_EQ(std::filesystem::path(state_.document->path), folder / "monkey.obj");
 }
 
 }  // namespace

@@ -37,7 +37,11 @@ void PromptPanel::Draw(AppState& state) {
   const bool ctrl_enter =
       ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
   ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("...##image")) state.pending_browse = BrowseFor::Image;
   ImGui::InputTextWithHint("Target", "target mesh (no CLIP)", &p.target);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("...##target")) state.pending_browse = BrowseFor::Target;
   help_marker("Inverse-rendering guidance towards another mesh: works without CLIP weights.");
   const bool running = state.run.has_session();
   if (button(running ? "Apply to run" : "Apply", true) || ctrl_enter) apply_prompt(state);
@@ -69,10 +73,15 @@ void PromptPanel::Draw(AppState& state) {
 }
 
 void MeshPanel::Draw(AppState& state) {
+  const ImGuiStyle& style = ImGui::GetStyle();
+  const float buttons = ImGui::CalcTextSize("OpenBrowse...").x + 4 * style.FramePadding.x + 2 * style.ItemSpacing.x;
+  ImGui::SetNextItemWidth(std::max(ImGui::GetContentRegionAvail().x - buttons, 60.0f));
   const bool enter = ImGui::InputTextWithHint("##path", "mesh path (.obj .ply .off .stl)", &state.mesh_path_input,
                                              ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if (ImGui::Button("Open") || enter) open_mesh(state, state.mesh_path_input);
+  ImGui::SameLine();
+  if (ImGui::Button("Browse...")) state.pending_browse = BrowseFor::Mesh;
   ImGui::TextDisabled("or drop a mesh file onto the window");
   ImGui::Checkbox("Lenient read", &state.settings.lenient_read);
   help_marker(
