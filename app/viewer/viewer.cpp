@@ -438,6 +438,7 @@ void Viewer::draw_overlay(const Viewport& vp) {
     ImGui::TextUnformatted(kHeatQuantityNames[static_cast<int>(state_.display.quantity)]);
     draw_colormap_legend(state_.display.colormap, heat_min_, heat_max_, ImVec2(std::min(width - 16, 320.0f), 10));
   }
+  overlay_bottom_ = ImGui::GetWindowPos().y + ImGui::GetWindowHeight();
   ImGui::End();
 }
 
@@ -576,7 +577,7 @@ void Viewer::draw_pick_panel(const Viewport& vp) {
                                  ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_AlwaysAutoResize |
                                  ImGuiWindowFlags_NoFocusOnAppearing;
   ImGui::Begin("##pick", nullptr, flags);
-  ImGui::Text("Picked on the %s (Esc clears)", p.input ? "input" : "output");
+  ImGui::Text("Picked%s (Esc clears)", p.input ? " on the input" : viewports_.size() > 1 ? " on the output" : "");
   ImGui::Text("face %lld at iteration %lld: vertices %lld %lld %lld", static_cast<long long>(p.face),
               static_cast<long long>(p.iteration), static_cast<long long>(p.corners[0]),
               static_cast<long long>(p.corners[1]), static_cast<long long>(p.corners[2]));
@@ -633,12 +634,10 @@ void Viewer::draw_split_labels() {
   const auto snap = state_.current_snapshot();
   const std::string output = "output, iteration " + std::to_string(snap ? snap->iteration : 0);
   const char* labels[2] = {"input", output.c_str()};
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < 2; ++i) {  // under the status overlay, clear of the pick panel at the bottom
     const Viewport& v = viewports_[static_cast<std::size_t>(i)];
-    const ImVec2 size = ImGui::CalcTextSize(labels[i]);
-    const ImVec2 at((static_cast<float>(v.x + v.width) / scale_) - size.x - 10,
-                    static_cast<float>(fb_height_ - v.y) / scale_ - size.y - 8);
-    draw->AddText(at, IM_COL32(230, 230, 230, 220), labels[i]);
+    draw->AddText(ImVec2(static_cast<float>(v.x) / scale_ + 10, overlay_bottom_ + 6), IM_COL32(230, 230, 230, 220),
+                  labels[i]);
   }
 }
 

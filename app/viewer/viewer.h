@@ -124,6 +124,7 @@ class Viewer {
   std::vector<Viewport> viewports_;
   std::optional<PickResult> picked_;
   int fb_height_ = 1;
+  float overlay_bottom_ = 0.0f;  // where the status overlay ends (points): the split labels go below it
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
   // What the uploaded markers were built from.

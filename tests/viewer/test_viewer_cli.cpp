@@ -157,7 +157,8 @@ TEST(ViewerCli, RealWindowUnderXvfb) {
   ASSERT_EQ(image.height, 800);
   // The panels' window background fills the left column; the mesh (lit, grey
   // by default as Suzanne has no colors) is brighter than the background.
-  const auto panel = image.at(170, 780);
+  // The column's left margin: no widget moves onto it when a panel gains a row.
+  const auto panel = image.at(3, 780);
   EXPECT_LT(panel[0] + panel[1] + panel[2], 200) << "dark ImGui window background";
   const int lit = count_viewport(image, [](const std::array<int, 3>& p) { return p[0] + p[1] + p[2] > 250; });
   EXPECT_GT(lit, 5000) << "the mesh is drawn in the viewport";

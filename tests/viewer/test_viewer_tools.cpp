@@ -207,11 +207,11 @@ TEST_F(ViewerTools, SplitViewDrawsInputAndOutputWithOneCamera) {
   EXPECT_EQ(left.width, right.width);
   EXPECT_GT(right.x, left.x + left.width - 1);
   // Pixels that differ between the halves, and left-half pixels unlike its corner (the mesh), below the
-  // status overlay and above the labels.
+  // status overlay and the labels under it (the banner wraps in a narrow viewport).
   auto halves_differ = [&](const std::vector<std::uint8_t>& rgb) {
-    const std::uint8_t* corner = &rgb[(120 * static_cast<std::size_t>(kWidth) + left.x + 2) * 3];
+    const std::uint8_t* corner = &rgb[(200 * static_cast<std::size_t>(kWidth) + left.x + 2) * 3];
     int differ = 0, covered = 0;
-    for (int y = 120; y < kHeight - 60; ++y) {
+    for (int y = 200; y < kHeight - 60; ++y) {
       for (int x = 0; x < left.width; ++x) {
         const std::uint8_t* a = &rgb[(static_cast<std::size_t>(y) * kWidth + left.x + x) * 3];
         const std::uint8_t* b = &rgb[(static_cast<std::size_t>(y) * kWidth + right.x + x) * 3];

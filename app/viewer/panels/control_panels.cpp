@@ -36,9 +36,15 @@ void PromptPanel::Draw(AppState& state) {
   ImGui::InputTextMultiline("##prompt", &p.text, ImVec2(-1, ImGui::GetTextLineHeight() * 3.5f));
   const bool ctrl_enter =
       ImGui::IsItemFocused() && ImGui::GetIO().KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter));
+  // Room for the label, the browse button and the help marker beside each path.
+  const ImGuiStyle& style = ImGui::GetStyle();
+  const float beside = ImGui::CalcTextSize("Target...(?)").x + 2 * style.FramePadding.x + 3 * style.ItemSpacing.x;
+  const float path_width = std::max(ImGui::GetContentRegionAvail().x - beside, 60.0f);
+  ImGui::SetNextItemWidth(path_width);
   ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
   ImGui::SameLine();
   if (ImGui::SmallButton("...##image")) state.pending_browse = BrowseFor::Image;
+  ImGui::SetNextItemWidth(path_width);
   ImGui::InputTextWithHint("Target", "target mesh (no CLIP)", &p.target);
   ImGui::SameLine();
   if (ImGui::SmallButton("...##target")) state.pending_browse = BrowseFor::Target;

@@ -169,6 +169,7 @@ std::optional<std::string> FileBrowser::Draw() {
   ImGui::SetNextWindowPos(ImVec2(0.5f * io.DisplaySize.x, 0.5f * io.DisplaySize.y), ImGuiCond_Appearing,
                           ImVec2(0.5f, 0.5f));
   ImGui::SetNextWindowFocus();  // in front of the side columns while it is open
+  ImGui::SetNextWindowBgAlpha(1.0f);  // the style's translucent windows let the mesh show through the names
   std::optional<std::string> chosen;
   if (ImGui::Begin(options_.title.c_str(), &open_, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings)) {
     if (ImGui::Button("Up")) up();
