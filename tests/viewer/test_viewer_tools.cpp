@@ -251,7 +251,8 @@ void make_folder(const testing::TempDir& dir) {
   for (const char* name : {"B.PLY", "c.off", "d.stl", "notes.txt", ".hidden.obj", "shot.png"}) dir.write(name, "x");
 }
 
-std::vector<BrowserEntry> entries(std::initializer_list<const char*> folders, std::initializer_list<const char*> files) {
+std::vector<BrowserEntry> entries(std::initializer_list<const char*> folders,
+                                  std::initializer_list<const char*> files) {
   std::vector<BrowserEntry> out;
   for (const char* f : folders) out.push_back({f, true});
   for (const char* f : files) out.push_back({f, false});
