@@ -15,9 +15,11 @@ add_library(r3m_viewer STATIC
   document.cpp
   run_controller.cpp
   actions.cpp
+  pick.cpp
   panels/control_panels.cpp
   panels/view_panels.cpp
   panels/hyperparameters_panel.cpp
+  panels/file_browser.cpp
   viewer.cpp
   launch.cpp
   offscreen.cpp
