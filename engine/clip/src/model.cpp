@@ -155,14 +155,37 @@ at::Tensor attention(const at::Tensor& x, const Block& b, int64_t heads, const a
   return linear(out.transpose(1, 2).reshape({batch, length, width}), b.out_proj);
 }
 
+at::Tensor mlp(const at::Tensor& x, const Block& b) {
+  return linear(detail::quick_gelu(linear(layer_norm(x, b.ln_2_w, b.ln_2_b), b.c_fc)), b.c_proj);
+}
+
 // Residuals stay fp32: x + (bf16 branch) promotes inside the add kernel,
 // with no separate cast pass.
-at::Tensor run_tower(at::Tensor x, const Tower& tower, const at::Tensor& mask) {
-  for (const Block& b : tower.blocks) {
+at::Tensor run_blocks(at::Tensor x, const Tower& tower, std::size_t count, const at::Tensor& mask) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const Block& b = tower.blocks[i];
     x = x + attention(layer_norm(x, b.ln_1_w, b.ln_1_b), b, tower.heads, mask);
-    x = x + linear(detail::quick_gelu(linear(layer_norm(x, b.ln_2_w, b.ln_2_b), b.c_fc)), b.c_proj);
+    x = x + mlp(x, b);
   }
   return x;
+}
+
+// A block's output at the class token alone [B,W], from x [B,L,W]. The
+// image embedding reads nothing else of the last block, whose other rows
+// would cost their query, output projection and MLP: 10 of the 12 W^2
+// multiply-adds per row (the keys and values of every row are still needed).
+at::Tensor class_token_block(const at::Tensor& x, const Block& b, int64_t heads) {
+  const int64_t batch = x.size(0), length = x.size(1), width = x.size(2), head_dim = width / heads;
+  const at::Tensor h = layer_norm(x, b.ln_1_w, b.ln_1_b);
+  const Linear q_proj{b.in_proj.weight.narrow(0, 0, width), b.in_proj.bias.narrow(0, 0, width)};
+  const Linear kv_proj{b.in_proj.weight.narrow(0, width, 2 * width), b.in_proj.bias.narrow(0, width, 2 * width)};
+  const at::Tensor q = linear(h.narrow(1, 0, 1), q_proj).view({batch, 1, heads, head_dim}).transpose(1, 2);
+  const std::vector<at::Tensor> kv =
+      linear(h, kv_proj).view({batch, length, 2, heads, head_dim}).permute({2, 0, 3, 1, 4}).unbind(0);
+  const at::Tensor scores = at::matmul(q, kv[0].transpose(-2, -1));  // [B,heads,1,L]
+  const at::Tensor attended = at::matmul(at::softmax(scores, -1), kv[1]).transpose(1, 2).reshape({batch, 1, width});
+  const at::Tensor cls = x.narrow(1, 0, 1) + linear(attended, b.out_proj);
+  return (cls + mlp(cls, b)).squeeze(1);
 }
 
 }  // namespace
@@ -253,7 +276,7 @@ at::Tensor ClipModel::encode_text(const at::Tensor& tokens) const {
   if (tokens.numel() > 0 && (tokens.min().item<int64_t>() < 0 || tokens.max().item<int64_t>() >= m.h.vocab_size))
     throw InputError("text token ids must lie in [0," + std::to_string(m.h.vocab_size) + ")");
   at::Tensor x = at::embedding(m.text.token_embedding, tokens) + m.text.positional_embedding;
-  x = run_tower(x, m.text.tower, m.text.causal_mask);
+  x = run_blocks(x, m.text.tower, m.text.tower.blocks.size(), m.text.causal_mask);
   x = layer_norm(x, m.text.ln_final_w, m.text.ln_final_b);
   const at::Tensor eot = tokens.argmax(-1);
   const int64_t batch = x.size(0), length = x.size(1);
@@ -281,8 +304,10 @@ at::Tensor ClipModel::encode_image(const at::Tensor& images) const {
   const at::Tensor cls = m.vision.class_embedding.view({1, 1, width}).expand({batch, 1, width});
   x = at::cat({cls, x}, 1) + m.vision.positional_embedding;
   x = layer_norm(x, m.vision.ln_pre_w, m.vision.ln_pre_b);
-  x = run_tower(x, m.vision.tower, {});
-  x = layer_norm(x.select(1, 0), m.vision.ln_post_w, m.vision.ln_post_b);
+  const Tower& tower = m.vision.tower;
+  x = run_blocks(x, tower, tower.blocks.size() - 1, {});
+  x = class_token_block(x, tower.blocks.back(), tower.heads);
+  x = layer_norm(x, m.vision.ln_post_w, m.vision.ln_post_b);
   return at::matmul(x, m.vision.proj);
 }
 
