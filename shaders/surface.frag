@@ -2,14 +2,23 @@
 // Lit faces. The normal is the face's own, from screen-space derivatives of
 // the world position: flat shading shows the facets (what users watch while
 // remeshing) and needs no normal buffer that every remesh would invalidate.
+// MeshRenderer compiles one program per mode: MODE is 0 colors, 1 grey, 2
+// heatmap, 3 ghost, 4 wire only, and WIRE is defined with wire.geom. Constant
+// modes leave llvmpipe's fragment code only what the mode draws (no branches
+// run masked, no edge varying to interpolate without wires).
+#ifndef MODE
+#error MODE is defined by MeshRenderer
+#endif
+
 in Surface {
   vec3 world;
   vec3 color;
   float scalar;
+#ifdef WIRE
   noperspective vec3 edge;
+#endif
 } fs_in;
 
-uniform int u_mode;             // 0 colors, 1 grey, 2 heatmap, 3 ghost, 4 wire only
 uniform vec4 u_eye;             // camera center (w = 1) or, orthographic, direction to it (w = 0)
 uniform sampler2D u_colormap;   // 256 x 1 RGB
 uniform vec2 u_heat_range;      // (min, 1 / (max - min))
@@ -37,17 +46,21 @@ float lighting(vec3 n, vec3 to_eye, float strength) {
 
 // 1 within a quarter pixel of an edge, fading to 0 one pixel away.
 float wire_coverage() {
+#ifdef WIRE
   float d = min(fs_in.edge.x, min(fs_in.edge.y, fs_in.edge.z));
   return 1.0 - smoothstep(0.25, 1.0, d);
+#else
+  return 0.0;
+#endif
 }
 
 vec3 surface_color(vec3 n, vec3 to_eye) {
-  if (u_mode == 2) {
+  if (MODE == 2) {
     float t = clamp((fs_in.scalar - u_heat_range.x) * u_heat_range.y, 0.0, 1.0);
     vec3 c = texture(u_colormap, vec2((t * 255.0 + 0.5) / 256.0, 0.5)).rgb;
     return c * lighting(n, to_eye, 0.25);
   }
-  vec3 base = u_mode == 0 ? fs_in.color : kGrey;
+  vec3 base = MODE == 0 ? fs_in.color : kGrey;
   vec3 lit = base * lighting(n, to_eye, 0.75);
   vec3 h = normalize(to_eye + normalize(kKeyLight));
   float specular = 0.12 * pow(max(dot(n, h), 0.0), 32.0);
@@ -55,7 +68,7 @@ vec3 surface_color(vec3 n, vec3 to_eye) {
 }
 
 void main() {
-  if (u_mode == 4) {  // wires over an earlier depth pass, blended
+  if (MODE == 4) {  // wires over an earlier depth pass, blended
     float w = wire_coverage();
     if (w <= 0.0) discard;
     frag_color = vec4(u_wire_color, w);
@@ -63,7 +76,7 @@ void main() {
   }
   vec3 to_eye = normalize(u_eye.xyz - fs_in.world * u_eye.w);
   vec3 n = face_normal(to_eye);
-  if (u_mode == 3) {
+  if (MODE == 3) {
     frag_color = vec4(u_ghost_color.rgb * lighting(n, to_eye, 0.2), u_ghost_color.a);
     return;
   }

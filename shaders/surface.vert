@@ -12,13 +12,17 @@ out Surface {
   vec3 world;
   vec3 color;
   float scalar;
-  noperspective vec3 edge;  // pixel distances to the three edges
+#ifdef WIRE
+  noperspective vec3 edge;  // pixel distances to the three edges (wire.geom sets them)
+#endif
 } vs_out;
 
 void main() {
   vs_out.world = a_position;
   vs_out.color = a_color;
   vs_out.scalar = a_scalar;
+#ifdef WIRE
   vs_out.edge = vec3(1.0e4);
+#endif
   gl_Position = u_view_projection * vec4(a_position, 1.0);
 }

@@ -538,11 +538,11 @@ void Viewer::layout_viewports(const Viewport& vp) {
 
 void Viewer::draw_meshes() {
   const std::size_t out = viewports_.size() - 1;
-  mesh_renderer_.draw(state_.camera.view_projection(aspect(out)), viewports_[out], draw_options());
+  mesh_renderer_.draw_cached(state_.camera.view_projection(aspect(out)), viewports_[out], draw_options());
   if (viewports_.size() < 2 || !input_renderer_) return;
   DrawOptions input = draw_options();
   input.markers = input.ghost = false;  // no passes on the input, and it is the ghost
-  input_renderer_->draw(state_.camera.view_projection(aspect(0)), viewports_[0], input);
+  input_renderer_->draw_cached(state_.camera.view_projection(aspect(0)), viewports_[0], input);
 }
 
 void Viewer::pick_at(ImVec2 point) {

@@ -70,11 +70,25 @@ void BM_HeatValuesAndRange(benchmark::State& bench) {
     benchmark::DoNotOptimize(robust_range(heat_values(*f.state.document->preview, HeatQuantity::Ratio)));
 }
 
-// A pass that split at every vertex (one marker each), on the horse (43.7k
-// faces) and the horse subdivided 1:4 (175k faces); arg 1: markers thinned
-// to the default cap (4000) or all drawn. Issue 16 asks >= 30 fps here.
+// A pass that split at every vertex (one marker each). Arg 0, the mesh: the
+// horse (43.7k faces), suzanne subdivided 1:4 three times (62k), the horse
+// subdivided 1:4 (175k), suzanne four times (248k); arg 1: markers thinned to
+// the default cap (4000) or all drawn; arg 2: the camera turns every frame
+// (an orbiting drag: nothing drawn before can be reused) or stays. Issue 16
+// asks >= 30 fps at 50k and 200k faces with markers on.
+std::string bench_mesh(int which) {
+  const std::string meshes = std::string(R3M_SHARED_DATA) + "/meshes/";
+  if (which == 0) return meshes + "horse.obj";
+  Mesh mesh = load_mesh(meshes + (which == 2 ? "horse.obj" : "suzanne.obj")).mesh;
+  const int times = which == 1 ? 3 : which == 2 ? 1 : 4;
+  for (int i = 0; i < times; ++i) mesh = subdivide_midpoint(mesh);
+  const auto path = std::filesystem::temp_directory_path() / ("r3m-bench-mesh-" + std::to_string(which) + ".ply");
+  save_mesh(mesh, path.string());
+  return path.string();
+}
+
 void BM_FrameEveryVertexMarked(benchmark::State& bench) {
-  const bool subdivided = bench.range(0) != 0, thinned = bench.range(1) != 0;
+  const bool thinned = bench.range(1) != 0, orbit = bench.range(2) != 0;
   OffscreenContext context{kWidth, kHeight};
   AppState state{AppOptions{"/nonexistent", false}};
   ImGui::CreateContext();
@@ -82,23 +96,19 @@ void BM_FrameEveryVertexMarked(benchmark::State& bench) {
   io.IniFilename = nullptr;
   io.DisplaySize = ImVec2(kWidth, kHeight);
   io.DeltaTime = 1.0f / 60.0f;
-  std::string path = std::string(R3M_SHARED_DATA) + "/meshes/horse.obj";
-  if (subdivided) {
-    const std::string fine = (std::filesystem::temp_directory_path() / "r3m-bench-horse-1to4.ply").string();
-    save_mesh(subdivide_midpoint(load_mesh(path).mesh), fine);
-    path = fine;
-  }
-  if (!open_mesh(state, path)) throw Error(state.banner_error);
+  if (!open_mesh(state, bench_mesh(static_cast<int>(bench.range(0))))) throw Error(state.banner_error);
   RemeshReport everywhere;
-  const at::Tensor v = state.document->preview->vertices;
+  const at::Tensor v = state.document->preview->vertices.contiguous();
+  const float* p = v.data_ptr<float>();
   for (int64_t i = 0; i < v.size(0); ++i)
-    everywhere.splits.push_back({static_cast<VertexId>(i), {0, 0}, Vec3(v[i][0].item<float>(), v[i][1].item<float>(), v[i][2].item<float>())});
+    everywhere.splits.push_back({static_cast<VertexId>(i), {0, 0}, Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2])});
   state.markers.add(1, everywhere, 3);
   if (!thinned) state.display.max_markers = 1 << 30;
   {
     Viewer viewer(context.gl(), state);
     viewer.frame(kWidth, kHeight);
     for (auto _ : bench) {
+      if (orbit) state.camera.orbit(4.0f, 0.0f);
       viewer.frame(kWidth, kHeight);
       context.gl().Finish();
     }
@@ -108,8 +118,10 @@ void BM_FrameEveryVertexMarked(benchmark::State& bench) {
   }
   ImGui::DestroyContext();
 }
-BENCHMARK(BM_FrameEveryVertexMarked)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"subdivided", "thinned"})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FrameEveryVertexMarked)
+    ->Args({0, 0, 0})->Args({0, 1, 0})->Args({2, 0, 0})->Args({2, 1, 0})
+    ->Args({1, 1, 0})->Args({3, 1, 0})->Args({1, 1, 1})->Args({3, 1, 1})
+    ->ArgNames({"mesh", "thinned", "orbit"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A click's pick (issue 16 item 12: a CPU ray cast, no GL readback) through
 // the center of the view, on suzanne subdivided 1:4 four times (248k faces).

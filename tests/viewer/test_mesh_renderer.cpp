@@ -496,6 +496,54 @@ TEST_F(MeshRendererTest, ReadRgbIsTopDown) {
   EXPECT_EQ(gl.GetError(), static_cast<GLenum>(GL_NO_ERROR));
 }
 
+// 10. draw_cached gives draw()'s pixels, in an offset viewport: the first
+// call draws directly (exactly equal), a repeat draws into the layer, further
+// repeats only copy it; a new matrix, option or upload draws again. Mesa
+// rasterizes a framebuffer object upside down from the window's, so a few
+// edge pixels round differently: measured 8 channel values off by 1 of 98k,
+// allowed <= 0.1 % of them off by <= 1.
+bool nearly_equal(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  if (a.size() != b.size()) return false;
+  std::size_t off = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const int d = std::abs(a[i] - b[i]);
+    if (d > 1) return false;
+    off += d;
+  }
+  return off <= a.size() / 1000;
+}
+
+TEST_F(MeshRendererTest, CachedDrawsEqualDirectOnesAndRedrawOnChange) {
+  renderer.upload_mesh(shared_mesh("suzanne.obj").geometry);
+  const Viewport half{0, kSize / 2, kSize, kSize / 2};
+  auto frame = [&](const Camera& cam, const DrawOptions& o, bool cached) {
+    gl.ClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    cached ? renderer.draw_cached(cam.view_projection(), half, o) : renderer.draw(cam.view_projection(), half, o);
+    EXPECT_EQ(gl.GetError(), static_cast<GLenum>(GL_NO_ERROR));
+    return context.read_rgb();
+  };
+  DrawOptions o = on(kMagenta);
+  o.wireframe = true;
+  const auto direct = frame(front_camera(), o, false);
+  EXPECT_EQ(frame(front_camera(), o, true), direct);
+  EXPECT_EQ(renderer.cached_draws(), 1);
+  for (std::int64_t draws : {2, 2, 2}) {
+    EXPECT_TRUE(nearly_equal(frame(front_camera(), o, true), direct));
+    EXPECT_EQ(renderer.cached_draws(), draws);
+  }
+  const auto turned = frame(oblique_camera(), o, false);
+  EXPECT_NE(turned, direct);
+  EXPECT_EQ(frame(oblique_camera(), o, true), turned);  // new: drawn directly
+  EXPECT_EQ(renderer.cached_draws(), 3);
+  o.wireframe = false;
+  frame(oblique_camera(), o, true);
+  EXPECT_EQ(renderer.cached_draws(), 4);
+  renderer.upload_markers({{glm::vec3(0.0f), glm::vec4(1.0f)}});
+  frame(oblique_camera(), o, true);
+  EXPECT_EQ(renderer.cached_draws(), 5);
+}
+
 // Writes 512 x 512 renders to <build>/tests/viewer/renders/ for a person to look
 // at (checked here only for GL errors): lit colors, grey + wireframe, two
 // heatmaps, markers, the ghost.

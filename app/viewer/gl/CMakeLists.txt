@@ -21,6 +21,7 @@ add_library(r3m_viewer_gl STATIC
   colormap.cpp
   shader_sources.cpp
   mesh_renderer.cpp
+  layer_cache.cpp
   imgui_renderer.cpp
   "${R3M_EMBEDDED_SHADERS}")
 r3m_target_defaults(r3m_viewer_gl)

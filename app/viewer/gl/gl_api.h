@@ -91,7 +91,17 @@ struct GlApi {
   X(PFNGLUNIFORM2FPROC, Uniform2f)                               \
   X(PFNGLUNIFORM3FPROC, Uniform3f)                               \
   X(PFNGLUNIFORM4FPROC, Uniform4f)                               \
-  X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)
+  X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)                 \
+  X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                   \
+  X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)             \
+  X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                   \
+  X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)   \
+  X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)     \
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                   \
+  X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                 \
+  X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)           \
+  X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                 \
+  X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)
 #define R3M_GL_DECLARE(type, name) type name = nullptr;
   R3M_GL_FUNCTIONS(R3M_GL_DECLARE)
 #undef R3M_GL_DECLARE

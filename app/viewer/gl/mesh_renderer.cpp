@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <iterator>
 #include <string>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -22,7 +23,7 @@ namespace {
 constexpr GLuint kPosition = 0, kColor = 1, kScalar = 2;
 constexpr float kNoColorGrey = 0.72f;
 
-// Surface shader modes (u_mode in surface.frag).
+// Surface shader modes (MODE in surface.frag).
 constexpr int kModeColors = 0, kModeGrey = 1, kModeHeatmap = 2, kModeGhost = 3, kModeWireOnly = 4;
 
 void check_geometry(const MeshGeometry& mesh, const char* what) {
@@ -71,8 +72,7 @@ int uniform(const GlApi& gl, unsigned program, const char* name) { return gl.Get
 }  // namespace
 
 MeshRenderer::MeshRenderer(const GlApi& gl) : gl_(gl) {
-  surface_program_ = build_program(gl_, "surface.vert", "surface.frag");
-  wire_program_ = build_program(gl_, "surface.vert", "surface.frag", "wire.geom");
+  surface_program(kModeColors, false);  // a shader that does not build fails here, not in a frame
   marker_program_ = build_program(gl_, "marker.vert", "marker.frag");
 
   gl_.GenVertexArrays(1, &mesh_vao_);
@@ -118,12 +118,14 @@ MeshRenderer::~MeshRenderer() {
   const unsigned arrays[] = {mesh_vao_, ghost_vao_, marker_vao_};
   gl_.DeleteVertexArrays(static_cast<GLsizei>(std::size(arrays)), arrays);
   gl_.DeleteTextures(1, &colormap_texture_);
-  gl_.DeleteProgram(surface_program_);
-  gl_.DeleteProgram(wire_program_);
+  for (const auto& programs : surface_programs_)
+    for (unsigned program : programs)
+      if (program != 0) gl_.DeleteProgram(program);
   gl_.DeleteProgram(marker_program_);
 }
 
 void MeshRenderer::upload_mesh(const MeshGeometry& mesh) {
+  ++uploads_;
   check_geometry(mesh, "mesh");
   buffer_data(gl_, GL_ARRAY_BUFFER, position_vbo_, mesh.positions);
   has_colors_ = !mesh.colors.empty() && !mesh.positions.empty();
@@ -139,6 +141,7 @@ void MeshRenderer::upload_mesh(const MeshGeometry& mesh) {
 }
 
 void MeshRenderer::upload_scalar(const std::vector<float>& values) {
+  ++uploads_;
   buffer_data(gl_, GL_ARRAY_BUFFER, scalar_vbo_, values);
   gl_.BindBuffer(GL_ARRAY_BUFFER, 0);
   scalar_count_ = values.size();
@@ -146,6 +149,7 @@ void MeshRenderer::upload_scalar(const std::vector<float>& values) {
 }
 
 void MeshRenderer::upload_ghost(const MeshGeometry& mesh) {
+  ++uploads_;
   check_geometry(mesh, "ghost");
   buffer_data(gl_, GL_ARRAY_BUFFER, ghost_vbo_, mesh.positions);
   gl_.BindBuffer(GL_ARRAY_BUFFER, 0);
@@ -156,6 +160,7 @@ void MeshRenderer::upload_ghost(const MeshGeometry& mesh) {
 }
 
 void MeshRenderer::upload_markers(const std::vector<Marker>& markers) {
+  ++uploads_;
   static_assert(sizeof(Marker) == 7 * sizeof(float), "markers are uploaded as packed vec3 + vec4");
   buffer_data(gl_, GL_ARRAY_BUFFER, marker_vbo_, markers);
   gl_.BindBuffer(GL_ARRAY_BUFFER, 0);
@@ -185,13 +190,50 @@ void MeshRenderer::draw(const glm::mat4& view_projection, const Viewport& viewpo
   restore_state();
 }
 
+unsigned MeshRenderer::surface_program(int mode, bool wire) {
+  unsigned& program = surface_programs_[mode][wire ? 1 : 0];
+  if (program == 0) {
+    std::string defines = "#define MODE " + std::to_string(mode) + "\n";
+    if (wire) defines += "#define WIRE\n";
+    program = build_program(gl_, {"surface.vert", "surface.frag", wire ? "wire.geom" : "", defines});
+  }
+  return program;
+}
+
+namespace {
+
+// Everything a draw's pixels depend on besides the buffers (see draw()).
+std::vector<float> layer_key(std::uint64_t uploads, const glm::mat4& m, const Viewport& v, const DrawOptions& o) {
+  std::vector<float> key{static_cast<float>(uploads & 0xffffffu), static_cast<float>(uploads >> 24),
+                         static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.width),
+                         static_cast<float>(v.height)};
+  key.insert(key.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
+  const float flags[] = {static_cast<float>(o.surface), o.show_mesh ? 1.0f : 0.0f, o.wireframe ? 1.0f : 0.0f,
+                         o.ghost ? 1.0f : 0.0f,          o.markers ? 1.0f : 0.0f,   static_cast<float>(o.colormap),
+                         o.heat_min,                     o.heat_max,                o.marker_size};
+  key.insert(key.end(), std::begin(flags), std::end(flags));
+  for (const float* c : {glm::value_ptr(o.wire_color), glm::value_ptr(o.background)}) key.insert(key.end(), c, c + 3);
+  key.insert(key.end(), glm::value_ptr(o.ghost_color), glm::value_ptr(o.ghost_color) + 4);
+  return key;
+}
+
+}  // namespace
+
+void MeshRenderer::draw_cached(const glm::mat4& view_projection, const Viewport& viewport,
+                               const DrawOptions& options) {
+  if (!options.clear) return draw(view_projection, viewport, options);  // the layer would hide what lies under it
+  const bool drew = layer_.show(viewport.x, viewport.y, viewport.width, viewport.height,
+                                layer_key(uploads_, view_projection, viewport, options),
+                                [&] { draw(view_projection, viewport, options); });
+  cached_draws_ += drew ? 1 : 0;
+}
+
 void MeshRenderer::set_surface_uniforms(unsigned program, const glm::mat4& view_projection, const Viewport& viewport,
-                                        int mode, const DrawOptions& options) {
+                                        const DrawOptions& options) {
   gl_.UseProgram(program);
   gl_.UniformMatrix4fv(uniform(gl_, program, "u_view_projection"), 1, GL_FALSE, glm::value_ptr(view_projection));
   const glm::vec4 eye = eye_from_view_projection(view_projection);
   gl_.Uniform4f(uniform(gl_, program, "u_eye"), eye.x, eye.y, eye.z, eye.w);
-  gl_.Uniform1i(uniform(gl_, program, "u_mode"), mode);
   gl_.Uniform1i(uniform(gl_, program, "u_colormap"), 0);
   const float span = options.heat_max - options.heat_min;
   gl_.Uniform2f(uniform(gl_, program, "u_heat_range"), options.heat_min,
@@ -238,8 +280,7 @@ void MeshRenderer::draw_faces(const glm::mat4& view_projection, const Viewport& 
   const GLsizei count = static_cast<GLsizei>(index_count_);
   if (options.show_mesh) {
     // The wireframe is part of the face pass (wire.geom): one pass, no lines.
-    set_surface_uniforms(options.wireframe ? wire_program_ : surface_program_, view_projection, viewport, mode,
-                         options);
+    set_surface_uniforms(surface_program(mode, options.wireframe), view_projection, viewport, options);
     if (heatmap) use_colormap(options.colormap);
     bind_mesh_attributes(heatmap);
     gl_.DrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
@@ -247,7 +288,7 @@ void MeshRenderer::draw_faces(const glm::mat4& view_projection, const Viewport& 
   }
   // Wires alone: a depth-only pass (pushed back) hides the edges of faces
   // behind, then the wires blend over what is already there.
-  set_surface_uniforms(surface_program_, view_projection, viewport, mode, options);
+  set_surface_uniforms(surface_program(mode, false), view_projection, viewport, options);
   bind_mesh_attributes(false);
   gl_.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
   gl_.Enable(GL_POLYGON_OFFSET_FILL);
@@ -255,7 +296,7 @@ void MeshRenderer::draw_faces(const glm::mat4& view_projection, const Viewport& 
   gl_.DrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
   gl_.Disable(GL_POLYGON_OFFSET_FILL);
   gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  set_surface_uniforms(wire_program_, view_projection, viewport, kModeWireOnly, options);
+  set_surface_uniforms(surface_program(kModeWireOnly, true), view_projection, viewport, options);
   gl_.Enable(GL_BLEND);
   gl_.BlendEquation(GL_FUNC_ADD);
   gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -268,7 +309,7 @@ void MeshRenderer::draw_faces(const glm::mat4& view_projection, const Viewport& 
 }
 
 void MeshRenderer::draw_ghost(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options) {
-  set_surface_uniforms(surface_program_, view_projection, viewport, kModeGhost, options);
+  set_surface_uniforms(surface_program(kModeGhost, false), view_projection, viewport, options);
   gl_.BindVertexArray(ghost_vao_);
   gl_.DisableVertexAttribArray(kColor);
   gl_.DisableVertexAttribArray(kScalar);

@@ -10,6 +10,7 @@
 
 #include "gl/colormap.h"
 #include "gl/gl_api.h"
+#include "gl/layer_cache.h"
 
 namespace r3m::viewer {
 
@@ -74,12 +75,21 @@ class MeshRenderer {
   /// state as the ImGui renderer expects (depth test off, no program bound).
   void draw(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options);
 
+  /// As draw() (options.clear set); once a frame repeats the last one's
+  /// uploads, matrix, viewport size and options, through an offscreen copy
+  /// that is reused while they stay: the same pixels, a panel's frame costs a blit.
+  void draw_cached(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options);
+  /// How many draw_cached() calls drew the mesh (the others blitted).
+  std::int64_t cached_draws() const { return cached_draws_; }
+
   std::size_t vertex_count() const { return vertex_count_; }
   std::size_t face_count() const { return index_count_ / 3; }
 
  private:
   struct Program;
-  void set_surface_uniforms(unsigned program, const glm::mat4& view_projection, const Viewport& viewport, int mode,
+  /// The surface program of a mode (surface.frag's MODE), with or without wire.geom; built on first use.
+  unsigned surface_program(int mode, bool wire);
+  void set_surface_uniforms(unsigned program, const glm::mat4& view_projection, const Viewport& viewport,
                             const DrawOptions& options);
   void bind_mesh_attributes(bool heatmap);
   void use_colormap(Colormap map);
@@ -94,11 +104,16 @@ class MeshRenderer {
   unsigned ghost_vao_ = 0, ghost_vbo_ = 0, ghost_ebo_ = 0;
   unsigned marker_vao_ = 0, marker_vbo_ = 0;
   unsigned colormap_texture_ = 0;
-  unsigned surface_program_ = 0, wire_program_ = 0, marker_program_ = 0;
+  static constexpr int kModes = 5;
+  unsigned surface_programs_[kModes][2] = {};  // [mode][wire]; 0 = not built yet
+  unsigned marker_program_ = 0;
   std::size_t vertex_count_ = 0, index_count_ = 0, ghost_index_count_ = 0, marker_count_ = 0;
   std::size_t scalar_count_ = 0;  // values in scalar_vbo_; used while it equals vertex_count_
   bool has_colors_ = false, has_scalar_ = false;
   Colormap loaded_colormap_ = Colormap::Viridis;
+  std::uint64_t uploads_ = 0;  // counts upload_*(): what the buffers hold changed
+  LayerCache layer_{gl_};
+  std::int64_t cached_draws_ = 0;
 };
 
 }  // namespace r3m::viewer

@@ -46,8 +46,17 @@ std::string one_line(std::string text) {
   return text;
 }
 
-unsigned compile_shader(const GlApi& gl, GLenum stage, std::string_view name) {
-  const std::string_view text = shader_source(name);
+// The source with `defines` after its #version line (which must stay first);
+// #line keeps the driver's line numbers those of the file.
+std::string with_defines(std::string_view text, const std::string& defines) {
+  if (defines.empty()) return std::string(text);
+  const std::size_t eol = text.find('\n');
+  if (eol == std::string_view::npos) return std::string(text) + "\n" + defines;
+  return std::string(text.substr(0, eol + 1)) + defines + "#line 2\n" + std::string(text.substr(eol + 1));
+}
+
+unsigned compile_shader(const GlApi& gl, GLenum stage, std::string_view name, const std::string& defines) {
+  const std::string text = with_defines(shader_source(name), defines);
   const unsigned shader = gl.CreateShader(stage);
   if (shader == 0) throw GlError("glCreateShader failed for shader " + std::string(name));
   const GLchar* source = text.data();
@@ -67,14 +76,19 @@ unsigned compile_shader(const GlApi& gl, GLenum stage, std::string_view name) {
 }  // namespace
 
 unsigned build_program(const GlApi& gl, std::string_view vertex, std::string_view fragment, std::string_view geometry) {
+  return build_program(gl, ProgramSources{vertex, fragment, geometry});
+}
+
+unsigned build_program(const GlApi& gl, const ProgramSources& sources) {
+  const auto& [vertex, fragment, geometry, defines] = sources;
   std::vector<unsigned> shaders;
   auto release = [&] {
     for (unsigned shader : shaders) gl.DeleteShader(shader);
   };
   try {
-    shaders.push_back(compile_shader(gl, GL_VERTEX_SHADER, vertex));
-    if (!geometry.empty()) shaders.push_back(compile_shader(gl, GL_GEOMETRY_SHADER, geometry));
-    shaders.push_back(compile_shader(gl, GL_FRAGMENT_SHADER, fragment));
+    shaders.push_back(compile_shader(gl, GL_VERTEX_SHADER, vertex, defines));
+    if (!geometry.empty()) shaders.push_back(compile_shader(gl, GL_GEOMETRY_SHADER, geometry, defines));
+    shaders.push_back(compile_shader(gl, GL_FRAGMENT_SHADER, fragment, defines));
   } catch (...) {
     release();
     throw;
