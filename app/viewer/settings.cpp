@@ -1,6 +1,7 @@
 #include "settings.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -38,7 +39,12 @@ json to_json(const AppSettings& s) {
           {"window", {{"x", s.window_x}, {"y", s.window_y}, {"width", s.window_width}, {"height", s.window_height}}},
           {"output_root", s.output_root},
           {"autosave_minutes", s.autosave_minutes},
-          {"lenient_read", s.lenient_read}};
+          {"lenient_read", s.lenient_read},
+          {"panels",
+           {{"left_width", s.left_panel_width},
+            {"right_width", s.right_panel_width},
+            {"left_collapsed", s.left_panel_collapsed},
+            {"right_collapsed", s.right_panel_collapsed}}}};
 }
 
 template <typename T>
@@ -57,6 +63,13 @@ AppSettings from_json(const json& j) {
   read(j, "output_root", s.output_root);
   read(j, "autosave_minutes", s.autosave_minutes);
   read(j, "lenient_read", s.lenient_read);
+  if (j.contains("panels")) {
+    const json& p = j.at("panels");
+    read(p, "left_width", s.left_panel_width);
+    read(p, "right_width", s.right_panel_width);
+    read(p, "left_collapsed", s.left_panel_collapsed);
+    read(p, "right_collapsed", s.right_panel_collapsed);
+  }
   if (j.contains("window")) {
     const json& w = j.at("window");
     read(w, "x", s.window_x);
@@ -67,6 +80,8 @@ AppSettings from_json(const json& j) {
   s.window_width = std::clamp(s.window_width, 320, 16384);
   s.window_height = std::clamp(s.window_height, 240, 16384);
   s.autosave_minutes = std::clamp(s.autosave_minutes, 0, 24 * 60);
+  for (float* w : {&s.left_panel_width, &s.right_panel_width})
+    *w = std::isfinite(*w) ? std::clamp(*w, 0.0f, 4096.0f) : 0.0f;  // 0: the default for the window
   if (s.recent_meshes.size() > AppSettings::kMaxRecent) s.recent_meshes.resize(AppSettings::kMaxRecent);
   return s;
 }

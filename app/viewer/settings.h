@@ -18,6 +18,9 @@ struct AppSettings {
   std::string output_root = "runs";  ///< run folders go below it
   int autosave_minutes = 10;         ///< a live run's folder is rewritten this often (0 = never)
   bool lenient_read = false;         ///< accept recoverable file defects, listing each (docs/mesh.md)
+  /// The side columns (ImGui points; 0 = sized from the window) and whether each is collapsed to its rail.
+  float left_panel_width = 0.0f, right_panel_width = 0.0f;
+  bool left_panel_collapsed = false, right_panel_collapsed = false;
 
   static constexpr std::size_t kMaxRecent = 8;
   /// Moves `path` to the front of recent_meshes.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 
 #include "actions.h"
@@ -17,7 +18,7 @@ namespace r3m::viewer {
 namespace {
 
 // The GLFW backend indexes io.KeysDown by GLFW key codes (letters are ASCII).
-constexpr int kKeyEscape = 256, kKeyTab = 258, kKeyF1 = 290;
+constexpr int kKeyEscape = 256, kKeyTab = 258, kKeyF1 = 290, kKeyLeftBracket = '[', kKeyRightBracket = ']';
 constexpr float kClickSlop = 3.0f;  // points a press may move and still be a click (a pick), not a drag
 constexpr int kSplitGap = 2;        // framebuffer pixels between the split view's halves
 
@@ -36,6 +37,7 @@ constexpr const char* kShortcuts[][2] = {
     {"Ctrl+Enter in the prompt", "apply the prompt"},
     {"Ctrl+click a slider", "type a value (applied on Enter)"},
     {"Tab", "hide or show the side panels"},
+    {"[ / ]", "collapse or expand the left / right panel (drag an inner edge to resize)"},
     {"F1", "this list"},
 };
 
@@ -301,39 +303,114 @@ void Viewer::draw_browser() {
   }
 }
 
+namespace {
+
+constexpr float kRailWidth = 24.0f;  // a collapsed column's strip, its expand button (points)
+constexpr float kMinColumn = 220.0f, kSplitterWidth = 6.0f;
+
+// A fixed window: the layout places it, the user's click does not raise it
+// over the splitters.
+constexpr ImGuiWindowFlags kColumnFlags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                          ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                                          ImGuiWindowFlags_NoBringToFrontOnFocus;
+
+}  // namespace
+
+// The width a column is drawn at: the user's (dragged) one, else 30 % of the
+// window up to its preferred width (1280 points: 340 + 370, a 570-point
+// viewport; 1024: 307 + 307, a 410-point one), never under kMinColumn or over 45 %.
+float column_width(float stored, float preferred, float display_width) {
+  const float widest = std::max(kMinColumn, 0.45f * display_width);
+  const float width = stored > 0 ? stored : std::clamp(0.3f * display_width, kMinColumn, preferred);
+  return std::clamp(width, kMinColumn, widest);
+}
+
+float Viewer::draw_rail(const Column& c) {
+  const ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(c.right ? io.DisplaySize.x - kRailWidth : 0, 0));
+  ImGui::SetNextWindowSize(ImVec2(kRailWidth, io.DisplaySize.y));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(2, 6));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowMinSize, ImVec2(1, 1));
+  ImGui::Begin(c.right ? "##rail-right" : "##rail-left", nullptr, kColumnFlags | ImGuiWindowFlags_NoDecoration);
+  ImGui::PopStyleVar(2);
+  if (ImGui::Button(c.right ? "<" : ">", ImVec2(-1, 0))) *c.collapsed = false;
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Show the %s panel (%s)", c.title, c.right ? "]" : "[");
+  ImGui::End();
+  return kRailWidth;
+}
+
+// Dragging the column's inner edge sets its width (kept in settings.json).
+void Viewer::draw_splitter(const Column& c, float width) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float edge = c.right ? io.DisplaySize.x - width : width;
+  ImGui::SetNextWindowPos(ImVec2(edge - 0.5f * kSplitterWidth, 0));
+  ImGui::SetNextWindowSize(ImVec2(kSplitterWidth, io.DisplaySize.y));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowMinSize, ImVec2(1, 1));
+  ImGui::Begin(c.right ? "##splitter-right" : "##splitter-left", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoBackground);
+  ImGui::PopStyleVar(2);
+  ImGui::InvisibleButton("##edge", ImVec2(kSplitterWidth, io.DisplaySize.y));
+  if (ImGui::IsItemActive() && io.MouseDelta.x != 0.0f) {
+    *c.width = column_width(width + (c.right ? -io.MouseDelta.x : io.MouseDelta.x), c.preferred, io.DisplaySize.x);
+  }
+  if (ImGui::IsItemHovered() || ImGui::IsItemActive()) {
+    ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeEW);
+    const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+    ImGui::GetWindowDrawList()->AddRectFilled(ImVec2(lo.x + 2, lo.y), ImVec2(hi.x - 2, hi.y),
+                                              ImGui::GetColorU32(ImGuiCol_SeparatorActive));
+  }
+  ImGui::End();
+}
+
+// A full-height column at a side of the window, or its rail when collapsed;
+// returns the width it takes from the viewport (points).
+float Viewer::draw_column(const Column& c, const std::function<void()>& contents) {
+  if (*c.collapsed) return draw_rail(c);
+  const ImGuiIO& io = ImGui::GetIO();
+  const float width = column_width(*c.width, c.preferred, io.DisplaySize.x);
+  ImGui::SetNextWindowPos(ImVec2(c.right ? io.DisplaySize.x - width : 0, 0));
+  ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y));
+  if (ImGui::Begin(c.title, nullptr, kColumnFlags)) {
+    if (ImGui::SmallButton(c.right ? "Hide >" : "< Hide")) *c.collapsed = true;
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Collapse this panel to a strip (%s); Tab hides both", c.right ? "]" : "[");
+    contents();
+  }
+  ImGui::End();
+  draw_splitter(c, width);
+  return width;
+}
+
 void Viewer::draw_panels() {
   draw_shortcuts();
+  left_shown_ = right_shown_ = 0.0f;
   if (!panels_shown_) return;
-  const ImGuiIO& io = ImGui::GetIO();
-  const float height = io.DisplaySize.y;
-  // Full-height columns at the window's sides; the user drags their inner
-  // edge to resize them (imgui.ini keeps the widths).
-  auto column = [&](const char* title, bool right, float& width) {
-    ImGui::SetNextWindowSize(ImVec2(width, height), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSizeConstraints(ImVec2(200, height), ImVec2(std::max(200.0f, 0.45f * io.DisplaySize.x), height));
-    ImGui::SetNextWindowPos(ImVec2(right ? io.DisplaySize.x - width : 0, 0), ImGuiCond_Always);
-    const bool open = ImGui::Begin(title, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
-    width = ImGui::GetWindowWidth();
-    return open;
+  const auto section = [this](const char* name, bool open) {
+    const bool shown = ImGui::CollapsingHeader(name, open ? ImGuiTreeNodeFlags_DefaultOpen : 0);
+    sections_[name] = ImGui::GetItemRectMin();
+    return shown;
   };
-  const auto section = [](const char* name, bool open) {
-    return ImGui::CollapsingHeader(name, open ? ImGuiTreeNodeFlags_DefaultOpen : 0);
-  };
-  if (column("TextR3Mesh", false, left_width_)) {
+  AppSettings& s = state_.settings;
+  left_shown_ = draw_column({"TextR3Mesh", false, &s.left_panel_width, &s.left_panel_collapsed, 340.0f}, [&] {
     if (section("Prompt", true)) prompt_panel_.Draw(state_);
     if (section("Mesh", true)) mesh_panel_.Draw(state_);
     if (section("Run", true)) run_panel_.Draw(state_);
     if (section("Display", true)) display_panel_.Draw(state_);
-  }
-  ImGui::End();
-  if (column("Inspect", true, right_width_)) {
+  });
+  // Views last: its thumbnails arrive with the first full-set render and push nothing down.
+  right_shown_ = draw_column({"Inspect", true, &s.right_panel_width, &s.right_panel_collapsed, 370.0f}, [&] {
     if (section("Plots", true)) plots_panel_.Draw(state_);
-    if (section("Views", true)) views_panel_.Draw(state_);
     if (section("Hyperparameters", false)) hyper_panel_.Draw(state_);
     if (section("Export", true)) export_panel_.Draw(state_);
     if (section("Log", true)) log_panel_.Draw(state_);
-  }
-  ImGui::End();
+    if (section("Views", true)) views_panel_.Draw(state_);
+  });
+}
+
+ImVec2 Viewer::section_position(const std::string& name) const {
+  const auto it = sections_.find(name);
+  return it == sections_.end() ? ImVec2(-1, -1) : it->second;
 }
 
 void Viewer::draw_shortcuts() {
@@ -356,8 +433,7 @@ void Viewer::draw_shortcuts() {
 }
 
 Viewport Viewer::viewport_rect(int fb_width, int fb_height) const {
-  if (!panels_shown_) return {0, 0, fb_width, fb_height};
-  const int left = static_cast<int>(left_width_ * scale_), right = static_cast<int>(right_width_ * scale_);
+  const int left = static_cast<int>(left_shown_ * scale_), right = static_cast<int>(right_shown_ * scale_);
   if (fb_width - left - right < 64) return {0, 0, fb_width, fb_height};  // too narrow: under the panels
   return {left, 0, fb_width - left - right, fb_height};
 }
@@ -376,6 +452,9 @@ void Viewer::handle_input(const Viewport& vp) {
     if (!ctrl && ImGui::IsKeyPressed('3')) state_.camera.look_from(azim + 90, 0);
     if (!ctrl && ImGui::IsKeyPressed('7')) state_.camera.look_from(azim, 89);
     if (!ctrl && ImGui::IsKeyPressed(kKeyTab)) panels_shown_ = !panels_shown_;
+    AppSettings& s = state_.settings;
+    if (!ctrl && ImGui::IsKeyPressed(kKeyLeftBracket)) s.left_panel_collapsed = !s.left_panel_collapsed;
+    if (!ctrl && ImGui::IsKeyPressed(kKeyRightBracket)) s.right_panel_collapsed = !s.right_panel_collapsed;
     if (!ctrl && ImGui::IsKeyPressed('S')) state_.display.split = !state_.display.split;
     if (ImGui::IsKeyPressed(kKeyEscape)) picked_.reset();
     if (ImGui::IsKeyPressed(kKeyF1)) shortcuts_shown_ = !shortcuts_shown_;
@@ -413,7 +492,8 @@ void Viewer::draw_overlay(const Viewport& vp) {
   // Frames are drawn on demand, so a frame rate means something only while the run moves.
   char fps[32] = "";
   if (state_.run.phase() == RunPhase::Running) std::snprintf(fps, sizeof fps, "  |  %.0f fps", io.Framerate);
-  ImGui::Text("%s  |  iteration %lld  |  %zu vertices%s", phase_name(state_.run.phase()),
+  // Wrapped: a narrow viewport (1024 px, both columns) shows the whole line.
+  ImGui::TextWrapped("%s  |  iteration %lld  |  %zu vertices%s", phase_name(state_.run.phase()),
               static_cast<long long>(snap ? snap->iteration : 0), mesh_renderer_.vertex_count(), fps);
   if (state_.run.phase() == RunPhase::Starting) ImGui::TextUnformatted("loading CLIP and building the style field...");
   if (state_.closing) ImGui::TextUnformatted("closing: finishing the iteration, then writing the run's outputs...");

@@ -5,6 +5,8 @@
 /// fills its io for the frame, then calls frame().
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <tuple>
@@ -39,6 +41,10 @@ std::vector<Marker> build_markers(const MarkerHistory& history, const DisplaySet
 /// the coarsest-needed grid over their bounding box, newest first (the last
 /// marker of a cell wins). Fewer already: returned unchanged.
 std::vector<Marker> thin_markers(std::vector<Marker> markers, std::size_t max_markers);
+
+/// The width a side column is drawn at (points): `stored` (the user's, 0 =
+/// none) or a default from the window's width, clamped to what fits.
+float column_width(float stored, float preferred, float display_width);
 
 /// Writes top-down RGB8 pixels as PNG, atomically.
 void write_rgb_png(const std::filesystem::path& path, const std::vector<std::uint8_t>& rgb, int width, int height);
@@ -77,12 +83,26 @@ class Viewer {
   /// What the last click picked (nullopt: nothing, or a click beside the mesh).
   const std::optional<PickResult>& picked() const { return picked_; }
   const FileBrowser& file_browser() const { return browser_; }
+  /// Where a panel section's header sat in the last frame that drew it (top
+  /// left, window points), by name ("Display", "Export"); (-1, -1) if never.
+  ImVec2 section_position(const std::string& name) const;
   /// What a click does: picks at a window point (ImGui points) in the last frame's viewports.
   void pick_at(ImVec2 point);
 
  private:
   void sync_gpu();
+  /// A side column: its title, side, and where its width and collapsed flag live (settings).
+  struct Column {
+    const char* title;
+    bool right;
+    float* width;
+    bool* collapsed;
+    float preferred;  // the default width on a wide window (points)
+  };
   void draw_panels();
+  float draw_column(const Column& column, const std::function<void()>& contents);
+  float draw_rail(const Column& column);
+  void draw_splitter(const Column& column, float width);
   void draw_shortcuts();
   void draw_browser();
   Viewport viewport_rect(int fb_width, int fb_height) const;
@@ -122,6 +142,7 @@ class Viewer {
   std::shared_ptr<const Snapshot> uploaded_input_;  // what input_renderer_ holds
   HeatQuantity uploaded_input_quantity_ = HeatQuantity::Ratio;
   std::vector<Viewport> viewports_;
+  std::map<std::string, ImVec2> sections_;  // section headers' positions, for section_position()
   std::optional<PickResult> picked_;
   int fb_height_ = 1;
   float overlay_bottom_ = 0.0f;  // where the status overlay ends (points): the split labels go below it
@@ -138,7 +159,7 @@ class Viewer {
   std::size_t drawn_log_version_ = 0;
   std::string drawn_banner_;
   float scale_ = 1.0f;  // framebuffer pixels per ImGui point
-  float left_width_ = 340.0f, right_width_ = 370.0f;  // the side columns, in points (user-resizable)
+  float left_shown_ = 0.0f, right_shown_ = 0.0f;  // what the side columns took this frame (points)
   bool panels_shown_ = true, shortcuts_shown_ = false;
   float heat_min_ = 0.0f, heat_max_ = 1.0f, auto_min_ = 0.0f, auto_max_ = 1.0f;
 };

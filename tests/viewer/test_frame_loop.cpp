@@ -242,6 +242,32 @@ TEST_F(FrameLoop, AnIdleViewerDrawsNothingUntilInputOrTheRunMovesOn) {
   EXPECT_EQ(ticks(120, false), 0) << "paused: no frames";
 }
 
+// Issue 16 item 10: nothing moves when a run starts or restarts. Every
+// section header (left: Prompt..Display; right: Plots..Views) sits where it
+// sat before Start, after the first iterations, and after Restart.
+TEST_F(FrameLoop, SectionsStayPutWhenARunStartsAndRestarts) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  Viewer viewer(context_.gl(), state_);
+  const char* sections[] = {"Prompt", "Mesh", "Run", "Display", "Plots", "Hyperparameters", "Export", "Log", "Views"};
+  auto positions = [&] {
+    std::vector<std::pair<float, float>> at;
+    for (const char* name : sections) at.emplace_back(viewer.section_position(name).x, viewer.section_position(name).y);
+    return at;
+  };
+  for (int i = 0; i < 3; ++i) viewer.frame(kWidth, kHeight);
+  const auto before = positions();
+  EXPECT_GT(before[3].second, before[2].second) << "Display below Run, both drawn";
+  for (int restart = 0; restart < 2; ++restart) {
+    start_run(state_);
+    ASSERT_TRUE(state_.banner_error.empty()) << state_.banner_error;
+    const std::int64_t from = viewer.shown_iteration();
+    ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.snapshot() && viewer.shown_iteration() >= 3 && viewer.shown_iteration() != from; }));
+    viewer.frame(kWidth, kHeight);
+    EXPECT_EQ(positions(), before) << (restart ? "after Restart" : "after Start");
+  }
+  state_.run.stop();
+}
+
 // Ctrl+click on a slider types a value: the keystrokes on the way ("0",
 // "0.", "0.2") never reach the config; Enter applies "0.25" once.
 TEST_F(FrameLoop, TypedValuesApplyOnEnterNotPerKeystroke) {

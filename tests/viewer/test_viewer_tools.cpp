@@ -342,5 +342,46 @@ TEST_F(ViewerTools, TheFileBrowserListsMeshesAndOpensTheSelectedOneWithEnter) {
   EXPECT_EQ(std::filesystem::path(state_.document->path), folder / "monkey.obj");
 }
 
+// Issue 16 item 10 at 1024 x 640: the columns default to 307 points each (a
+// 410-point viewport); [ and ] collapse each to a 24-point rail and give the
+// viewport its width; a drag on the left column's inner edge widens it, and
+// the width comes back from settings.json in a new viewer.
+TEST_F(ViewerTools, ColumnsCollapseResizeAndTheWidthPersists) {
+  open(kMeshDir + "suzanne.obj");
+  EXPECT_EQ(viewer_->viewports()[0].x, 307);
+  EXPECT_EQ(viewer_->viewports()[0].width, 410);
+  press('[');
+  EXPECT_EQ(viewer_->viewports()[0].x, 24);
+  EXPECT_EQ(viewer_->viewports()[0].width, kWidth - 24 - 307);
+  press(']');
+  EXPECT_EQ(viewer_->viewports()[0].width, kWidth - 48);
+  press('[');
+  press(']');
+  EXPECT_EQ(viewer_->viewports()[0].width, 410) << "expanded again";
+
+  frame_at({307, 300}, false);  // the splitter on the left column's edge
+  frame_at({307, 300}, true);
+  frame_at({337, 300}, true);
+  frame_at({367, 300}, true);
+  frame_at({367, 300}, false);
+  EXPECT_NEAR(state_.settings.left_panel_width, 367.0f, 1.0f);
+  EXPECT_EQ(viewer_->viewports()[0].x, static_cast<int>(state_.settings.left_panel_width));
+  const auto file = dir_.path() / "settings.json";
+  save_settings(state_.settings, file);
+  AppState again(AppOptions{dir_.path(), false});
+  again.settings = load_settings(file);
+  EXPECT_EQ(again.settings.left_panel_width, state_.settings.left_panel_width);
+  ASSERT_TRUE(open_mesh(again, kMeshDir + "suzanne.obj"));
+  Viewer viewer(context_.gl(), again);
+  viewer.frame(kWidth, kHeight);
+  EXPECT_EQ(viewer.viewports()[0].x, static_cast<int>(state_.settings.left_panel_width));
+
+  // Widths are clamped to what fits; a stored nonsense width falls back.
+  EXPECT_EQ(column_width(0.0f, 340.0f, 1024.0f), 307.2f);
+  EXPECT_EQ(column_width(0.0f, 340.0f, 1280.0f), 340.0f);
+  EXPECT_EQ(column_width(5000.0f, 340.0f, 1024.0f), 0.45f * 1024.0f);
+  EXPECT_EQ(column_width(10.0f, 340.0f, 1024.0f), 220.0f);
+}
+
 }  // namespace
 }  // namespace r3m::viewer

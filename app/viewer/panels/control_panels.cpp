@@ -62,7 +62,11 @@ void PromptPanel::Draw(AppState& state) {
   } else {
     ImGui::TextDisabled(running ? "the run uses these" : "used when the run starts");
   }
-  if (!p.history.empty() && ImGui::TreeNode("History")) {
+  // Always drawn (disabled while empty): the first Start adds no row that pushes the panels below down.
+  if (p.history.empty()) ImGui::BeginDisabled();
+  const bool history_open = ImGui::TreeNode("History");
+  if (p.history.empty()) ImGui::EndDisabled();
+  if (history_open) {
     for (std::size_t i = 0; i < p.history.size() && i < 10; ++i) {
       ImGui::PushID(static_cast<int>(i));
       if (ImGui::Selectable(p.history[i].c_str())) p.text = p.history[i];
@@ -94,7 +98,10 @@ void MeshPanel::Draw(AppState& state) {
       "Accept recoverable file defects (lone CR line ends, unknown OBJ directives, faces with under 3 corners, "
       "an ascii STL without endsolid, data after the last element) and list each below. Applies to the next "
       "open.");
-  if (!state.settings.recent_meshes.empty() && ImGui::TreeNode("Recent")) {
+  if (state.settings.recent_meshes.empty()) ImGui::BeginDisabled();  // a stable row, as History
+  const bool recent_open = ImGui::TreeNode("Recent");
+  if (state.settings.recent_meshes.empty()) ImGui::EndDisabled();
+  if (recent_open) {
     for (const std::string& recent : state.settings.recent_meshes) {
       if (ImGui::Selectable(recent.c_str())) {
         state.pending_open = recent;  // not now: open_mesh edits the list being drawn
@@ -135,18 +142,26 @@ void draw_progress(AppState& state) {
   } else {
     ImGui::Text("%s  %zu vertices", phase_name(state.run.phase()), vertices);
   }
-  if (snap && !snap->history.empty()) ImGui::Text("loss %.4f", snap->history.back().loss);
-  if (snap && snap->vertex_budget > 0) {
-    const float used = static_cast<float>(vertices) / static_cast<float>(snap->vertex_budget);
-    char budget[96];
+  // Every row is there before the run too (placeholders): Start moves nothing below.
+  if (snap && !snap->history.empty()) {
+    ImGui::Text("loss %.4f", snap->history.back().loss);
+  } else {
+    ImGui::TextDisabled("loss -");
+  }
+  const bool budgeted = snap && snap->vertex_budget > 0;
+  char budget[96] = "vertex budget: set when the run starts";
+  if (budgeted) {
     std::snprintf(budget, sizeof budget, "%zu / %zu vertices (input %zu)", vertices, snap->vertex_budget,
                   snap->input_vertices);
-    ImGui::ProgressBar(std::min(used, 1.0f), ImVec2(-1, 0), budget);
-    help_marker("Vertex budget: remesh_options.budget_factor x the input's vertices, capped by max_vertices.");
   }
+  const float used = budgeted ? static_cast<float>(vertices) / static_cast<float>(snap->vertex_budget) : 0.0f;
+  ImGui::ProgressBar(std::min(used, 1.0f), ImVec2(-1, 0), budget);
+  help_marker("Vertex budget: remesh_options.budget_factor x the input's vertices, capped by max_vertices.");
   if (state.run.has_session()) {  // the precision that runs (auto resolved), and the preset
     const StylizeConfig running = state.run.session()->config();
     ImGui::TextDisabled("precision %s%s", precision_name(running.precision), running.draft ? "  draft" : "");
+  } else {
+    ImGui::TextDisabled("precision: when the run starts");
   }
 }
 

@@ -79,8 +79,10 @@ void DisplayPanel::Draw(AppState& state) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(0.9f, 0.35f, 0.95f, 1), "%zu flips", flips);
     ImGui::SliderInt("Most markers", &d.max_markers, 500, 50000, "%d", ImGuiSliderFlags_Logarithmic);
-    if (shown_markers < total_markers) {
+    if (shown_markers < total_markers) {  // the row stays when nothing is thinned: no jump when a pass arrives
       ImGui::TextDisabled("showing %zu of %zu markers, spread over the mesh", shown_markers, total_markers);
+    } else {
+      ImGui::TextDisabled("showing all %zu markers", total_markers);
     }
   }
   if (ImGui::Button("Frame (F)")) frame_mesh(state);
@@ -160,11 +162,16 @@ PlotMarks marks_of(const std::vector<RunEvent>& events) {
 // iteration and value), its range in the corner, and a vertical line where
 // the guidance (orange) or a field (grey) changed.
 void plot(const char* label, const std::vector<float>& values, const PlotMarks* marks = nullptr) {
-  if (values.empty()) return;
+  const ImVec2 size(ImGui::GetContentRegionAvail().x, 48);
+  if (values.empty()) {  // an empty frame of the same size: the first iteration moves nothing below
+    const float none = 0.0f;
+    const std::string overlay = std::string(label) + ": no iterations yet";
+    ImGui::PlotLines(label, &none, 0, 0, overlay.c_str(), 0.0f, 1.0f, size);
+    return;
+  }
   char overlay[64];
   std::snprintf(overlay, sizeof overlay, "%s %.4g", label, values.back());
-  ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, FLT_MAX, FLT_MAX,
-                   ImVec2(ImGui::GetContentRegionAvail().x, 48));
+  ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, FLT_MAX, FLT_MAX, size);
   const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
   const float pad = ImGui::GetStyle().FramePadding.x;
   const float left = lo.x + pad, right = std::min(hi.x, lo.x + ImGui::CalcItemWidth()) - pad;
@@ -188,23 +195,24 @@ void plot(const char* label, const std::vector<float>& values, const PlotMarks* 
 }  // namespace
 
 void PlotsPanel::Draw(AppState& state) {
+  // The same rows before, during and after a run (empty frames without
+  // iterations), so Start and Restart move nothing in the column.
   const auto snap = state.current_snapshot();
-  if (!snap || snap->history.empty()) {
-    ImGui::TextDisabled("no iterations yet");
-    return;
-  }
-  const IterationHistory& h = snap->history;
+  const IterationHistory none;
+  const IterationHistory& h = snap ? snap->history : none;
   const PlotMarks marks = marks_of(state.run.has_session() ? state.run.session()->events() : std::vector<RunEvent>{});
   plot("loss", series(h, ""), &marks);
   for (const char* term : {"full", "local", "displ"}) plot(term, series(h, term), &marks);
   plot("E_a", series(h, "density"), &marks);
   plot("vertices", series(h, "vertices"), &marks);
   plot("seconds", series(h, "seconds"), &marks);
-  plot("MES", score_series(h));  // empty (not drawn) without a score_model
-  if (!marks.guidance.empty() || !marks.fields.empty())
-    ImGui::TextDisabled("lines: guidance (orange) and field (grey) changes");
-  if (ImGui::TreeNode("Time per stage (last iteration)")) {  // issue 12: CLIP, rasterizer and NSF backward apart
-    stage_bars(h.back());
+  if (!state.config.score_model.empty()) plot("MES", score_series(h));  // a run with a score_model
+  ImGui::TextDisabled("lines: guidance (orange), field (grey)");
+  if (h.empty()) ImGui::BeginDisabled();
+  const bool stages = ImGui::TreeNode("Time per stage (last iteration)");  // issue 12: CLIP, rasterizer, NSF apart
+  if (h.empty()) ImGui::EndDisabled();
+  if (stages) {
+    if (!h.empty()) stage_bars(h.back());
     ImGui::TreePop();
   }
 }
