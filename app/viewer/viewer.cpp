@@ -322,7 +322,7 @@ constexpr ImGuiWindowFlags kColumnFlags = ImGuiWindowFlags_NoMove | ImGuiWindowF
 float column_width(float stored, float preferred, float display_width) {
   const float widest = std::max(kMinColumn, 0.45f * display_width);
   const float width = stored > 0 ? stored : std::clamp(0.3f * display_width, kMinColumn, preferred);
-  return std::clamp(width, kMinColumn, widest);
+  return std::floor(std::clamp(width, kMinColumn, widest));  // whole points: the viewport's edge is the window's
 }
 
 float Viewer::draw_rail(const Column& c) {

@@ -377,9 +377,9 @@ TEST_F(ViewerTools, ColumnsCollapseResizeAndTheWidthPersists) {
   EXPECT_EQ(viewer.viewports()[0].x, static_cast<int>(state_.settings.left_panel_width));
 
   // Widths are clamped to what fits; a stored nonsense width falls back.
-  EXPECT_EQ(column_width(0.0f, 340.0f, 1024.0f), 307.2f);
+  EXPECT_EQ(column_width(0.0f, 340.0f, 1024.0f), 307.0f);
   EXPECT_EQ(column_width(0.0f, 340.0f, 1280.0f), 340.0f);
-  EXPECT_EQ(column_width(5000.0f, 340.0f, 1024.0f), 0.45f * 1024.0f);
+  EXPECT_EQ(column_width(5000.0f, 340.0f, 1024.0f), std::floor(0.45f * 1024.0f));
   EXPECT_EQ(column_width(10.0f, 340.0f, 1024.0f), 220.0f);
 }
 
