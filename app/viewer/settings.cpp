@@ -65,10 +65,11 @@ AppSettings from_json(const json& j) {
   read(j, "lenient_read", s.lenient_read);
   if (j.contains("panels")) {
     const json& p = j.at("panels");
-    read(p, "left_width", s.left_panel_width);
-    read(p, "right_width", s.right_panel_width);
-    read(p, "left_collapsed", s.left_panel_collapsed);
-    read(p, "right_collapsed", s.right_panel_collapsed);
+    for (auto [key, width] : {std::pair{"left_width", &s.left_panel_width}, {"right_width", &s.right_panel_width}})
+      read(p, key, *width);
+    for (auto [key, on] :
+         {std::pair{"left_collapsed", &s.left_panel_collapsed}, {"right_collapsed", &s.right_panel_collapsed}})
+      read(p, key, *on);
   }
   if (j.contains("window")) {
     const json& w = j.at("window");

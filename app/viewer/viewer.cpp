@@ -374,7 +374,8 @@ float Viewer::draw_column(const Column& c, const std::function<void()>& contents
   ImGui::SetNextWindowSize(ImVec2(width, io.DisplaySize.y));
   if (ImGui::Begin(c.title, nullptr, kColumnFlags)) {
     if (ImGui::SmallButton(c.right ? "Hide >" : "< Hide")) *c.collapsed = true;
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Collapse this panel to a strip (%s); Tab hides both", c.right ? "]" : "[");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Collapse this panel to a strip (%s); Tab hides both", c.right ? "]" : "[");
     contents();
   }
   ImGui::End();
