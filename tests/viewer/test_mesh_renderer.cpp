@@ -544,6 +544,64 @@ TEST_F(MeshRendererTest, CachedDrawsEqualDirectOnesAndRedrawOnChange) {
   EXPECT_EQ(renderer.cached_draws(), 5);
 }
 
+// Faces in reverse order of their corners: the same surface, seen inside out.
+MeshGeometry reversed(MeshGeometry g) {
+  for (std::size_t f = 0; f + 2 < g.faces.size(); f += 3) std::swap(g.faces[f + 1], g.faces[f + 2]);
+  return g;
+}
+
+TEST(Closedness, ClosedOrientedMeshesOnly) {
+  const MeshGeometry horse = shared_mesh("horse.obj").geometry;
+  EXPECT_EQ(closedness(horse), Closedness::Outward);
+  EXPECT_EQ(closedness(reversed(horse)), Closedness::Inward);
+  EXPECT_EQ(closedness(shared_mesh("suzanne.obj").geometry), Closedness::Open);
+  MeshGeometry holed = horse;
+  holed.faces.resize(holed.faces.size() - 3);
+  EXPECT_EQ(closedness(holed), Closedness::Open) << "a boundary";
+  MeshGeometry flipped = horse;
+  std::swap(flipped.faces[1], flipped.faces[2]);
+  EXPECT_EQ(closedness(flipped), Closedness::Open) << "one face against its neighbours";
+  EXPECT_EQ(closedness(MeshGeometry{}), Closedness::Open);
+}
+
+// Culling the hidden side of a closed mesh changes no pixel: the horse and
+// the horse inside out (the front side culled then), from three sides, in
+// each opaque mode and with wires. Open meshes, the camera inside the mesh's
+// box and wires alone (whose far side shows) are drawn whole.
+TEST_F(MeshRendererTest, CullingAClosedMeshChangesNoPixel) {
+  const MeshGeometry horse = shared_mesh("horse.obj").geometry;
+  std::vector<float> heights;
+  for (std::size_t i = 1; i < horse.positions.size(); i += 3) heights.push_back(horse.positions[i]);
+  for (const MeshGeometry& mesh : {horse, reversed(horse)}) {
+    renderer.upload_mesh(mesh);
+    renderer.upload_scalar(heights);
+    for (const Camera& cam : {front_camera(), oblique_camera(), camera_from({0.2f, -1.0f, 0.3f})}) {
+      for (int variant = 0; variant < 4; ++variant) {
+        DrawOptions o = on(kMagenta, variant == 1 ? Surface::Grey : variant == 2 ? Surface::Heatmap : Surface::Colors);
+        o.wireframe = variant == 3;
+        o.cull_closed = false;
+        const Image whole = draw(cam, o);
+        EXPECT_FALSE(renderer.culled_last_draw());
+        o.cull_closed = true;
+        const Image culled = draw(cam, o);
+        EXPECT_TRUE(renderer.culled_last_draw()) << variant;
+        EXPECT_GT(count(covered(culled, kMagenta)), kPixels / 50u);
+        EXPECT_EQ(culled.rgb, whole.rgb) << "variant " << variant;
+      }
+    }
+  }
+  DrawOptions wires_alone = on(kMagenta);
+  wires_alone.show_mesh = false;
+  wires_alone.wireframe = true;
+  draw(oblique_camera(), wires_alone);
+  EXPECT_FALSE(renderer.culled_last_draw()) << "wires alone";
+  draw(camera_from({0.0f, 0.0f, 1.0f}, 0.05f), on(kMagenta));
+  EXPECT_FALSE(renderer.culled_last_draw()) << "the camera inside the box";
+  renderer.upload_mesh(shared_mesh("suzanne.obj").geometry);
+  draw(oblique_camera(), on(kMagenta));
+  EXPECT_FALSE(renderer.culled_last_draw()) << "an open mesh";
+}
+
 // Writes 512 x 512 renders to <build>/tests/viewer/renders/ for a person to look
 // at (checked here only for GL errors): lit colors, grey + wireframe, two
 // heatmaps, markers, the ghost.

@@ -1,8 +1,10 @@
 #include "gl/mesh_renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <iterator>
+#include <limits>
 #include <string>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -69,7 +71,35 @@ glm::vec4 eye_from_view_projection(const glm::mat4& view_projection) {
 
 int uniform(const GlApi& gl, unsigned program, const char* name) { return gl.GetUniformLocation(program, name); }
 
+// Six times the signed volume the faces enclose (positive: counter-clockwise from outside).
+double signed_volume6(const MeshGeometry& mesh) {
+  const auto at = [&](std::uint32_t i) {
+    return glm::dvec3(mesh.positions[3 * i], mesh.positions[3 * i + 1], mesh.positions[3 * i + 2]);
+  };
+  double sum = 0.0;
+  for (std::size_t f = 0; f + 2 < mesh.faces.size(); f += 3)
+    sum += glm::dot(at(mesh.faces[f]), glm::cross(at(mesh.faces[f + 1]), at(mesh.faces[f + 2])));
+  return sum;
+}
+
 }  // namespace
+
+Closedness closedness(const MeshGeometry& mesh) {
+  if (mesh.faces.empty()) return Closedness::Open;
+  // Directed edges as a << 32 | b, sorted: closed and consistently oriented
+  // when none repeats and each one's reverse is there.
+  std::vector<std::uint64_t> edges;
+  edges.reserve(mesh.faces.size());
+  for (std::size_t f = 0; f + 2 < mesh.faces.size(); f += 3)
+    for (int k = 0; k < 3; ++k)
+      edges.push_back(std::uint64_t{mesh.faces[f + k]} << 32 | mesh.faces[f + (k + 1) % 3]);
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return Closedness::Open;
+  for (std::uint64_t e : edges)
+    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return Closedness::Open;
+  const double volume = signed_volume6(mesh);
+  return volume > 0.0 ? Closedness::Outward : volume < 0.0 ? Closedness::Inward : Closedness::Open;
+}
 
 MeshRenderer::MeshRenderer(const GlApi& gl) : gl_(gl) {
   surface_program(kModeColors, false);  // a shader that does not build fails here, not in a frame
@@ -137,6 +167,14 @@ void MeshRenderer::upload_mesh(const MeshGeometry& mesh) {
   gl_.BindVertexArray(0);
   vertex_count_ = mesh.positions.size() / 3;
   index_count_ = mesh.faces.size();
+  closedness_ = closedness(mesh);
+  box_min_ = glm::vec3(std::numeric_limits<float>::max());
+  box_max_ = glm::vec3(std::numeric_limits<float>::lowest());
+  for (std::size_t i = 0; i + 2 < mesh.positions.size(); i += 3) {
+    const glm::vec3 p(mesh.positions[i], mesh.positions[i + 1], mesh.positions[i + 2]);
+    box_min_ = glm::min(box_min_, p);
+    box_max_ = glm::max(box_max_, p);
+  }
   has_scalar_ = scalar_count_ == vertex_count_ && vertex_count_ > 0;
 }
 
@@ -184,6 +222,7 @@ void MeshRenderer::draw(const glm::mat4& view_projection, const Viewport& viewpo
   gl_.Disable(GL_BLEND);
   gl_.Disable(GL_CULL_FACE);  // open meshes show their inside
 
+  culled_last_draw_ = false;
   if (index_count_ > 0 && (options.show_mesh || options.wireframe)) draw_faces(view_projection, viewport, options);
   if (options.ghost && ghost_index_count_ > 0) draw_ghost(view_projection, viewport, options);
   if (options.markers && marker_count_ > 0) draw_markers(view_projection, options);
@@ -283,9 +322,19 @@ void MeshRenderer::draw_faces(const glm::mat4& view_projection, const Viewport& 
     set_surface_uniforms(surface_program(mode, options.wireframe), view_projection, viewport, options);
     if (heatmap) use_colormap(options.colormap);
     bind_mesh_attributes(heatmap);
+    // Opaque faces of a closed mesh hide its other side: llvmpipe's time
+    // goes to rasterizing tiny triangles, and culling skips half of them.
+    const unsigned hidden = options.cull_closed ? hidden_side(view_projection) : 0;
+    if (hidden != 0) {
+      gl_.Enable(GL_CULL_FACE);
+      gl_.CullFace(hidden);
+    }
+    culled_last_draw_ = hidden != 0;
     gl_.DrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
+    gl_.Disable(GL_CULL_FACE);
     return;
   }
+  culled_last_draw_ = false;  // the wires of the far side show where no face hides them
   // Wires alone: a depth-only pass (pushed back) hides the edges of faces
   // behind, then the wires blend over what is already there.
   set_surface_uniforms(surface_program(mode, false), view_projection, viewport, options);
@@ -342,6 +391,19 @@ void MeshRenderer::draw_markers(const glm::mat4& view_projection, const DrawOpti
   gl_.Enable(GL_PROGRAM_POINT_SIZE);
   gl_.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(marker_count_));
   gl_.Disable(GL_PROGRAM_POINT_SIZE);
+}
+
+unsigned MeshRenderer::hidden_side(const glm::mat4& view_projection) const {
+  if (closedness_ == Closedness::Open) return 0;
+  // Only seen from outside: the whole box in front of the near plane (clip
+  // z > -w) keeps the camera outside and the near plane from opening the mesh.
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::vec3 p((corner & 1) ? box_max_.x : box_min_.x, (corner & 2) ? box_max_.y : box_min_.y,
+                      (corner & 4) ? box_max_.z : box_min_.z);
+    const glm::vec4 clip = view_projection * glm::vec4(p, 1.0f);
+    if (clip.z + clip.w <= 0.0f) return 0;
+  }
+  return closedness_ == Closedness::Outward ? GL_BACK : GL_FRONT;
 }
 
 void MeshRenderer::restore_state() {

@@ -48,7 +48,16 @@ struct DrawOptions {
   glm::vec4 ghost_color{0.55f, 0.65f, 0.85f, 0.25f};
   glm::vec3 background{0.16f, 0.17f, 0.2f};
   bool clear = true;  ///< clear color and depth of the viewport first
+  /// Cull the hidden side of a closed, consistently oriented mesh seen from
+  /// outside (the same picture, about half the triangles rasterized).
+  bool cull_closed = true;
 };
+
+/// How a mesh is closed: every edge shared by exactly two faces that run it in
+/// opposite directions. Outward: the faces are counter-clockwise seen from
+/// outside (positive volume); Inward: clockwise; Open: anything else.
+enum class Closedness { Open, Outward, Inward };
+Closedness closedness(const MeshGeometry& mesh);
 
 /// The viewport rectangle in framebuffer pixels, origin bottom-left (GL).
 struct Viewport {
@@ -81,6 +90,8 @@ class MeshRenderer {
   void draw_cached(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options);
   /// How many draw_cached() calls drew the mesh (the others blitted).
   std::int64_t cached_draws() const { return cached_draws_; }
+  /// Whether the last draw culled the mesh's hidden faces (see DrawOptions::cull_closed).
+  bool culled_last_draw() const { return culled_last_draw_; }
 
   std::size_t vertex_count() const { return vertex_count_; }
   std::size_t face_count() const { return index_count_ / 3; }
@@ -97,6 +108,8 @@ class MeshRenderer {
   void draw_ghost(const glm::mat4& view_projection, const Viewport& viewport, const DrawOptions& options);
   void draw_markers(const glm::mat4& view_projection, const DrawOptions& options);
   void restore_state();
+  /// The face to cull for this camera (GL_BACK / GL_FRONT), or 0 when back faces could show.
+  unsigned hidden_side(const glm::mat4& view_projection) const;
 
   const GlApi& gl_;
   // GL object names; see mesh_renderer.cpp for the layout.
@@ -114,6 +127,9 @@ class MeshRenderer {
   std::uint64_t uploads_ = 0;  // counts upload_*(): what the buffers hold changed
   LayerCache layer_{gl_};
   std::int64_t cached_draws_ = 0;
+  Closedness closedness_ = Closedness::Open;
+  glm::vec3 box_min_{0.0f}, box_max_{0.0f};  // the uploaded mesh's bounding box
+  bool culled_last_draw_ = false;
 };
 
 }  // namespace r3m::viewer
