@@ -14,6 +14,7 @@
 #include "gl/mesh_renderer.h"
 #include "log_buffer.h"
 #include "model_download.h"
+#include "turntable_export.h"
 #include "orbit_camera.h"
 #include "run_controller.h"
 #include "settings.h"
@@ -42,6 +43,9 @@ struct DisplaySettings {
   Colormap colormap = Colormap::Viridis;
   bool auto_range = true;  ///< 2nd-98th percentile of the finite values
   float range_min = 0.0f, range_max = 2.0f;
+  /// Cull the hidden side of closed meshes (DrawOptions::cull_closed): the same
+  /// picture; off only to compare frame times.
+  bool cull_closed = true;
 };
 
 /// Markers of the last few remesh passes, newest last.
@@ -83,6 +87,7 @@ struct AppState {
   LogBuffer log;
   RunController run;
   ModelDownload download;
+  TurntableExport turntable;  ///< the Export panel's GIF, rendered off the frame loop
   std::shared_ptr<Document> document;  ///< shared: the viewer holds what its GPU buffers show
   StylizeConfig config;                ///< the next run's config; live edits also go to the session
   PromptState prompt;

@@ -534,6 +534,7 @@ DrawOptions Viewer::draw_options() const {
   o.heat_min = heat_min_;
   o.heat_max = heat_max_;
   o.marker_size = d.marker_size;
+  o.cull_closed = d.cull_closed;
   return o;
 }
 
@@ -547,11 +548,13 @@ bool Viewer::needs_frame(bool input) {
                      state_.current_snapshot() != uploaded_ || state_.log.version() != drawn_log_version_ ||
                      state_.banner_error != drawn_banner_;
   if (pending || moved) settle_frames_ = kSettleFrames;
-  return pending || moved || state_.download.active() || autosave_due(state_);
+  // A turntable's progress bar moves while it renders.
+  return pending || moved || state_.download.active() || state_.turntable.active() || autosave_due(state_);
 }
 
 void Viewer::frame(int fb_width, int fb_height) {
   if (const std::string error = state_.run.poll(); !error.empty()) state_.banner_error = error;
+  poll_turntable(state_);
   std::string download_error;
   if (state_.download.finished(&download_error)) {
     download_error.empty() ? state_.log.info("CLIP ViT-B/32 downloaded") : report_error(state_, download_error);

@@ -72,10 +72,12 @@ void BM_HeatValuesAndRange(benchmark::State& bench) {
 
 // A pass that split at every vertex (one marker each). Arg 0, the mesh: the
 // horse (43.7k faces), suzanne subdivided 1:4 three times (62k), the horse
-// subdivided 1:4 (175k), suzanne four times (248k); arg 1: markers thinned to
-// the default cap (4000) or all drawn; arg 2: the camera turns every frame
-// (an orbiting drag: nothing drawn before can be reused) or stays. Issue 16
-// asks >= 30 fps at 50k and 200k faces with markers on.
+// subdivided 1:4 (175k), suzanne four times (248k); arg 1: markers all drawn
+// (0), thinned to the default cap (1, 4000) or off (2); arg 2: the camera
+// turns every frame (an orbiting drag: nothing drawn before can be reused) or
+// stays; arg 3: the hidden side of a closed mesh culled (1) or drawn (0: the
+// frame before culling; horse is closed, suzanne open). Issue 16 asks >= 30
+// fps at 50k and 200k faces with markers on.
 std::string bench_mesh(int which) {
   const std::string meshes = std::string(R3M_SHARED_DATA) + "/meshes/";
   if (which == 0) return meshes + "horse.obj";
@@ -91,6 +93,8 @@ void BM_FrameEveryVertexMarked(benchmark::State& bench) {
   const bool thinned = bench.range(1) != 0, orbit = bench.range(2) != 0;
   OffscreenContext context{kWidth, kHeight};
   AppState state{AppOptions{"/nonexistent", false}};
+  state.display.markers = bench.range(1) != 2;
+  state.display.cull_closed = bench.range(3) != 0;
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;
@@ -119,9 +123,12 @@ void BM_FrameEveryVertexMarked(benchmark::State& bench) {
   ImGui::DestroyContext();
 }
 BENCHMARK(BM_FrameEveryVertexMarked)
-    ->Args({0, 0, 0})->Args({0, 1, 0})->Args({2, 0, 0})->Args({2, 1, 0})
-    ->Args({1, 1, 0})->Args({3, 1, 0})->Args({1, 1, 1})->Args({3, 1, 1})
-    ->ArgNames({"mesh", "thinned", "orbit"})->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Args({0, 0, 0, 1})->Args({0, 1, 0, 1})->Args({2, 0, 0, 1})->Args({2, 1, 0, 1})
+    ->Args({1, 1, 0, 1})->Args({3, 1, 0, 1})
+    // Orbiting, before / after culling, back to back (the machine is noisy); markers off for their cost.
+    ->Args({0, 1, 1, 0})->Args({0, 1, 1, 1})->Args({0, 2, 1, 1})->Args({2, 1, 1, 0})->Args({2, 1, 1, 1})
+    ->Args({2, 2, 1, 1})->Args({1, 1, 1, 1})->Args({3, 1, 1, 0})->Args({3, 1, 1, 1})
+    ->ArgNames({"mesh", "thinned", "orbit", "cull"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A click's pick (issue 16 item 12: a CPU ray cast, no GL readback) through
 // the center of the view, on suzanne subdivided 1:4 four times (248k faces).
