@@ -40,6 +40,7 @@ at::Tensor turntable_frames(const at::Tensor& vertices, const at::Tensor& faces,
     const Cameras some{cameras.view.narrow(0, first, count), cameras.proj.narrow(0, first, count),
                        cameras.eye.narrow(0, first, count)};
     chunks.push_back(render(v, faces, rgb, some, options.render).image);
+    if (options.progress && !options.progress(first + count)) return {};
   }
   return at::cat(chunks, 0);
 }
