@@ -12,6 +12,7 @@ add_library(r3m_viewer STATIC
   undo_stack.cpp
   settings.cpp
   model_download.cpp
+  turntable_export.cpp
   document.cpp
   run_controller.cpp
   actions.cpp

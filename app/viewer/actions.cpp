@@ -321,17 +321,29 @@ fs::path export_turntable(AppState& state) {
   const auto snap = state.current_snapshot();
   try {
     if (!snap || !state.document) throw InputError("no mesh is open");
+    if (state.turntable.active()) throw InputError("a turntable is being written: wait for it or cancel it");
     const fs::path path = iteration_path(state, "turntable", ".gif");
-    TurntableOptions options;  // 36 frames at 15 degrees: what render --turntable 36 writes
-    options.render.size = 256;
     fs::create_directories(path.parent_path());
-    write_gif(path, turntable_frames(snap->vertices, snap->faces, snap->colors, options));
-    state.log.info("saved a turntable of iteration " + std::to_string(snap->iteration) + " as " + path.string());
+    state.turntable.start(snap->vertices, snap->faces, snap->colors, path);
+    state.log.info("writing a turntable of iteration " + std::to_string(snap->iteration));
     return path;
   } catch (const std::exception& e) {
     report_error(state, e.what());
     return {};
   }
+}
+
+bool poll_turntable(AppState& state) {
+  std::string error;
+  fs::path path;
+  if (!state.turntable.finished(&error, &path)) return false;
+  if (error.empty())
+    state.log.info("saved a turntable as " + path.string());
+  else if (error == "cancelled")
+    state.log.info("turntable cancelled: nothing written");
+  else
+    report_error(state, "turntable: " + error);
+  return true;
 }
 
 bool write_run_folder(AppState& state) {

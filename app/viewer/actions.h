@@ -64,9 +64,13 @@ bool export_mesh(AppState& state, const std::filesystem::path& path);
 /// .glb, all from that one snapshot; earlier exports stay. The paths written
 /// (none on error: the banner says why).
 std::vector<std::filesystem::path> export_iteration(AppState& state);
-/// The current snapshot as <run folder>/turntable-it<iteration>.gif: 36
-/// frames around the up axis at 256 pixels. The path written ("" on error).
+/// Starts writing the current snapshot as <run folder>/turntable-it<iteration>.gif
+/// (36 frames around the up axis at 256 pixels) on a background thread. The
+/// path it will write ("" on error or while another export runs: the banner says why).
 std::filesystem::path export_turntable(AppState& state);
+/// Once per frame: logs a finished turntable (or its error; a cancel is one log line).
+/// True when one ended.
+bool poll_turntable(AppState& state);
 /// <run folder>/<stem>-it<iteration of the current snapshot>.<extension>.
 std::filesystem::path iteration_path(AppState& state, const std::string& stem, const std::string& extension);
 /// Writes the run's outputs and checkpoint into run_folder(); the run goes

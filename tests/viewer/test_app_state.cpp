@@ -204,6 +204,15 @@ TEST(Actions, TurntableExportIsA36FrameGifOfTheShownIteration) {
   const std::filesystem::path path = export_turntable(state);
   ASSERT_FALSE(path.empty()) << state.banner_error;
   EXPECT_EQ(path.filename(), "turntable-it000000.gif");
+  state.banner_error.clear();
+  EXPECT_TRUE(export_turntable(state).empty()) << "one at a time";
+  EXPECT_NE(state.banner_error.find("being written"), std::string::npos) << state.banner_error;
+  state.banner_error.clear();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (!poll_turntable(state) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_FALSE(state.turntable.active());
+  EXPECT_TRUE(state.banner_error.empty()) << state.banner_error;
   const testing::DecodedGif gif = testing::decode_gif(testing::slurp(path));
   EXPECT_EQ(gif.frames.size(), 36u);
   EXPECT_EQ(gif.width, 256);

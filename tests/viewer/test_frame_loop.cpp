@@ -15,6 +15,7 @@
 #include <set>
 #include <thread>
 
+#include "../common/gif_decode.h"
 #include "../common/temp_dir.h"
 #include "actions.h"
 #include "frame_harness.h"
@@ -51,6 +52,42 @@ class BlockingGuidance : public Guidance {
  private:
   std::shared_ptr<Gate> gate_;
 };
+
+// A turntable hook that holds the export's worker after its first chunk
+// until the test lets go (the gate's `entered` says it got there).
+TurntableExport::FrameHook hold_first_chunk(std::shared_ptr<Gate> gate) {
+  return [gate](std::int64_t) {
+    std::unique_lock<std::mutex> lock(gate->mutex);
+    if (gate->entered) return;
+    gate->entered = true;
+    gate->cv.notify_all();
+    gate->cv.wait_for(lock, std::chrono::seconds(60), [&] { return gate->released; });
+  };
+}
+
+bool wait_entered(Gate& gate) {
+  std::unique_lock<std::mutex> lock(gate.mutex);
+  return gate.cv.wait_for(lock, std::chrono::seconds(120), [&] { return gate.entered; });
+}
+
+void release(Gate& gate) {
+  std::lock_guard<std::mutex> lock(gate.mutex);
+  gate.released = true;
+  gate.cv.notify_all();
+}
+
+// Names in a folder (the run folder after an export: no temp file may stay).
+std::set<std::string> names_in(const std::filesystem::path& folder) {
+  std::set<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) names.insert(entry.path().filename());
+  return names;
+}
+
+bool logged(const LogBuffer& log, const std::string& needle) {
+  for (const LogLine& line : log.lines())
+    if (line.text.find(needle) != std::string::npos) return true;
+  return false;
+}
 
 StylizeConfig small_config() {
   StylizeConfig c;
@@ -363,6 +400,64 @@ TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck)
   EXPECT_EQ(state_.run.phase(), RunPhase::Running) << "writing the folder does not end the run";
   const std::int64_t written = state_.written_iteration;
   ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.session()->iteration() > written; }));
+}
+
+}  // namespace
+}  // namespace r3m::viewer
+
+namespace r3m::viewer {
+namespace {
+
+// Export > Turntable GIF renders on a worker: while it is held after its
+// first chunk the viewer keeps drawing (and asks to), nothing is on disk, and
+// once let go the GIF appears whole, with no temp file beside it.
+TEST_F(FrameLoop, TurntableExportLeavesTheFramesComingAndWritesTheWholeGif) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  auto gate = std::make_shared<Gate>();
+  state_.turntable.set_frame_hook(hold_first_chunk(gate));
+  Viewer viewer(context_.gl(), state_);
+  viewer.frame(kWidth, kHeight);
+  const std::filesystem::path path = export_turntable(state_);
+  ASSERT_FALSE(path.empty()) << state_.banner_error;
+  ASSERT_TRUE(wait_entered(*gate));
+  const std::int64_t before = viewer.frames();
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_TRUE(viewer.needs_frame(false)) << "the progress bar moves";
+    viewer.frame(kWidth, kHeight);
+  }
+  EXPECT_EQ(viewer.frames(), before + 20);
+  EXPECT_TRUE(state_.turntable.active());
+  EXPECT_GT(state_.turntable.frames_done(), 0);
+  EXPECT_LT(state_.turntable.frames_done(), 36);
+  EXPECT_FALSE(std::filesystem::exists(path)) << "nothing on disk before the last frame";
+  release(*gate);
+  ASSERT_TRUE(draw_until(viewer, [&] { return !state_.turntable.active(); }));
+  EXPECT_TRUE(state_.banner_error.empty()) << state_.banner_error;
+  const testing::DecodedGif gif = testing::decode_gif(testing::slurp(path));
+  EXPECT_EQ(gif.frames.size(), 36u);
+  EXPECT_EQ(names_in(path.parent_path()), std::set<std::string>{path.filename().string()});
+  EXPECT_TRUE(logged(state_.log, "saved a turntable as " + path.string()));
+}
+
+// Cancel while the worker is held: it stops after that chunk, and the run
+// folder holds no GIF and no temp file.
+TEST_F(FrameLoop, CancelledTurntableLeavesNoFile) {
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  auto gate = std::make_shared<Gate>();
+  state_.turntable.set_frame_hook(hold_first_chunk(gate));
+  Viewer viewer(context_.gl(), state_);
+  const std::filesystem::path path = export_turntable(state_);
+  ASSERT_FALSE(path.empty()) << state_.banner_error;
+  ASSERT_TRUE(wait_entered(*gate));
+  viewer.frame(kWidth, kHeight);
+  state_.turntable.cancel();
+  release(*gate);
+  ASSERT_TRUE(draw_until(viewer, [&] { return !state_.turntable.active(); }));
+  EXPECT_LT(state_.turntable.frames_done(), 36) << "stopped after the held chunk";
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_TRUE(names_in(path.parent_path()).empty());
+  EXPECT_TRUE(state_.banner_error.empty()) << "a cancel is no error: " << state_.banner_error;
+  EXPECT_TRUE(logged(state_.log, "turntable cancelled"));
 }
 
 }  // namespace

@@ -192,6 +192,27 @@ void RunPanel::Draw(AppState& state) {
   draw_progress(state);
 }
 
+namespace {
+
+// The Turntable GIF button, or while one renders its progress and Cancel.
+void draw_turntable_row(AppState& state, bool has_mesh) {
+  TurntableExport& job = state.turntable;
+  if (!job.active()) {
+    if (button("Turntable GIF", has_mesh)) export_turntable(state);
+    help_marker("The shown iteration from 36 azimuths as turntable-itNNNNNN.gif (as render --turntable 36), "
+                "rendered in the background.");
+    return;
+  }
+  const std::int64_t done = job.frames_done(), total = std::max<std::int64_t>(job.frames_total(), 1);
+  const std::string label = done < total ? "turntable " + std::to_string(done) + "/" + std::to_string(total)
+                                         : "turntable: writing the GIF";
+  ImGui::ProgressBar(static_cast<float>(done) / static_cast<float>(total), ImVec2(160, 0), label.c_str());
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel##turntable")) job.cancel();
+}
+
+}  // namespace
+
 void ExportPanel::Draw(AppState& state) {
   ImGui::InputTextWithHint("Folder", "new folder below output root", &state.run_folder);
   ImGui::InputText("Output root", &state.settings.output_root);
@@ -203,8 +224,7 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (button("Viewport PNG", has_mesh)) state.pending_viewport_png = iteration_path(state, "viewport", ".png");
   help_marker("The mesh alone, without panels, on a transparent background: viewport-itNNNNNN.png.");
-  if (button("Turntable GIF", has_mesh)) export_turntable(state);
-  help_marker("The shown iteration from 36 azimuths as turntable-itNNNNNN.gif (as render --turntable 36).");
+  draw_turntable_row(state, has_mesh);
   if (button("Write run folder", state.run.has_session())) write_run_folder(state);
   help_marker(
       "Writes meshes, config, log, renders and a checkpoint after the iteration in flight; the run goes on. "
