@@ -204,11 +204,12 @@ void draw_turntable_row(AppState& state, bool has_mesh) {
     return;
   }
   const std::int64_t done = job.frames_done(), total = std::max<std::int64_t>(job.frames_total(), 1);
-  const std::string label = done < total ? "turntable " + std::to_string(done) + "/" + std::to_string(total)
-                                         : "turntable: writing the GIF";
+  const std::string label =
+      done < total ? std::to_string(done) + "/" + std::to_string(total) + " frames" : "writing the GIF";
   ImGui::ProgressBar(static_cast<float>(done) / static_cast<float>(total), ImVec2(160, 0), label.c_str());
   ImGui::SameLine();
   if (ImGui::Button("Cancel##turntable")) job.cancel();
+  help_marker("Stops rendering the turntable; nothing is written. Once the GIF is being encoded it completes.");
 }
 
 }  // namespace
