@@ -81,6 +81,13 @@ void BM_UploadMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_UploadMesh)->Unit(benchmark::kMillisecond);
 
+// The closed-mesh test every upload runs (part of BM_UploadMesh), alone.
+void BM_Closedness(benchmark::State& state) {
+  const MeshGeometry& mesh = scene().mesh;
+  for (auto _ : state) benchmark::DoNotOptimize(closedness(mesh));
+}
+BENCHMARK(BM_Closedness)->Unit(benchmark::kMillisecond);
+
 void BM_DrawColors(benchmark::State& state) {  // arg: wireframe off / on
   Scene& s = scene();
   s.renderer.upload_mesh(s.mesh);

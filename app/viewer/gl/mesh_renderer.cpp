@@ -82,23 +82,30 @@ double signed_volume6(const MeshGeometry& mesh) {
   return sum;
 }
 
+// Every edge in exactly two faces that run it in opposite directions: the
+// directed edges (a << 32 | b, sorted) repeat none and each one's reverse is there.
+bool closed_and_oriented(const std::vector<std::uint32_t>& faces) {
+  if (faces.empty()) return false;
+  std::vector<std::uint64_t> edges;
+  edges.reserve(faces.size());
+  for (std::size_t f = 0; f + 2 < faces.size(); f += 3)
+    for (int k = 0; k < 3; ++k) edges.push_back(std::uint64_t{faces[f + k]} << 32 | faces[f + (k + 1) % 3]);
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+  for (std::uint64_t e : edges)
+    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return false;
+  return true;
+}
+
+Closedness orientation(const MeshGeometry& mesh) {
+  const double volume = signed_volume6(mesh);
+  return volume > 0.0 ? Closedness::Outward : volume < 0.0 ? Closedness::Inward : Closedness::Open;
+}
+
 }  // namespace
 
 Closedness closedness(const MeshGeometry& mesh) {
-  if (mesh.faces.empty()) return Closedness::Open;
-  // Directed edges as a << 32 | b, sorted: closed and consistently oriented
-  // when none repeats and each one's reverse is there.
-  std::vector<std::uint64_t> edges;
-  edges.reserve(mesh.faces.size());
-  for (std::size_t f = 0; f + 2 < mesh.faces.size(); f += 3)
-    for (int k = 0; k < 3; ++k)
-      edges.push_back(std::uint64_t{mesh.faces[f + k]} << 32 | mesh.faces[f + (k + 1) % 3]);
-  std::sort(edges.begin(), edges.end());
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return Closedness::Open;
-  for (std::uint64_t e : edges)
-    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return Closedness::Open;
-  const double volume = signed_volume6(mesh);
-  return volume > 0.0 ? Closedness::Outward : volume < 0.0 ? Closedness::Inward : Closedness::Open;
+  return closed_and_oriented(mesh.faces) ? orientation(mesh) : Closedness::Open;
 }
 
 MeshRenderer::MeshRenderer(const GlApi& gl) : gl_(gl) {
@@ -167,7 +174,12 @@ void MeshRenderer::upload_mesh(const MeshGeometry& mesh) {
   gl_.BindVertexArray(0);
   vertex_count_ = mesh.positions.size() / 3;
   index_count_ = mesh.faces.size();
-  closedness_ = closedness(mesh);
+  // The faces change only when remeshing: a run's snapshots reuse the edge check (15 ms at 44k faces).
+  if (mesh.faces != checked_faces_) {
+    checked_faces_ = mesh.faces;
+    closed_faces_ = closed_and_oriented(mesh.faces);
+  }
+  closedness_ = closed_faces_ ? orientation(mesh) : Closedness::Open;
   box_min_ = glm::vec3(std::numeric_limits<float>::max());
   box_max_ = glm::vec3(std::numeric_limits<float>::lowest());
   for (std::size_t i = 0; i + 2 < mesh.positions.size(); i += 3) {

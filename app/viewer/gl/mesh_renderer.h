@@ -128,6 +128,8 @@ class MeshRenderer {
   LayerCache layer_{gl_};
   std::int64_t cached_draws_ = 0;
   Closedness closedness_ = Closedness::Open;
+  std::vector<std::uint32_t> checked_faces_;  // the faces closed_faces_ was found for
+  bool closed_faces_ = false;
   glm::vec3 box_min_{0.0f}, box_max_{0.0f};  // the uploaded mesh's bounding box
   bool culled_last_draw_ = false;
 };
