@@ -1,7 +1,6 @@
 // Renderer pipeline: SH known values, compositing, orientation, modes, PNG output, CLI.
 #include <ATen/ATen.h>
 #include <gtest/gtest.h>
-#include <torch/csrc/autograd/autograd.h>
 #include <stb_image.h>
 
 #include <cstdlib>
@@ -94,41 +93,6 @@ TEST(Render, GradientsStayFiniteForDegenerateAndNearPlaneFaces) {
   EXPECT_TRUE(at::isfinite(r.image).all().item<bool>());
   EXPECT_TRUE(at::isfinite(v.grad()).all().item<bool>());
   EXPECT_TRUE(at::isfinite(colors.grad()).all().item<bool>());
-}
-
-// Per-view colors [B,V,3] render each view as a call with that view's
-// colors would, gradients included (the stylizer renders its grey set and
-// its colored sets in one call this way).
-TEST(Render, PerViewColorsEqualOneCallPerView) {
-  const MeshTensors s = test::icosphere_tensors(2);
-  const Cameras cams = test::cams_deg({{1.5, 10.0, 0.0}, {1.5, 40.0, 200.0}});
-  const at::Tensor colors = at::rand({s.vertices.size(0), 3}).set_requires_grad(true);
-  const at::Tensor v = s.vertices.clone().set_requires_grad(true);
-  RenderOptions o;
-  o.size = 32;
-  const at::Tensor grey = at::full_like(colors, 0.5);
-  const at::Tensor per_view = at::stack({colors, grey});
-  const at::Tensor weights = at::rand({2, 3, 32, 32});
-  const at::Tensor together = render(v, s.faces, per_view, cams, o).image;
-  const auto [grad_v, grad_c] = [&] {
-    const auto g = torch::autograd::grad({(together * weights).sum()}, {v, colors});
-    return std::pair{g[0], g[1]};
-  }();
-  at::Tensor apart_v = at::zeros_like(v), apart_c = at::zeros_like(colors);
-  for (int64_t view = 0; view < 2; ++view) {
-    const Cameras one{cams.view.narrow(0, view, 1), cams.proj.narrow(0, view, 1), cams.eye.narrow(0, view, 1)};
-    const at::Tensor image = render(v, s.faces, view == 0 ? colors : grey, one, o).image;
-    EXPECT_TRUE(at::allclose(image[0], together[view], 0, 1e-6)) << "view " << view;
-    const auto g = torch::autograd::grad({(image * weights.narrow(0, view, 1)).sum()}, {v, colors},
-                                         /*grad_outputs=*/{}, /*retain_graph=*/false, /*create_graph=*/false,
-                                         /*allow_unused=*/true);
-    apart_v += g[0];
-    if (g[1].defined()) apart_c += g[1];
-  }
-  EXPECT_TRUE(at::allclose(grad_v, apart_v, 1e-4, 1e-6));
-  EXPECT_TRUE(at::allclose(grad_c, apart_c, 1e-5, 1e-7));
-  EXPECT_GT(grad_c.abs().sum().item<float>(), 0.f);
-  EXPECT_THROW(render(v, s.faces, at::stack({colors, grey, grey}), cams, o), InputError);
 }
 
 TEST(ImageIo, WritePngRoundTripsPixels) {

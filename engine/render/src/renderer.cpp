@@ -16,14 +16,12 @@ void check_inputs(const at::Tensor& vertices, const at::Tensor& faces, const at:
   if (!vertices.defined() || vertices.dim() != 2 || vertices.size(1) != 3 ||
       (vertices.scalar_type() != at::kFloat && vertices.scalar_type() != at::kDouble))
     throw InputError("render vertices must be float32/float64 [V,3]");
+  if (colors.defined() && (colors.dim() != 2 || colors.size(0) != vertices.size(0) || colors.size(1) != 3 ||
+                           colors.scalar_type() != vertices.scalar_type()))
+    throw InputError("render colors must be [V,3] with the vertices' dtype, V = " + std::to_string(vertices.size(0)));
   if (!cams.view.defined() || !cams.proj.defined() || cams.view.dim() != 3 || cams.view.size(1) != 4 ||
       cams.view.size(2) != 4 || !cams.proj.sizes().equals(cams.view.sizes()))
     throw InputError("render cameras must hold view and proj matrices [B,4,4]");
-  const bool per_view = colors.defined() && colors.dim() == 3 && colors.size(0) == cams.view.size(0);
-  if (colors.defined() && ((colors.dim() != 2 && !per_view) || colors.size(-2) != vertices.size(0) ||
-                           colors.size(-1) != 3 || colors.scalar_type() != vertices.scalar_type()))
-    throw InputError("render colors must be [V,3] or [B,V,3] with the vertices' dtype, V = " +
-                     std::to_string(vertices.size(0)) + ", B = " + std::to_string(cams.view.size(0)));
   if (o.size < 1 || o.size > 16384) throw ConfigError("render size must be in [1,16384], got " + std::to_string(o.size));
   (void)faces;  // checked by the rasterizer
 }

@@ -191,40 +191,11 @@ void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const Re
 struct StageCuts {
   at::Tensor vertices, colors;          // NSF outputs: their graph reaches the NSF parameters
   at::Tensor vertices_cut, colors_cut;  // detached leaves the renders and the density energy read
-  std::vector<at::Tensor> renders;      // rasterizer outputs (one call for all sets)
+  std::vector<at::Tensor> renders;      // rasterizer outputs, one per set
   std::vector<at::Tensor> render_cuts;  // detached leaves the guidance saw
 };
 
 at::Tensor cut(const at::Tensor& t) { return t.detach().requires_grad_(t.requires_grad()); }
-
-// Every set in one render call: one vertex setup and one view loop over all
-// views (62 -> 53 ms forward + backward on the candle's 15 views against a
-// call per set). A grey set's views get colors 0.5 through per-view
-// attributes; each set's images are its slice of the one output.
-void render_at_once(std::vector<RenderSet>& sets, const std::vector<bool>& grey, const at::Tensor& colors,
-                    StageCuts& cuts) {
-  if (sets.empty()) return;
-  std::vector<at::Tensor> view, proj, eye, per_view;
-  const at::Tensor grey_colors = at::full_like(colors, 0.5);
-  for (size_t s = 0; s < sets.size(); ++s) {
-    const Cameras& cameras = sets[s].cameras;
-    view.push_back(cameras.view), proj.push_back(cameras.proj), eye.push_back(cameras.eye);
-    per_view.push_back((grey[s] ? grey_colors : colors).unsqueeze(0).expand({cameras.size(), -1, -1}));
-  }
-  const bool any_grey = std::find(grey.begin(), grey.end(), true) != grey.end();
-  const Cameras all{at::cat(view), at::cat(proj), at::cat(eye)};
-  const RenderSet& first = sets.front();
-  cuts.renders = {render(first.vertices, first.faces, any_grey ? at::cat(per_view) : colors, all, first.render,
-                         first.topology)
-                      .image};
-  const at::Tensor images = cut(cuts.renders.front());
-  cuts.render_cuts = {images};
-  int64_t row = 0;
-  for (RenderSet& set : sets) {
-    set.images = images.narrow(0, row, set.cameras.size());
-    row += set.cameras.size();
-  }
-}
 
 // d outputs / d inputs for the inputs that require grad (undefined for the
 // rest, and for inputs the outputs do not reach).
@@ -355,6 +326,7 @@ IterationLog Session::step() {
 
   const FrontViewOptions front = front_view_options(c);
   const RenderOptions options = render_options(c);
+  const at::Tensor grey = at::full_like(styled.colors, 0.5);
 
   at::Tensor total = at::zeros({});
   at::Tensor full_views;
@@ -365,7 +337,6 @@ IterationLog Session::step() {
   const char* names[] = {"full", "local", "displ"};
   std::vector<RenderSet> render_sets;
   std::vector<int> set_index;
-  std::vector<bool> grey_sets;
   auto tr = Clock::now();
   for (int s = 0; s < 3; ++s) {
     if (weights[s] == 0) continue;
@@ -378,12 +349,14 @@ IterationLog Session::step() {
     set.faces = mesh.faces;
     set.topology = o.topology;
     set.seed = mix_seed(c.seed, log.iteration, s + 3);
+    cuts.renders.push_back(
+        render(stylized, mesh.faces, views.grey ? grey : colors, set.cameras, options, o.topology).image);
+    set.images = cut(cuts.renders.back());
+    cuts.render_cuts.push_back(set.images);
+    if (s == 0) full_views = set.images.detach();
     render_sets.push_back(std::move(set));
     set_index.push_back(s);
-    grey_sets.push_back(views.grey);
   }
-  render_at_once(render_sets, grey_sets, colors, cuts);
-  if (!render_sets.empty() && set_index.front() == 0) full_views = render_sets.front().images.detach();
   const double render_seconds = seconds_since(tr);
   auto tg = Clock::now();
   const std::vector<at::Tensor> terms = o.guidance->losses(render_sets);  // one CLIP batch for all sets

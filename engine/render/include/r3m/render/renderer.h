@@ -40,8 +40,8 @@ struct RenderResult {
 };
 
 /// Renders `vertices` [V,3] float32/float64 with `faces` [F,3] int64 and
-/// per-vertex `colors` [V,3], or [B,V,3] per view (same dtype; undefined
-/// means grey 0.5) from `cameras`. Gradients reach vertices and colors. `topology` is the edge
+/// per-vertex `colors` [V,3] (same dtype; undefined means grey 0.5) from
+/// `cameras`. Gradients reach vertices and colors. `topology` is the edge
 /// topology of `faces` (built here when absent and antialias is on).
 RenderResult render(const at::Tensor& vertices, const at::Tensor& faces, const at::Tensor& colors,
                     const Cameras& cameras, const RenderOptions& options,
