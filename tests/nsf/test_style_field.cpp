@@ -120,41 +120,6 @@ TEST(StyleField, SameSeedSameField) {
   EXPECT_EQ(a.named_state().front().first, "fourier_matrix");
 }
 
-// The encoding's sin/cos are kept for the last positions queried: a field
-// that saw other positions before, or its Fourier matrix rewritten in place
-// (a checkpoint load), must answer exactly as a fresh field does.
-TEST(StyleField, CachedEncodingNeverGoesStale) {
-  auto field = [] {
-    NeuralStyleField nsf(small_options());
-    torch::NoGradGuard no_grad;
-    at::manual_seed(3);
-    for (at::Tensor p : nsf.parameters()) p.normal_(0.0, 0.2);  // non-zero heads: outputs depend on the encoding
-    return nsf;
-  };
-  at::manual_seed(1);
-  const at::Tensor a = unit_box_points(50), b = unit_box_points(50);
-  const NeuralStyleField seen = field(), fresh = field();
-  const StyleSample first = seen.forward(a, 10, 100);
-  seen.forward(b, 10, 100);
-  EXPECT_TRUE(at::equal(seen.forward(a, 10, 100).colors, first.colors));
-  EXPECT_TRUE(at::equal(seen.forward(a.clone(), 20, 100).displacements, fresh.forward(a, 20, 100).displacements));
-  EXPECT_FALSE(at::equal(seen.forward(b, 20, 100).colors, fresh.forward(a, 20, 100).colors));
-  seen.forward(a, 10, 100);  // a is the cached one when the matrix changes
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& [name, tensor] : seen.named_state())
-      if (name == "fourier_matrix") tensor.mul_(1.5);
-  }
-  const NeuralStyleField cold = field();
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& [name, tensor] : cold.named_state())
-      if (name == "fourier_matrix") tensor.mul_(1.5);
-  }
-  EXPECT_TRUE(at::equal(seen.forward(a, 10, 100).colors, cold.forward(a, 10, 100).colors));
-  EXPECT_FALSE(at::equal(seen.forward(a, 10, 100).colors, first.colors));
-}
-
 TEST(StyleField, ParameterCountMatchesText2MeshArchitecture) {
   const NeuralStyleField nsf;  // defaults: 515 -> 256, 4 x 256, heads 2 x 256 + 3
   int64_t count = 0;

@@ -4,7 +4,6 @@
 #include <torch/torch.h>
 
 #include <cmath>
-#include <mutex>
 #include <string>
 
 #include "r3m/core/errors.h"
@@ -75,42 +74,10 @@ at::Tensor mirror_diagonal(Symmetry symmetry) {
 
 }  // namespace
 
-// sin and cos of the Fourier projection of the last positions queried: the
-// base mesh only changes when it is remeshed, and sin/cos of [n,F] are most
-// of the encoding's cost (24 of 28 ms on the candle's 17k vertices, 1 thread).
-struct SinCosCache {
-  std::mutex mutex;
-  at::Tensor positions;  // a copy of the positions the values are of
-  int64_t matrix_version = -1;
-  at::Tensor sin_cos;  // [n,2F]
-};
-
 struct NeuralStyleField::Impl {
   NsfOptions options;
   at::Tensor fourier_matrix;  // [3,F] N(0, sigma^2), fixed
   torch::nn::Sequential base, color_head, displacement_head;
-  SinCosCache cache;
-
-  at::Tensor sin_cos(const at::Tensor& positions) {
-    const at::Tensor projected = positions.matmul(fourier_matrix) * (2.0 * M_PI);
-    return at::cat({at::sin(projected), at::cos(projected)}, 1);
-  }
-
-  // Recomputed when the positions' values or the matrix (a checkpoint load
-  // writes it in place) changed; positions that need a gradient bypass it.
-  at::Tensor cached_sin_cos(const at::Tensor& positions) {
-    if (positions.requires_grad()) return sin_cos(positions);
-    const std::lock_guard<std::mutex> lock(cache.mutex);
-    const int64_t version = fourier_matrix._version();
-    const bool fresh = cache.sin_cos.defined() && cache.matrix_version == version &&
-                       cache.positions.sizes() == positions.sizes() && at::equal(cache.positions, positions);
-    if (!fresh) {
-      cache.sin_cos = sin_cos(positions);
-      cache.positions = positions.clone();
-      cache.matrix_version = version;
-    }
-    return cache.sin_cos;
-  }
 };
 
 NeuralStyleField::NeuralStyleField(const NsfOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -153,10 +120,10 @@ StyleSample NeuralStyleField::forward(const at::Tensor& positions, int64_t itera
 
 StyleSample NeuralStyleField::query(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const {
   const NsfOptions& o = impl_->options;
+  const at::Tensor projected = positions.matmul(impl_->fourier_matrix) * (2.0 * M_PI);
   at::Tensor weights = at::ones({o.fourier_features});
   if (o.progressive_encoding) weights = progressive_weights(o.fourier_features, iteration, total_iterations);
-  const at::Tensor encoded =
-      at::cat({positions, impl_->cached_sin_cos(positions) * at::cat({weights, weights})}, 1);
+  const at::Tensor encoded = at::cat({positions, at::sin(projected) * weights, at::cos(projected) * weights}, 1);
   const bool bf16 = effective_precision(o.precision) == Precision::BFloat16;
   const at::Tensor hidden = run(impl_->base, bf16 ? encoded.to(at::kBFloat16) : encoded);
   StyleSample out;
