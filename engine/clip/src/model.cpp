@@ -140,19 +140,27 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& w, const at::Tensor
   return at::layer_norm(x, {x.size(-1)}, w, b, 1e-5);
 }
 
+// softmax(q k^T [+ mask]) v, heads merged, through out_proj: q [B,heads,Lq,D]
+// and k, v [B,heads,L,D] -> [B,Lq,heads*D]. Softmax runs on the compute
+// dtype (ATen accumulates bf16 softmax in fp32); the scores were rounded to
+// it anyway.
+at::Tensor attend(const at::Tensor& q, const at::Tensor& k, const at::Tensor& v, const at::Tensor& mask,
+                  const Linear& out_proj) {
+  at::Tensor scores = at::matmul(q, k.transpose(-2, -1));
+  if (mask.defined()) scores = scores + mask.to(scores.scalar_type());
+  const at::Tensor out = at::matmul(at::softmax(scores, -1), v);
+  return linear(out.transpose(1, 2).reshape({q.size(0), q.size(2), -1}), out_proj);
+}
+
 // nn.MultiheadAttention with a fused in_proj (scale folded in); x [B,L,W]
-// -> [B,L,W] in the compute dtype. Softmax runs on the compute dtype (ATen
-// accumulates bf16 softmax in fp32); the scores were rounded to it anyway.
+// -> [B,L,W] in the compute dtype.
 at::Tensor attention(const at::Tensor& x, const Block& b, int64_t heads, const at::Tensor& mask) {
   const int64_t batch = x.size(0), length = x.size(1), width = x.size(2), head_dim = width / heads;
   // unbind, not three selects: its backward is one stack, where each
   // select's backward zero-fills the whole [3,...] gradient and they are summed.
   const std::vector<at::Tensor> qkv =
       linear(x, b.in_proj).view({batch, length, 3, heads, head_dim}).permute({2, 0, 3, 1, 4}).unbind(0);
-  at::Tensor scores = at::matmul(qkv[0], qkv[1].transpose(-2, -1));
-  if (mask.defined()) scores = scores + mask.to(scores.scalar_type());
-  const at::Tensor out = at::matmul(at::softmax(scores, -1), qkv[2]);
-  return linear(out.transpose(1, 2).reshape({batch, length, width}), b.out_proj);
+  return attend(qkv[0], qkv[1], qkv[2], mask, b.out_proj);
 }
 
 at::Tensor mlp(const at::Tensor& x, const Block& b) {
@@ -182,9 +190,7 @@ at::Tensor class_token_block(const at::Tensor& x, const Block& b, int64_t heads)
   const at::Tensor q = linear(h.narrow(1, 0, 1), q_proj).view({batch, 1, heads, head_dim}).transpose(1, 2);
   const std::vector<at::Tensor> kv =
       linear(h, kv_proj).view({batch, length, 2, heads, head_dim}).permute({2, 0, 3, 1, 4}).unbind(0);
-  const at::Tensor scores = at::matmul(q, kv[0].transpose(-2, -1));  // [B,heads,1,L]
-  const at::Tensor attended = at::matmul(at::softmax(scores, -1), kv[1]).transpose(1, 2).reshape({batch, 1, width});
-  const at::Tensor cls = x.narrow(1, 0, 1) + linear(attended, b.out_proj);
+  const at::Tensor cls = x.narrow(1, 0, 1) + attend(q, kv[0], kv[1], {}, b.out_proj);
   return (cls + mlp(cls, b)).squeeze(1);
 }
 
