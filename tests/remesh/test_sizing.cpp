@@ -146,6 +146,9 @@ TEST(VertexBudget, OptionsOutOfRangeAreConfigErrorsNamingTheField) {
   o = {};
   o.sizing.curvature_floor = -1.f;
   EXPECT_NE(message(o).find("curvature_floor"), std::string::npos);
+  o = {};
+  o.crease_degrees = 0.f;
+  EXPECT_NE(message(o).find("crease_degrees"), std::string::npos);
 }
 
 // Passes on a static bumpy sphere: growth per pass, the budget, and where
@@ -191,6 +194,55 @@ TEST(TargetLengthPass, RelocationKeepsAnglesAtLeastAsLargeAsMidpointSplits) {
   };
   const double midpoint = smallest_angle_after_passes(false), relocated = smallest_angle_after_passes(true);
   EXPECT_GE(relocated, midpoint) << "smallest angle " << midpoint << " -> " << relocated;
+}
+
+// A cube's vertex normals average each corner over three faces, so the
+// sizing field gives its bent edges and its flat face diagonals the same
+// target, and the diagonals, longer, would be split first. Creases go first,
+// and their new vertices stay on the crease.
+TEST(TargetLengthPass, ACubeSplitsItsCreasesBeforeItsFaceDiagonals) {
+  auto first_pass = [](float crease_degrees) {
+    Mesh cube = make_cube();
+    RemeshOptions o;
+    o.crease_degrees = crease_degrees;
+    const RemeshReport r = remesh(cube, test::positions_of(cube), o);
+    EXPECT_EQ(r.splits.size(), 2u);  // 8 vertices grown by a quarter
+    int on_creases = 0;
+    for (const SplitRecord& s : r.splits) {
+      // A cube edge's midpoint has two coordinates at +-1/2 of the unit box;
+      // a face diagonal's only one.
+      int on_faces = 0;
+      for (int axis = 0; axis < 3; ++axis) on_faces += std::abs(std::abs(s.position[axis]) - 0.5f) < 1e-4f;
+      on_creases += on_faces == 2;
+    }
+    return on_creases;
+  };
+  EXPECT_EQ(first_pass(60.f), 2);
+  EXPECT_EQ(first_pass(180.f), 0);
+}
+
+TEST(Creases, ACubeHasTwelveASphereNone) {
+  EXPECT_EQ(find_creases(make_cube(), 60.f).size(), 12u);
+  EXPECT_TRUE(find_creases(make_cube(), 180.f).empty());
+  EXPECT_TRUE(find_creases(make_icosphere(2), 60.f).empty());
+  // An icosahedron's faces meet 41.8 degrees apart: no crease at 60; at 30
+  // each face is a facet bounded by creases, so all 30 edges are.
+  EXPECT_TRUE(find_creases(make_icosphere(0), 60.f).empty());
+  EXPECT_EQ(find_creases(make_icosphere(0), 30.f).size(), 30u);
+}
+
+TEST(Creases, ASplitCreaseBecomesItsTwoHalves) {
+  Mesh cube = make_cube();
+  CreaseEdges creases = find_creases(cube, 60.f);
+  const RemeshReport r = remesh(cube, test::positions_of(cube), RemeshOptions{}, 0, 0, &creases);
+  carry_over(creases, r);
+  EXPECT_EQ(creases.size(), 12u + r.splits.size());
+  for (const SplitRecord& s : r.splits) {
+    ASSERT_TRUE(s.on_crease);
+    EXPECT_EQ(creases.count(crease_key(s.parents[0], s.parents[1])), 0u);
+    EXPECT_EQ(creases.count(crease_key(s.parents[0], s.id)), 1u);
+    EXPECT_EQ(creases.count(crease_key(s.id, s.parents[1])), 1u);
+  }
 }
 
 TEST(TargetLengthPass, AUniformStaticMeshAtItsBudgetIsLeftAlone) {

@@ -298,24 +298,25 @@ SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, bool 
   return sites;
 }
 
-// Growth at the defaults: there the splits do not sit where the stylized
-// surface bends. Split parents' curvature over the mesh mean (recorded as
-// split_curvature_ratio) measured 1.009 on the cube and 0.993 on the
-// icosphere, the split edges' bend over the mean bend (split_bend_ratio)
-// 0.646 and 1.022 (0.644 and 1.167 since issue 12's clip-space kernel):
-// vertex normals cannot tell a cube's flat face diagonals from its bent
-// edges, and the icosphere's edge lengths vary more (about 15 %) than its
-// bends shorten the targets.
-TEST(RemeshingUnderClip, CubeGrows) {
+// Growth at the defaults, on the bends: the split edges' bend over the mean
+// bend (split_bend_ratio) must exceed 1. On the cube it was 0.644 before
+// creases (RemeshOptions::crease_degrees) were split first: vertex normals
+// cannot tell its flat face diagonals from its bent edges, and the diagonals,
+// longer, went first. With creases 1.685; the icosphere has none (1.167 ->
+// 1.161). Split parents' curvature over the mesh mean is recorded as
+// split_curvature_ratio (about 1 on both: every corner of a cube is alike).
+TEST(RemeshingUnderClip, CubeGrowsOnItsBends) {
   const SplitSites sites = expect_growth_under_clip(make_cube(), 30);
   RecordProperty("split_curvature_ratio", std::to_string(sites.ratio()));
   RecordProperty("split_bend_ratio", std::to_string(sites.bend_ratio()));
+  EXPECT_GT(sites.bend_ratio(), 1.3);
 }
 
-TEST(RemeshingUnderClip, IcosphereGrows) {
+TEST(RemeshingUnderClip, IcosphereGrowsOnItsBends) {
   const SplitSites sites = expect_growth_under_clip(make_icosphere(2), 30);
   RecordProperty("split_curvature_ratio", std::to_string(sites.ratio()));
   RecordProperty("split_bend_ratio", std::to_string(sites.bend_ratio()));
+  EXPECT_GT(sites.bend_ratio(), 1.05);
 }
 
 // With remesh_options.edge_bends each edge also gets a target from its own

@@ -68,10 +68,11 @@ class Remesher {
   }
 
   // kTargetLength: decisions from the sizing field and M^S's edge lengths.
-  Remesher(Mesh& mesh, const SizingField& sizing, const std::vector<Vec3>& stylized, const RemeshOptions& options,
-           double scale)
+  Remesher(Mesh& mesh, const SizingField& sizing, const std::vector<Vec3>& stylized, const CreaseEdges& creases,
+           const RemeshOptions& options, double scale)
       : Remesher(mesh, options, scale) {
     sizing_ = &sizing;
+    creases_ = &creases;
     const auto handles = remesh_detail::live_vertices(tri_);
     stylized_.assign(tri_.n_vertices(), Vec3d(0, 0, 0));
     target_.assign(tri_.n_vertices(), 0.f);
@@ -119,6 +120,7 @@ class Remesher {
   double stylized_length(EH e) const;
   double relative_length(EH e) const;
   double bend_target(EH e) const;  // h of the edge's own bend (infinite on a boundary or without edge_bends)
+  bool is_crease(EH e) const;      // in creases_ (see RemeshOptions::crease_degrees)
   bool collapse_ok(HH h) const;
   bool flip_ok(EH e) const;
   std::array<VH, 4> flip_quad(EH e) const;
@@ -131,6 +133,7 @@ class Remesher {
   std::vector<Vec3d> stylized_;  // kTargetLength: M^S positions by handle (new vertices: midpoints)
   std::vector<float> target_;    // kTargetLength: target edge length by handle
   const SizingField* sizing_ = nullptr;  // kTargetLength: for edge bend targets (outlives the Remesher)
+  const CreaseEdges* creases_ = nullptr;  // kTargetLength: the run's creases (outlive the Remesher)
   double min_split_length_ = 0.0;
   double min_area2_ = 0.0;
   double normal_cos_ = 0.5;
@@ -337,21 +340,36 @@ std::size_t Remesher::collapse_short_edges(RemeshReport& report, std::size_t max
   return done;
 }
 
+bool Remesher::is_crease(EH e) const {
+  if (!creases_ || creases_->empty()) return false;
+  const HH h = tri_.halfedge_handle(e, 0);
+  return creases_->count(crease_key(mesh_.id(tri_.from_vertex_handle(h)), mesh_.id(tri_.to_vertex_handle(h)))) > 0;
+}
+
 void Remesher::split_long_edges(RemeshReport& report, std::size_t max_splits) {
-  std::vector<std::pair<double, EH>> candidates;
+  struct Candidate {
+    bool crease;
+    double relative;
+    EH e;
+  };
+  std::vector<Candidate> candidates;
   for (auto e : tri_.edges()) {
-    if (tri_.status(e).deleted()) continue;
+    if (tri_.status(e).deleted() || length(e) < min_split_length_) continue;
     const double r = relative_length(e);
-    if (r > options_.split_length_factor && length(e) >= min_split_length_) candidates.emplace_back(r, e);
+    const bool crease = is_crease(e);
+    if (r > options_.split_length_factor || (crease && r > 1.0)) candidates.push_back({crease, r, e});
   }
   report.split_candidates = candidates.size();
-  // Longest relative to its target first: the budget goes where it is most short.
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
-    return a.first > b.first || (a.first == b.first && a.second.idx() < b.second.idx());
+  // Creases first, then longest relative to its target: the budget goes where it is most short.
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.crease != b.crease) return a.crease;
+    return a.relative > b.relative || (a.relative == b.relative && a.e.idx() < b.e.idx());
   });
-  for (const auto& [r, e] : candidates) {
+  for (const Candidate& c : candidates) {
     if (report.splits.size() >= max_splits || tri_.n_vertices() >= options_.max_vertices) break;
-    split_edge(e, report);
+    const std::size_t before = report.splits.size();
+    split_edge(c.e, report);
+    if (c.crease && report.splits.size() > before) report.splits.back().on_crease = true;
   }
 }
 
@@ -363,7 +381,7 @@ void Remesher::relocate_new_vertices(RemeshReport& report) {
   for (auto v : tri_.vertices()) handle_of.emplace(mesh_.id(v), v);
   for (SplitRecord& split : report.splits) {
     const auto found = handle_of.find(split.id);
-    if (found == handle_of.end() || tri_.is_boundary(found->second)) continue;
+    if (found == handle_of.end() || tri_.is_boundary(found->second) || split.on_crease) continue;
     const VH v = found->second;
     Vec3d centroid(0, 0, 0), normal(0, 0, 0);
     int degree = 0;
@@ -501,6 +519,8 @@ void validate(const RemeshOptions& o) {
                 "max_normal_change_degrees must be in (0, 90], got " + std::to_string(o.max_normal_change_degrees));
   require_range(o.min_angle_degrees >= 0.f && o.min_angle_degrees < 60.f,
                 "min_angle_degrees must be in [0, 60), got " + std::to_string(o.min_angle_degrees));
+  require_range(o.crease_degrees > 0.f && o.crease_degrees <= 180.f,
+                "crease_degrees must be in (0, 180] (180: no creases), got " + std::to_string(o.crease_degrees));
   require_range(o.max_flip_dihedral_degrees >= 0.f && o.max_flip_dihedral_degrees <= 180.f,
                 "max_flip_dihedral_degrees must be in [0, 180], got " + std::to_string(o.max_flip_dihedral_degrees));
 }
@@ -528,14 +548,17 @@ namespace {
 // kTargetLength: collapses first (they free budget), then splits up to the
 // pass's target count, then flips.
 void target_length_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
-                        std::size_t input_vertices, std::size_t input_edges, RemeshReport& report) {
+                        std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* run_creases,
+                        RemeshReport& report) {
   const std::size_t n = base.n_vertices();
   report.vertex_budget = vertex_budget(input_vertices, options, input_edges);
   report.target_vertices = pass_target_vertices(n, input_vertices, options, input_edges);
   const SizingField sizing = compute_sizing(base, stylized_positions, report.target_vertices, options.sizing);
   const std::vector<Vec3> stylized =
       remesh_detail::positions_by_handle(base.tri(), stylized_positions, "stylized positions");
-  Remesher remesher(base, sizing, stylized, options, largest_side(base));
+  // A static pass finds the creases of the mesh it is given.
+  const CreaseEdges creases = run_creases ? CreaseEdges() : find_creases(base, options.crease_degrees);
+  Remesher remesher(base, sizing, stylized, run_creases ? *run_creases : creases, options, largest_side(base));
   std::size_t collapsed = 0;
   if (options.collapse) {
     collapsed = remesher.collapse_short_edges(
@@ -560,7 +583,7 @@ void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOp
 }  // namespace
 
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
-                    std::size_t input_vertices, std::size_t input_edges) {
+                    std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* creases) {
   const auto start = std::chrono::steady_clock::now();
   validate(options);
   remesh_detail::require_finite_points(base.tri(), "base mesh");
@@ -569,7 +592,7 @@ RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const Reme
   report.faces_before = base.n_faces();
   if (input_vertices == 0) input_vertices = base.n_vertices(), input_edges = base.n_edges();
   if (options.sizing_rule == SizingRule::kTargetLength) {
-    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, report);
+    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, creases, report);
   } else {
     paper_pass(base, stylized_positions, options, report);
   }
@@ -591,6 +614,65 @@ void carry_over(TargetLengths& targets, const RemeshReport& report) {
     length_of.emplace(s.id, mean);
     targets.ids.push_back(s.id);
     targets.lengths.push_back(mean);
+  }
+}
+
+namespace {
+
+// Of h's face, on the mesh's own positions (zero for a degenerate face).
+Vec3d unit_face_normal(const TriMesh& tri, HH h) {
+  const Vec3d n = area_normal(to_d(tri.point(tri.from_vertex_handle(h))), to_d(tri.point(tri.to_vertex_handle(h))),
+                              to_d(tri.point(tri.to_vertex_handle(tri.next_halfedge_handle(h)))));
+  const double len = n.norm();
+  return len > 0 ? n / len : Vec3d(0, 0, 0);
+}
+
+}  // namespace
+
+std::pair<VertexId, VertexId> crease_key(VertexId a, VertexId b) {
+  return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+}
+
+CreaseEdges find_creases(const Mesh& mesh, float crease_degrees) {
+  CreaseEdges out;
+  if (crease_degrees >= 180.f) return out;
+  const TriMesh& tri = mesh.tri();
+  auto unit_normal = [&](HH h) { return unit_face_normal(tri, h); };
+  // Flat within 0.1 degree, i.e. coplanar up to rounding: a decimated curved
+  // surface has no such pair (within 1 degree, the horse had 2 "creases" and
+  // lost 1.7 Chamfer to them, docs/method.md), flat-faceted models have them.
+  const double flat_cos = std::cos(0.1 * kRadiansPerDegree), crease_cos = std::cos(crease_degrees * kRadiansPerDegree);
+  // A side continues flat when a neighbour across one of its other edges is
+  // coplanar, or when both those edges are creases too: a flat-faceted
+  // model's facet may be a single triangle.
+  auto continues_flat = [&](HH side) {
+    const Vec3d n = unit_normal(side);
+    int sharp = 0;
+    for (HH other : {tri.next_halfedge_handle(side), tri.prev_halfedge_handle(side)}) {
+      const HH across = tri.opposite_halfedge_handle(other);
+      if (tri.is_boundary(across)) continue;
+      const double c = OpenMesh::dot(n, unit_normal(across));
+      if (c > flat_cos) return true;
+      sharp += c <= crease_cos;
+    }
+    return sharp == 2;
+  };
+  for (auto e : tri.edges()) {
+    if (tri.is_boundary(e)) continue;
+    const HH h0 = tri.halfedge_handle(e, 0), h1 = tri.halfedge_handle(e, 1);
+    if (OpenMesh::dot(unit_normal(h0), unit_normal(h1)) > crease_cos) continue;
+    if (continues_flat(h0) && continues_flat(h1)) {
+      out.insert(crease_key(mesh.id(tri.from_vertex_handle(h0)), mesh.id(tri.to_vertex_handle(h0))));
+    }
+  }
+  return out;
+}
+
+void carry_over(CreaseEdges& creases, const RemeshReport& report) {
+  for (const SplitRecord& s : report.splits) {
+    if (!s.on_crease || creases.erase(crease_key(s.parents[0], s.parents[1])) == 0) continue;
+    creases.insert(crease_key(s.parents[0], s.id));
+    creases.insert(crease_key(s.id, s.parents[1]));
   }
 }
 

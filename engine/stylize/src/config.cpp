@@ -120,6 +120,9 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
         r.sizing.min_length, FieldRange{1e-4, 0.05, true});
   field("remesh_options.edge_bends", "sizing: edges also get a target from their own bend (splits on sharp bends)",
         r.sizing.edge_bends);
+  field("remesh_options.crease_degrees",
+        "target_length: creases between flat parts bent this much split first (180 = off)", r.crease_degrees,
+        FieldRange{1, 180});
   field("remesh_options.alpha", "paper: split every edge at a vertex with Kbar/K <= alpha", r.alpha,
         FieldRange{0.05, 0.95});
   field("remesh_options.beta", "collapse threshold on Kbar/K", r.beta, FieldRange{0.05, 10, true});

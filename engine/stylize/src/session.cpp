@@ -160,7 +160,7 @@ void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const Re
   int64_t row = 0;
   for (auto v : base.tri().vertices()) row_of.emplace(base.id(v), std::make_pair(row++, v));
   std::vector<int64_t> rows;
-  std::vector<float> goal, share;
+  std::vector<float> goal, share, line;
   for (const SplitRecord& split : report.splits) {
     const auto a = before.of.find(split.parents[0]), b = before.of.find(split.parents[1]);
     const auto r = row_of.find(split.id);
@@ -169,19 +169,28 @@ void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const Re
     const Vec3 g = (a->second.second + b->second.second) * 0.5f + offset;
     rows.push_back(r->second.first);
     goal.insert(goal.end(), {g[0], g[1], g[2]});
-    share.push_back(normal_share(base.tri(), r->second.second));
+    // A crease's new vertex moves along the crease only: off it, the flat
+    // sides would bend and the crease would no longer be one.
+    Vec3 along = b->second.first - a->second.first;
+    along.normalize_cond();  // parents of a split are never closer than min_edge_length
+    share.push_back(split.on_crease ? 0.f : normal_share(base.tri(), r->second.second));
+    line.insert(line.end(), {along[0], along[1], along[2], split.on_crease ? 1.f : 0.f});
   }
   if (rows.empty()) return;
   const at::Tensor index = at::tensor(rows, at::kLong);
   const at::Tensor target = at::tensor(goal, at::kFloat).view({-1, 3});
   const at::Tensor normal_weight = at::tensor(share, at::kFloat).view({-1, 1});
+  const at::Tensor lines = at::tensor(line, at::kFloat).view({-1, 4});
+  const at::Tensor crease_dir = lines.slice(1, 0, 3), on_crease = lines.slice(1, 3, 4);
   MeshTensors t = to_tensors(base);
   const at::Tensor normal = vertex_normals(t.vertices, t.faces).index_select(0, index);
   for (int step = 0; step < 3; ++step) {
     const at::Tensor styled = stylize(nsf, t, iteration, total, lambda).vertices.index_select(0, index);
     const at::Tensor move = target - styled;
     const at::Tensor along_normal = normal * (move * normal).sum(1, true);
-    t.vertices.index_add_(0, index, move - (1 - normal_weight) * along_normal);
+    const at::Tensor free_move = move - (1 - normal_weight) * along_normal;
+    const at::Tensor crease_move = crease_dir * (move * crease_dir).sum(1, true);
+    t.vertices.index_add_(0, index, at::lerp(free_move, crease_move, on_crease));
   }
   set_positions(base, t.vertices);
 }
@@ -265,6 +274,7 @@ struct Session::Optimizer {
   EdgeTopology topology;        // of the base mesh's faces; rebuilt after each remesh
   std::size_t input_vertices;   // of the run's input: the base of the vertex budget
   std::size_t input_edges;      // of the run's input: caps the budget (0 = no cap, old checkpoints)
+  CreaseEdges creases;          // the input's, carried over its splits
 
   void refresh_topology() {
     const MeshTensors t = to_tensors(base);
@@ -277,7 +287,8 @@ struct Session::Optimizer {
         adam(nsf.parameters(), torch::optim::AdamOptions(config.learning_rate)),
         guidance(std::move(g)),
         input_vertices(base.n_vertices()),
-        input_edges(base.n_edges()) {
+        input_edges(base.n_edges()),
+        creases(find_creases(base, config.remesh_options.crease_degrees)) {
     refresh_topology();
   }
 
@@ -415,9 +426,10 @@ IterationLog Session::step() {
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
     const PositionsById before = positions_by_id(o.base, o.stylized);
-    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices, o.input_edges);
+    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices, o.input_edges, &o.creases);
     o.last_remesh_iteration = log.iteration;
     carry_over(o.prior, o.last_remesh);
+    carry_over(o.creases, o.last_remesh);
     if (o.last_remesh.changed()) {
       o.base = canonical(o.base);
       o.refresh_topology();
@@ -724,6 +736,10 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   archive.write("adam", adam);
   archive.write("prior.ids", ids_tensor(o.prior.ids));
   archive.write("prior.lengths", at::tensor(o.prior.lengths, at::kFloat));
+  std::vector<int64_t> crease_ids;
+  for (const auto& [a, b] : o.creases)
+    crease_ids.insert(crease_ids.end(), {static_cast<int64_t>(a), static_cast<int64_t>(b)});
+  archive.write("creases", at::tensor(crease_ids, at::kLong).view({-1, 2}));
   archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0,
                                      static_cast<double>(o.input_vertices), static_cast<double>(o.input_edges)},
                                     at::kDouble));
@@ -793,6 +809,17 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     const double edges = state[4].item<double>();
     if (edges < 0 || edges > 1e12 || edges != std::floor(edges)) reader.fail("has an input edge count that is not a non-negative integer");
     o.input_edges = static_cast<std::size_t>(edges);
+  }
+  // Checkpoints before creases: the restored mesh's (its splits' coplanar
+  // halves may add some the uninterrupted run would not have).
+  if (reader.root().find("creases")) {
+    const at::Tensor creases = reader.tensor("creases", at::kLong, {-1, 2}).contiguous();
+    const int64_t* id = creases.data_ptr<int64_t>();
+    o.creases.clear();
+    for (int64_t i = 0; i < creases.size(0); ++i) {
+      if (id[2 * i] < 0 || id[2 * i + 1] < 0) reader.fail("has a negative vertex id in 'creases'");
+      o.creases.insert(crease_key(static_cast<VertexId>(id[2 * i]), static_cast<VertexId>(id[2 * i + 1])));
+    }
   }
   try {
     ParsedLog log = parse_log_jsonl(history);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <set>
 #include <vector>
 
 #include "r3m/mesh/mesh.h"
@@ -94,6 +95,18 @@ struct RemeshOptions {
   /// in degrees (default 30): flipping across a crease cuts the feature off
   /// (a cube's edge) and changes the surface area.
   float max_flip_dihedral_degrees = 30.f;
+  /// kTargetLength: an edge of the run's input whose faces meet at least
+  /// this many degrees apart (default 60, the usual feature angle), and whose
+  /// two faces each continue flat (a coplanar neighbour, within 0.1 degree,
+  /// across another of their edges, or both those edges bent as much: a
+  /// one-triangle facet), is a crease between planar parts, like a cube's edge. Creases are
+  /// split first, down to their target (not 4/3 of it), and their new
+  /// vertices stay on the crease line: vertex normals average a crease over
+  /// its sides, so the sizing field cannot tell it from a flat face's
+  /// diagonal. Of the shared meshes' 300-vertex decimations, candle, horse,
+  /// lamp, vase and teapot have none, person 12 and suzanne 6 of ~900
+  /// edges, the flat-faceted woody 71 (180 = never).
+  float crease_degrees = 60.f;
   bool split = true;  ///< run the split operation
   /// Run the collapse operation (default off: measured on the issue-11
   /// ablation, collapses and flips during a run change the triangulation the
@@ -114,11 +127,21 @@ struct RemeshOptions {
   bool continue_surface = true;
 };
 
+/// Edges by their ends' ids, smaller first (crease_key).
+using CreaseEdges = std::set<std::pair<VertexId, VertexId>>;
+std::pair<VertexId, VertexId> crease_key(VertexId a, VertexId b);
+
+/// The creases of `mesh` at its positions (see RemeshOptions::crease_degrees;
+/// none at 180). A run finds them once, on its input: a split makes two
+/// coplanar faces, so later passes would see creases wherever one bends.
+CreaseEdges find_creases(const Mesh& mesh, float crease_degrees);
+
 /// A vertex added by a split, at the midpoint of its parents' base positions.
 struct SplitRecord {
   VertexId id = 0;                     ///< fresh id of the new vertex
   std::array<VertexId, 2> parents{};   ///< ids of the split edge's endpoints
   Vec3 position{0.f, 0.f, 0.f};        ///< base-mesh position
+  bool on_crease = false;              ///< split a crease (RemeshOptions::crease_degrees): stays on its line
 };
 
 /// An edge collapse: `removed` merged into `survivor`, which keeps its id and position.
@@ -166,8 +189,10 @@ void validate(const RemeshOptions& options);
 /// empty mesh or an empty selection gives a report with no operation.
 /// `input_vertices` and `input_edges` are the counts of the run's input (the
 /// budget's base; 0 = the current mesh's).
+/// `creases`: the run's crease edges (find_creases of its input, carried
+/// over); nullptr finds those of `base` (a static pass).
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {},
-                    std::size_t input_vertices = 0, std::size_t input_edges = 0);
+                    std::size_t input_vertices = 0, std::size_t input_edges = 0, const CreaseEdges* creases = nullptr);
 
 /// The run's vertex budget: budget_factor x input_vertices, capped by
 /// max_vertices and, where input_edges > 0, by budget_factor / 4 x
@@ -181,6 +206,9 @@ std::size_t vertex_budget(std::size_t input_vertices, const RemeshOptions& optio
 /// share of it).
 std::size_t pass_target_vertices(std::size_t current_vertices, std::size_t input_vertices,
                                  const RemeshOptions& options, std::size_t input_edges = 0);
+
+/// Carries creases across a pass: a split crease becomes its two halves.
+void carry_over(CreaseEdges& creases, const RemeshReport& report);
 
 /// Carries per-vertex target lengths across a pass: each split vertex gets the
 /// mean of its parents' targets (when both have one). Collapsed ids simply
