@@ -76,8 +76,13 @@ int run_remesh(const RemeshArgs& args) {
   Mesh mesh = load_mesh(args.mesh, LoadOptions{args.lenient}).mesh;
   const std::size_t input_vertices = mesh.n_vertices(), input_edges = mesh.n_edges();
   nlohmann::json passes = nlohmann::json::array();
+  // As in a run: the input's creases, carried over each pass's splits.
+  CreaseEdges creases = find_creases(mesh, args.options.crease_degrees);
   for (int pass = 0; pass < args.passes; ++pass) {
-    passes.push_back(report_json(remesh(mesh, to_tensors(mesh).vertices, args.options, input_vertices, input_edges)));
+    const RemeshReport report =
+        remesh(mesh, to_tensors(mesh).vertices, args.options, input_vertices, input_edges, &creases);
+    carry_over(creases, report);
+    passes.push_back(report_json(report));
   }
   save_mesh(mesh, args.out);
   const nlohmann::json final_stats = final_json(mesh);
@@ -109,6 +114,9 @@ Command add_remesh_command(CLI::App& app) {
   sub->add_option("--budget", args->options.budget_factor,
                   "target_length: vertex budget as a multiple of the input's vertices (default 3.95; "
                   "at most a 1:4 subdivision's V + E)");
+  sub->add_option("--crease-degrees", args->options.crease_degrees,
+                  "target_length: edges between flat parts bent this much are creases, split first "
+                  "(default 60; 180 = none)");
   sub->add_option("--alpha", args->options.alpha, "paper: split where Kbar/K <= alpha, in (0,1) (default 0.5)");
   sub->add_option("--beta", args->options.beta, "paper: collapse where Kbar/K >= beta, > 1 (default 2)");
   sub->add_flag("--json", args->json, "Print the pass reports and final statistics as one JSON object");
