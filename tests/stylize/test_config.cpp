@@ -122,6 +122,8 @@ TEST(Config, SetFieldSaysWhenARestartIsNeeded) {
   EXPECT_FALSE(set_config_field(c, "learning_rate", "0.002"));
   EXPECT_DOUBLE_EQ(c.learning_rate, 0.002);
   EXPECT_TRUE(set_config_field(c, "nsf.sigma", "2"));
+  EXPECT_TRUE(set_config_field(c, "remesh_options.crease_degrees", "45")) << "creases are the input's";
+  EXPECT_FALSE(set_config_field(c, "remesh_options.budget_factor", "2"));
   EXPECT_FALSE(set_config_field(c, "background", "0,0,0"));
   EXPECT_DOUBLE_EQ(c.background[2], 0.0);
   EXPECT_THROW(set_config_field(c, "radius", "-3"), ConfigError);

@@ -559,8 +559,10 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const char* const restart_fields[] = {"nsf.",    "symmetry",     "seed",       "model",   "vocab",
-                                               "precision", "threads", "image_prompt", "target_mesh", "score_model"};
+  static const char* const restart_fields[] = {"nsf.", "symmetry", "seed", "model", "vocab", "precision", "threads",
+                                               "image_prompt", "target_mesh", "score_model",
+                                               // found once, on the run's input
+                                               "remesh_options.crease_degrees"};
   for (const char* prefix : restart_fields) {
     if (field.rfind(prefix, 0) == 0) return true;
   }
