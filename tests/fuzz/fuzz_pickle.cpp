@@ -14,12 +14,13 @@
 #include "fuzz_util.h"
 #include "pickle_reader.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/printable.h"
 
 namespace {
 
 at::Tensor record(const std::string& key) {
   if (key.empty() || key.size() > 2 || key.find_first_not_of("0123456789") != std::string::npos || std::stoi(key) > 15)
-    throw r3m::ModelError("fuzz archive has no record data/" + key);
+    throw r3m::ModelError("fuzz archive has no record data/" + r3m::printable(key, 80));  // as torch_zip.cpp does
   return at::zeros({4096}, at::kByte);  // zeros: a valid value of every dtype
 }
 
