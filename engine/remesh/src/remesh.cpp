@@ -637,7 +637,6 @@ CreaseEdges find_creases(const Mesh& mesh, float crease_degrees) {
   CreaseEdges out;
   if (crease_degrees >= 180.f) return out;
   const TriMesh& tri = mesh.tri();
-  auto unit_normal = [&](HH h) { return unit_face_normal(tri, h); };
   // Flat within 0.1 degree, i.e. coplanar up to rounding: a decimated curved
   // surface has no such pair (within 1 degree, the horse had 2 "creases" and
   // lost 1.7 Chamfer to them, docs/method.md), flat-faceted models have them.
@@ -646,12 +645,12 @@ CreaseEdges find_creases(const Mesh& mesh, float crease_degrees) {
   // coplanar, or when both those edges are creases too: a flat-faceted
   // model's facet may be a single triangle.
   auto continues_flat = [&](HH side) {
-    const Vec3d n = unit_normal(side);
+    const Vec3d n = unit_face_normal(tri, side);
     int sharp = 0;
     for (HH other : {tri.next_halfedge_handle(side), tri.prev_halfedge_handle(side)}) {
       const HH across = tri.opposite_halfedge_handle(other);
       if (tri.is_boundary(across)) continue;
-      const double c = OpenMesh::dot(n, unit_normal(across));
+      const double c = OpenMesh::dot(n, unit_face_normal(tri, across));
       if (c > flat_cos) return true;
       sharp += c <= crease_cos;
     }
@@ -660,7 +659,7 @@ CreaseEdges find_creases(const Mesh& mesh, float crease_degrees) {
   for (auto e : tri.edges()) {
     if (tri.is_boundary(e)) continue;
     const HH h0 = tri.halfedge_handle(e, 0), h1 = tri.halfedge_handle(e, 1);
-    if (OpenMesh::dot(unit_normal(h0), unit_normal(h1)) > crease_cos) continue;
+    if (OpenMesh::dot(unit_face_normal(tri, h0), unit_face_normal(tri, h1)) > crease_cos) continue;
     if (continues_flat(h0) && continues_flat(h1)) {
       out.insert(crease_key(mesh.id(tri.from_vertex_handle(h0)), mesh.id(tri.to_vertex_handle(h0))));
     }
