@@ -130,6 +130,27 @@ TEST(CheckpointFaults, MistypedAndMissingKeysAreRefused) {
   EXPECT_REFUSED(spit(dir / "junk.pt", "not a checkpoint"), "is damaged");
 }
 
+// The cube's creases (12 edges, checkpointed as id pairs) must name vertices
+// of the mesh; a checkpoint from before creases existed has none and resumes.
+TEST(CheckpointFaults, CreasesOutsideTheMeshAreRefused) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  const std::string original = slurp(path);
+  for (int64_t bad : {int64_t{-1}, int64_t{8}}) {
+    spit(path, original);
+    edit(path, [bad](torch::jit::Module& m) {
+      at::Tensor creases = m.attr("creases").toTensor().clone();
+      ASSERT_EQ(creases.size(0), 12);
+      creases[3][1] = bad;
+      m.setattr("creases", creases);
+    });
+    EXPECT_REFUSED(path, "has vertex ids outside [0, mesh.next_id) in 'creases'");
+  }
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { m.setattr("creases", at::zeros({4}, at::kLong)); });
+  EXPECT_REFUSED(path, "'creases'");
+}
+
 TEST(CheckpointFaults, DuplicatedHistoryIterationIsRefused) {
   TempDir dir;
   const fs::path path = good_checkpoint(dir);

@@ -816,8 +816,11 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     const at::Tensor creases = reader.tensor("creases", at::kLong, {-1, 2}).contiguous();
     const int64_t* id = creases.data_ptr<int64_t>();
     o.creases.clear();
+    const auto next_id = static_cast<int64_t>(o.base.next_id());
+    for (int64_t i = 0; i < 2 * creases.size(0); ++i) {
+      if (id[i] < 0 || id[i] >= next_id) reader.fail("has vertex ids outside [0, mesh.next_id) in 'creases'");
+    }
     for (int64_t i = 0; i < creases.size(0); ++i) {
-      if (id[2 * i] < 0 || id[2 * i + 1] < 0) reader.fail("has a negative vertex id in 'creases'");
       o.creases.insert(crease_key(static_cast<VertexId>(id[2 * i]), static_cast<VertexId>(id[2 * i + 1])));
     }
   }
