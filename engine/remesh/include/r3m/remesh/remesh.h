@@ -105,7 +105,7 @@ struct RemeshOptions {
   /// its sides, so the sizing field cannot tell it from a flat face's
   /// diagonal. Of the shared meshes' 300-vertex decimations, candle, horse,
   /// lamp, vase and teapot have none, person 12 and suzanne 6 of ~900
-  /// edges, the flat-faceted woody 71 (180 = never).
+  /// edges, the planar woody 71 (the edges its decimation folded over; 180 = never).
   float crease_degrees = 60.f;
   bool split = true;  ///< run the split operation
   /// Run the collapse operation (default off: measured on the issue-11
