@@ -26,6 +26,7 @@ struct AblateArgs {
   std::size_t coarse = 300;
   std::size_t samples = 60000;
   int64_t iterations = 300;
+  int seeds = 1;
   bool json = false;
 };
 
@@ -37,6 +38,7 @@ AblationOptions make_options(const AblateArgs& a) {
   validate(options.config);
   options.coarse_vertices = a.coarse;
   options.compare.samples = a.samples;
+  options.seeds = a.seeds;
   if (!a.meshes_out.empty()) {
     std::filesystem::create_directories(a.meshes_out);
     options.save_dir = a.meshes_out;
@@ -49,12 +51,17 @@ AblationOptions make_options(const AblateArgs& a) {
 }
 
 nlohmann::json row_json(const AblationRow& r) {
+  nlohmann::json per_seed = nlohmann::json::array();
+  for (const MeshComparison& m : r.per_seed) {
+    per_seed.push_back({{"chamfer", m.chamfer}, {"normal_consistency", m.normal_consistency}});
+  }
   return {{"mesh", r.mesh},
           {"variant", variant_name(r.variant)},
           {"vertices_start", r.vertices_start},
           {"vertices_end", r.vertices_end},
           {"chamfer", r.metrics.chamfer},
           {"normal_consistency", r.metrics.normal_consistency},
+          {"per_seed", per_seed},
           {"seconds", r.seconds}};
 }
 
@@ -94,9 +101,14 @@ Command add_ablate_command(CLI::App& app) {
   sub->add_option("--samples", args->samples, "Surface samples per mesh for the metrics (default 60000)")
       ->check(CLI::Range(1, 10000000));
   sub->add_option("--variants", args->variants, "Variants to run: input off on subdiv (default all)");
+  sub->add_option("--seeds", args->seeds,
+                  "Runs per stylized variant, seeded --seed, --seed + 1, ...; rows show their mean (range) "
+                  "(default 1)")
+      ->check(CLI::Range(1, 100));
   sub->add_option("--config", args->config_file, "JSON config of the runs; --<field> options override it");
   sub->add_option("--out", args->out, "Also write the table (or JSON) to this file, atomically");
-  sub->add_option("--meshes-out", args->meshes_out, "Write each row's mesh here as <mesh>_<variant>.ply");
+  sub->add_option("--meshes-out", args->meshes_out,
+                  "Write each row's mesh here as <mesh>_<variant>.ply (with --seeds N > 1: _seed<S>.ply)");
   sub->add_flag("--json", args->json, "Print the rows as JSON instead of a Markdown table");
   add_config_field_options(sub, args->fields);
   return {sub, [args] { return run_ablate(*args); }};

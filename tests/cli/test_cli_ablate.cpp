@@ -44,6 +44,33 @@ TEST(CliAblate, JsonRowsPerVariantWithTheirMeasurements) {
   EXPECT_EQ(text.str(), r.out);
 }
 
+// --seeds 2 runs seeds 1 and 2 (from --seed 1) and reports each and their
+// mean: the runs are deterministic, so they equal two separate runs.
+TEST(CliAblate, SeveralSeedsAreEachRunAndAveraged) {
+  auto rows_of = [](const std::string& args) {
+    const auto r = run_cli("ablate '" + kSuzanne + "' --variants on --json" + kTiny + args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const nlohmann::json both = rows_of(" --seed 1 --seeds 2"), one = rows_of(" --seed 1"), two = rows_of(" --seed 2");
+  ASSERT_EQ(both.size(), 1u);
+  ASSERT_EQ(both[0]["per_seed"].size(), 2u);
+  for (const char* metric : {"chamfer", "normal_consistency"}) {
+    const double a = one[0][metric].get<double>(), b = two[0][metric].get<double>();
+    EXPECT_NE(a, b) << metric << ": the seeds should give different runs";
+    EXPECT_DOUBLE_EQ(both[0]["per_seed"][0][metric].get<double>(), a) << metric;
+    EXPECT_DOUBLE_EQ(both[0]["per_seed"][1][metric].get<double>(), b) << metric;
+    EXPECT_DOUBLE_EQ(both[0][metric].get<double>(), (a + b) / 2) << metric;
+  }
+  const auto table = run_cli("ablate '" + kSuzanne + "' --variants input on" + kTiny + " --seeds 2");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("| suzanne | on | "), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find(") | 0."), std::string::npos) << "a range after the Chamfer mean: " << table.out;
+  const auto bad = run_cli("ablate '" + kSuzanne + "' --seeds 0" + kTiny);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+}
+
 TEST(CliAblate, MarkdownTableAndBadInputs) {
   auto r = run_cli("ablate '" + kSuzanne + "' --variants input" + kTiny);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -38,7 +38,13 @@ struct AblationOptions {
                                            AblationVariant::kRemeshOn, AblationVariant::kSubdivided};
   /// Sampling of the two metrics.
   CompareOptions compare;
-  /// When set, each row's mesh is written here as <mesh>_<variant>.ply, to look at.
+  /// Runs of each stylized variant, seeded config.seed, config.seed + 1, ...
+  /// (default 1, in [1, 100]); a row reports their mean. One early split
+  /// changes a whole run: the lamp's subdivision gave normal consistency
+  /// 0.9656-0.9684 over three seeds, wider than issue 11's 0.002 margin.
+  int seeds = 1;
+  /// When set, each row's mesh is written here as <mesh>_<variant>.ply
+  /// (<mesh>_<variant>_seed<N>.ply with several seeds), to look at.
   std::filesystem::path save_dir;
 };
 
@@ -47,8 +53,9 @@ struct AblationRow {
   std::string mesh;  ///< the mesh's name
   AblationVariant variant = AblationVariant::kInput;
   std::size_t vertices_start = 0, vertices_end = 0;
-  MeshComparison metrics;
-  double seconds = 0;  ///< wall time of the run (0 for the input row)
+  MeshComparison metrics;                ///< the mean over per_seed (the input row: its own)
+  std::vector<MeshComparison> per_seed;  ///< one per run, in seed order (empty for the input row)
+  double seconds = 0;                    ///< mean wall time of a run (0 for the input row)
 };
 
 /// Called after each row (progress output).
