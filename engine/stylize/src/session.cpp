@@ -816,10 +816,10 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     const at::Tensor creases = reader.tensor("creases", at::kLong, {-1, 2}).contiguous();
     const int64_t* id = creases.data_ptr<int64_t>();
     o.creases.clear();
-    const auto next_id = static_cast<int64_t>(o.base.next_id());
-    for (int64_t i = 0; i < 2 * creases.size(0); ++i) {
-      if (id[i] < 0 || id[i] >= next_id) reader.fail("has vertex ids outside [0, mesh.next_id) in 'creases'");
-    }
+    // As mesh.ids are checked (restore_mesh).
+    if (creases.numel() > 0 &&
+        (creases.min().item<int64_t>() < 0 || creases.max().item<int64_t>() >= static_cast<int64_t>(o.base.next_id())))
+      reader.fail("has vertex ids outside [0, mesh.next_id) in 'creases'");
     for (int64_t i = 0; i < creases.size(0); ++i) {
       o.creases.insert(crease_key(static_cast<VertexId>(id[2 * i]), static_cast<VertexId>(id[2 * i + 1])));
     }
