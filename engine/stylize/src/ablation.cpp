@@ -90,8 +90,9 @@ std::vector<AblationRow> run_ablation(const std::string& name, const Mesh& detai
     if (variant == AblationVariant::kInput) {
       if (!options.save_dir.empty()) save_mesh(start, options.save_dir / (name + "_input.ply"));
       row.metrics = compare_meshes(start, detailed, options.compare);
+    } else {
+      run_seeds(start, detailed, options, row);
     }
-    if (variant != AblationVariant::kInput) run_seeds(start, detailed, options, row);
     rows.push_back(row);
     if (progress) progress(row);
   }
