@@ -1,6 +1,7 @@
 // One remesh pass at ~10k / ~41k / ~164k vertices (icosphere levels 5-7),
 // with a styled cap covering 0 %, 5 %, 15 % or 30 % of the surface, and the
-// Mesh <-> tensor conversions that surround a pass in the optimization loop.
+// Mesh <-> tensor conversions that surround a pass in the optimization loop;
+// the sizing field alone, absolute and input-relative.
 #include <benchmark/benchmark.h>
 
 #include "r3m/mesh/mesh_tensors.h"
@@ -39,6 +40,20 @@ BENCHMARK(BM_RemeshPass)
     ->ArgsProduct({{5, 6, 7}, {0, 5, 15, 30}})
     ->ArgNames({"level", "cap_pct"})
     ->Unit(benchmark::kMillisecond);
+
+// The sizing field alone, absolute (relative 0) or input-relative (1: the
+// base mesh's curvature and the spacing lookup on top).
+void BM_Sizing(benchmark::State& state) {
+  const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  const at::Tensor stylized = styled(sphere, 15);
+  const InputSpacing spacing = input_spacing(sphere);
+  SizingOptions options;
+  options.input_relative = state.range(1) != 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(compute_sizing(sphere, stylized, sphere.n_vertices(), options, &spacing).c);
+  }
+}
+BENCHMARK(BM_Sizing)->ArgsProduct({{5, 6, 7}, {0, 1}})->ArgNames({"level", "relative"})->Unit(benchmark::kMillisecond);
 
 void BM_ToTensors(benchmark::State& state) {
   const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));

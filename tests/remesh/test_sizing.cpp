@@ -79,6 +79,69 @@ TEST(Sizing, ExponentScalesTheAdaptivity) {
   EXPECT_NEAR(log_spread(1.f / 3), 2 * half / 3, 1e-3 * half);
 }
 
+// Where the stylized surface bends as the base does, input-relative targets
+// are the input's spacing times one scale: twice the spacing, twice the
+// target (the 1:4 subdivision keeps the input's spacing the same way).
+TEST(Sizing, InputRelativeTargetsFollowTheInputsSpacing) {
+  const Mesh sphere = make_icosphere(3);
+  const at::Tensor p = test::positions_of(sphere);
+  InputSpacing spacing = input_spacing(sphere);
+  ASSERT_EQ(spacing.ids.size(), sphere.n_vertices());
+  EXPECT_NEAR(mean(spacing.lengths), mean_edge_length(sphere), 0.05 * mean_edge_length(sphere));
+  for (std::size_t i = 0; i < spacing.ids.size(); ++i) {
+    if (p[static_cast<int64_t>(spacing.ids[i])][1].item<float>() > 0.3f) spacing.lengths[i] *= 2.f;
+  }
+  SizingOptions o;
+  o.min_length = 0.f;
+  o.input_relative = true;
+  const SizingField field = compute_sizing(sphere, p, sphere.n_vertices(), o, &spacing);
+  const double scale = field.target_length[0] / spacing.lengths[0];
+  for (std::size_t i = 0; i < field.ids.size(); ++i) {
+    ASSERT_EQ(field.ids[i], spacing.ids[i]);
+    EXPECT_NEAR(field.target_length[i] / spacing.lengths[i], scale, 1e-4 * scale);
+  }
+  const SizingField finer = compute_sizing(sphere, p, 4 * sphere.n_vertices(), o, &spacing);
+  EXPECT_NEAR(finer.target_length[0], 0.5 * field.target_length[0], 1e-4 * field.target_length[0]);
+  // Switched off (the default), or without a spacing (a static pass), the
+  // targets are absolute.
+  SizingOptions absolute_options = o;
+  absolute_options.input_relative = false;
+  const std::vector<float> absolute = compute_sizing(sphere, p, sphere.n_vertices(), absolute_options).target_length;
+  EXPECT_EQ(compute_sizing(sphere, p, sphere.n_vertices(), o).target_length, absolute);
+  EXPECT_EQ(compute_sizing(sphere, p, sphere.n_vertices(), absolute_options, &spacing).target_length, absolute);
+  EXPECT_GT(std::abs(field.target_length[0] - absolute[0]), 1e-3 * absolute[0]);
+}
+
+// Bumps the stylization adds on a smooth base shorten the targets there.
+TEST(Sizing, InputRelativeTargetsShortenWhereTheStylizationBendsMore) {
+  const Mesh sphere = make_icosphere(3);
+  const at::Tensor bumpy = test::bumpy_positions(sphere, 0.05f, 0.25f);  // bumps on the cap y > 0.25 only
+  const InputSpacing spacing = input_spacing(sphere);
+  SizingOptions o;
+  o.input_relative = true;
+  const SizingField field = compute_sizing(sphere, bumpy, sphere.n_vertices(), o, &spacing);
+  const at::Tensor p = test::positions_of(sphere);
+  double cap = 0, rest = 0;
+  int n_cap = 0, n_rest = 0;
+  for (int64_t i = 0; i < p.size(0); ++i) {
+    const bool on_cap = p[i][1].item<float>() > 0.3f;
+    (on_cap ? cap : rest) += field.target_length[i] / spacing.lengths[i];
+    (on_cap ? n_cap : n_rest) += 1;
+  }
+  EXPECT_LT(cap / n_cap, 0.95 * rest / n_rest);
+}
+
+// A split vertex's spacing is its parents' mean.
+TEST(Sizing, SpacingIsCarriedToSplitVertices) {
+  InputSpacing spacing{{0, 1, 2}, {1.f, 3.f, 5.f}};
+  RemeshReport report;
+  report.splits.push_back(SplitRecord{7, {1, 2}});
+  report.splits.push_back(SplitRecord{8, {7, 0}});
+  carry_over(spacing, report);
+  EXPECT_EQ(spacing.ids, (std::vector<VertexId>{0, 1, 2, 7, 8}));
+  EXPECT_EQ(spacing.lengths, (std::vector<float>{1.f, 3.f, 5.f, 4.f, 2.5f}));
+}
+
 TEST(Sizing, BadOptionsAreConfigErrors) {
   const Mesh sphere = make_icosphere(1);
   SizingOptions o;

@@ -151,6 +151,31 @@ TEST(CheckpointFaults, CreasesOutsideTheMeshAreRefused) {
   EXPECT_REFUSED(path, "'creases'");
 }
 
+// The input's spacing (one length per vertex id) must name vertices of the
+// mesh and hold finite, non-negative lengths.
+TEST(CheckpointFaults, SpacingOutsideTheMeshOrNegativeIsRefused) {
+  TempDir dir;
+  const fs::path path = good_checkpoint(dir);
+  const std::string original = slurp(path);
+  edit(path, [](torch::jit::Module& m) {
+    at::Tensor ids = m.attr("spacing.ids").toTensor().clone();
+    ASSERT_EQ(ids.numel(), 8);
+    ids[2] = 8;
+    m.setattr("spacing.ids", ids);
+  });
+  EXPECT_REFUSED(path, "has vertex ids outside [0, mesh.next_id) in 'spacing.ids'");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) {
+    at::Tensor lengths = m.attr("spacing.lengths").toTensor().clone();
+    lengths[5] = -1.f;
+    m.setattr("spacing.lengths", lengths);
+  });
+  EXPECT_REFUSED(path, "has negative lengths in 'spacing.lengths'");
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { m.setattr("spacing.lengths", at::ones({3})); });
+  EXPECT_REFUSED(path, "'spacing.lengths'");
+}
+
 TEST(CheckpointFaults, DuplicatedHistoryIterationIsRefused) {
   TempDir dir;
   const fs::path path = good_checkpoint(dir);

@@ -549,11 +549,11 @@ namespace {
 // pass's target count, then flips.
 void target_length_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
                         std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* run_creases,
-                        RemeshReport& report) {
+                        const InputSpacing* spacing, RemeshReport& report) {
   const std::size_t n = base.n_vertices();
   report.vertex_budget = vertex_budget(input_vertices, options, input_edges);
   report.target_vertices = pass_target_vertices(n, input_vertices, options, input_edges);
-  const SizingField sizing = compute_sizing(base, stylized_positions, report.target_vertices, options.sizing);
+  const SizingField sizing = compute_sizing(base, stylized_positions, report.target_vertices, options.sizing, spacing);
   const std::vector<Vec3> stylized =
       remesh_detail::positions_by_handle(base.tri(), stylized_positions, "stylized positions");
   // A static pass finds the creases of the mesh it is given.
@@ -583,7 +583,8 @@ void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOp
 }  // namespace
 
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
-                    std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* creases) {
+                    std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* creases,
+                    const InputSpacing* spacing) {
   const auto start = std::chrono::steady_clock::now();
   validate(options);
   remesh_detail::require_finite_points(base.tri(), "base mesh");
@@ -592,7 +593,7 @@ RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const Reme
   report.faces_before = base.n_faces();
   if (input_vertices == 0) input_vertices = base.n_vertices(), input_edges = base.n_edges();
   if (options.sizing_rule == SizingRule::kTargetLength) {
-    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, creases, report);
+    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, creases, spacing, report);
   } else {
     paper_pass(base, stylized_positions, options, report);
   }
@@ -603,18 +604,31 @@ RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const Reme
   return report;
 }
 
-void carry_over(TargetLengths& targets, const RemeshReport& report) {
-  std::unordered_map<VertexId, float> length_of;
-  length_of.reserve(targets.ids.size() + report.splits.size());
-  for (std::size_t i = 0; i < targets.ids.size(); ++i) length_of.emplace(targets.ids[i], targets.lengths[i]);
+namespace {
+
+// Each split vertex gets the mean of its parents' values (when both have one).
+void carry_means(std::vector<VertexId>& ids, std::vector<float>& values, const RemeshReport& report) {
+  std::unordered_map<VertexId, float> value_of;
+  value_of.reserve(ids.size() + report.splits.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) value_of.emplace(ids[i], values[i]);
   for (const SplitRecord& s : report.splits) {
-    const auto a = length_of.find(s.parents[0]), b = length_of.find(s.parents[1]);
-    if (a == length_of.end() || b == length_of.end()) continue;
+    const auto a = value_of.find(s.parents[0]), b = value_of.find(s.parents[1]);
+    if (a == value_of.end() || b == value_of.end()) continue;
     const float mean = 0.5f * (a->second + b->second);
-    length_of.emplace(s.id, mean);
-    targets.ids.push_back(s.id);
-    targets.lengths.push_back(mean);
+    value_of.emplace(s.id, mean);
+    ids.push_back(s.id);
+    values.push_back(mean);
   }
+}
+
+}  // namespace
+
+void carry_over(TargetLengths& targets, const RemeshReport& report) {
+  carry_means(targets.ids, targets.lengths, report);
+}
+
+void carry_over(InputSpacing& spacing, const RemeshReport& report) {
+  carry_means(spacing.ids, spacing.lengths, report);
 }
 
 namespace {

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <string>
+#include <unordered_map>
 
 #include "detail.h"
 #include "r3m/core/errors.h"
@@ -79,7 +81,59 @@ double largest_side(const std::vector<Vec3>& points, const TriMesh& tri) {
   return side > 0 ? side : 1.0;
 }
 
+// Area-weighted mean over the faces of a per-vertex value (corners' mean per face).
+double area_mean(const TriMesh& tri, const std::vector<double>& value, const std::vector<double>& area) {
+  double area_sum = 0, weighted = 0;
+  for (auto f : tri.faces()) {
+    double k = 0;
+    for (auto v : f.vertices()) k += value[v.idx()] / 3.0;
+    area_sum += area[f.idx()];
+    weighted += area[f.idx()] * k;
+  }
+  return area_sum > 0 ? weighted / area_sum : 0.0;
+}
+
+// The input-relative targets up to the scale c (h_p = c g_p), by handle index:
+// the input's spacing, times ((kappa_p + floor) / (kappa_base_p + floor_base))^(-e).
+std::vector<double> relative_shape(const Mesh& mesh, const std::vector<double>& kappa, double floor,
+                                   const std::vector<double>& area, const InputSpacing& spacing,
+                                   const SizingOptions& options) {
+  const TriMesh& tri = mesh.tri();
+  std::unordered_map<VertexId, float> length_of;
+  for (std::size_t i = 0; i < spacing.ids.size(); ++i) length_of.emplace(spacing.ids[i], spacing.lengths[i]);
+  const double mean_length = spacing.lengths.empty()
+                                 ? 1.0
+                                 : std::accumulate(spacing.lengths.begin(), spacing.lengths.end(), 0.0) /
+                                       static_cast<double>(spacing.lengths.size());
+  std::vector<Vec3> base_points(tri.n_vertices());
+  for (auto v : tri.vertices()) base_points[v.idx()] = tri.point(v);
+  const std::vector<double> base_kappa =
+      edge_curvature(tri, base_points, geometry(tri, base_points), options.smoothing_sweeps);
+  const double base_mean = area_mean(tri, base_kappa, area);
+  const double base_floor = base_mean > 0 ? options.curvature_floor * base_mean : floor;
+  std::vector<double> shape(tri.n_vertices(), 1.0);
+  for (auto v : remesh_detail::live_vertices(tri)) {
+    const auto it = length_of.find(mesh.id(v));
+    const double ratio = (kappa[v.idx()] + floor) / (base_kappa[v.idx()] + base_floor);
+    shape[v.idx()] = (it != length_of.end() ? it->second : mean_length) * std::pow(ratio, -options.exponent);
+  }
+  return shape;
+}
+
 }  // namespace
+
+InputSpacing input_spacing(const Mesh& input) {
+  const TriMesh& tri = input.tri();
+  InputSpacing spacing;
+  for (auto v : remesh_detail::live_vertices(tri)) {
+    double sum = 0;
+    int neighbours = 0;
+    for (auto w : tri.vv_range(v)) sum += (tri.point(v) - tri.point(w)).norm(), ++neighbours;
+    spacing.ids.push_back(input.id(v));
+    spacing.lengths.push_back(neighbours > 0 ? static_cast<float>(sum / neighbours) : 0.f);
+  }
+  return spacing;
+}
 
 void validate(const SizingOptions& o) {
   if (!(o.curvature_floor > 0.f && o.curvature_floor <= 100.f)) {
@@ -100,7 +154,7 @@ void validate(const SizingOptions& o) {
 double SizingField::target_for(double kappa) const { return std::max(min_length, c / std::pow(kappa + floor, exponent)); }
 
 SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
-                           const SizingOptions& options) {
+                           const SizingOptions& options, const InputSpacing* spacing) {
   validate(options);
   const TriMesh& tri = mesh.tri();
   const std::vector<Vec3> points = remesh_detail::positions_by_handle(tri, positions, "sizing positions");
@@ -132,13 +186,31 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   const double e = options.exponent;
   double weighted = 0;
   for (auto f : tri.faces()) weighted += g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e);
-  const double c = std::sqrt(2.0 / std::sqrt(3.0) * weighted / static_cast<double>(std::max<std::size_t>(1, target_vertices)));
+  const auto scale_for = [&](double weighted_area) {
+    return std::sqrt(2.0 / std::sqrt(3.0) * weighted_area /
+                     static_cast<double>(std::max<std::size_t>(1, target_vertices)));
+  };
+  const double c = scale_for(weighted);
   const double min_length = options.min_length * side;
   field.c = c, field.floor = floor, field.exponent = e, field.min_length = min_length;
+  const bool relative = options.input_relative && spacing;
+  std::vector<double> shape;
+  double relative_c = 0;
+  if (relative) {  // the same count equation with h_f = c g_f, g_f the corners' mean
+    shape = relative_shape(mesh, kappa, floor, g.area, *spacing, options);
+    double inverse_squares = 0;
+    for (auto f : tri.faces()) {
+      double g_f = 0;
+      for (auto v : f.vertices()) g_f += shape[v.idx()] / 3.0;
+      if (g_f > 0) inverse_squares += g.area[f.idx()] / (g_f * g_f);
+    }
+    relative_c = scale_for(inverse_squares);
+  }
   for (auto v : handles) {
     field.ids.push_back(mesh.id(v));
     field.curvature.push_back(static_cast<float>(kappa[v.idx()]));
-    field.target_length.push_back(static_cast<float>(field.target_for(kappa[v.idx()])));
+    const double h = relative ? std::max(min_length, relative_c * shape[v.idx()]) : field.target_for(kappa[v.idx()]);
+    field.target_length.push_back(static_cast<float>(h));
   }
   return field;
 }

@@ -120,6 +120,8 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
         r.sizing.min_length, FieldRange{1e-4, 0.05, true});
   field("remesh_options.edge_bends", "sizing: edges also get a target from their own bend (splits on sharp bends)",
         r.sizing.edge_bends);
+  field("remesh_options.input_relative",
+        "sizing: targets follow the input's spacing, shorter where M^S outbends the base", r.sizing.input_relative);
   field("remesh_options.crease_degrees",
         "target_length: creases between flat parts bent this much split first (180 = off)", r.crease_degrees,
         FieldRange{1, 180});

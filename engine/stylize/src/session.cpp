@@ -275,6 +275,7 @@ struct Session::Optimizer {
   std::size_t input_vertices;   // of the run's input: the base of the vertex budget
   std::size_t input_edges;      // of the run's input: caps the budget (0 = no cap, old checkpoints)
   CreaseEdges creases;          // the input's, carried over its splits
+  InputSpacing spacing;         // the input's, carried over its splits (input-relative sizing)
 
   void refresh_topology() {
     const MeshTensors t = to_tensors(base);
@@ -288,7 +289,8 @@ struct Session::Optimizer {
         guidance(std::move(g)),
         input_vertices(base.n_vertices()),
         input_edges(base.n_edges()),
-        creases(find_creases(base, config.remesh_options.crease_degrees)) {
+        creases(find_creases(base, config.remesh_options.crease_degrees)),
+        spacing(input_spacing(base)) {
     refresh_topology();
   }
 
@@ -426,10 +428,12 @@ IterationLog Session::step() {
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
     const PositionsById before = positions_by_id(o.base, o.stylized);
-    o.last_remesh = remesh(o.base, o.stylized, c.remesh_options, o.input_vertices, o.input_edges, &o.creases);
+    o.last_remesh =
+        remesh(o.base, o.stylized, c.remesh_options, o.input_vertices, o.input_edges, &o.creases, &o.spacing);
     o.last_remesh_iteration = log.iteration;
     carry_over(o.prior, o.last_remesh);
     carry_over(o.creases, o.last_remesh);
+    carry_over(o.spacing, o.last_remesh);
     if (o.last_remesh.changed()) {
       o.base = canonical(o.base);
       o.refresh_topology();
@@ -476,7 +480,7 @@ void Session::publish(const IterationLog* log, const at::Tensor& views) {
   const RemeshOptions& remesh_options = config_.remesh_options;
   const SizingField sizing = compute_sizing(
       o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options, o.input_edges),
-      remesh_options.sizing);
+      remesh_options.sizing, &o.spacing);
   snap->target_length = at::tensor(sizing.target_length, at::kFloat);
   snap->relative_length = snap->mean_length / snap->target_length.clamp_min(1e-12);
   snap->vertex_budget = vertex_budget(o.input_vertices, remesh_options, o.input_edges);
@@ -669,6 +673,13 @@ void require_finite(CheckpointReader& reader, const at::Tensor& t, const std::st
   if (!at::isfinite(t).all().item<bool>()) reader.fail("has NaN or infinite values in '" + key + "'");
 }
 
+// Vertex ids of a per-vertex record lie in [0, mesh.next_id), as mesh.ids must (restore_mesh).
+void require_mesh_ids(CheckpointReader& reader, const at::Tensor& ids, const Mesh& mesh, const std::string& key) {
+  if (ids.numel() > 0 &&
+      (ids.min().item<int64_t>() < 0 || ids.max().item<int64_t>() >= static_cast<int64_t>(mesh.next_id())))
+    reader.fail("has vertex ids outside [0, mesh.next_id) in '" + key + "'");
+}
+
 // The mesh of a checkpoint passes the checks a loaded mesh does before
 // OpenMesh sees it (which asserts on a repeated corner).
 Mesh restore_mesh(CheckpointReader& reader) {
@@ -740,6 +751,8 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   for (const auto& [a, b] : o.creases)
     crease_ids.insert(crease_ids.end(), {static_cast<int64_t>(a), static_cast<int64_t>(b)});
   archive.write("creases", at::tensor(crease_ids, at::kLong).view({-1, 2}));
+  archive.write("spacing.ids", ids_tensor(o.spacing.ids));
+  archive.write("spacing.lengths", at::tensor(o.spacing.lengths, at::kFloat));
   archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0,
                                      static_cast<double>(o.input_vertices), static_cast<double>(o.input_edges)},
                                     at::kDouble));
@@ -816,13 +829,21 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     const at::Tensor creases = reader.tensor("creases", at::kLong, {-1, 2}).contiguous();
     const int64_t* id = creases.data_ptr<int64_t>();
     o.creases.clear();
-    // As mesh.ids are checked (restore_mesh).
-    if (creases.numel() > 0 &&
-        (creases.min().item<int64_t>() < 0 || creases.max().item<int64_t>() >= static_cast<int64_t>(o.base.next_id())))
-      reader.fail("has vertex ids outside [0, mesh.next_id) in 'creases'");
+    require_mesh_ids(reader, creases, o.base, "creases");
     for (int64_t i = 0; i < creases.size(0); ++i) {
       o.creases.insert(crease_key(static_cast<VertexId>(id[2 * i]), static_cast<VertexId>(id[2 * i + 1])));
     }
+  }
+  // Checkpoints before input-relative sizing: the restored mesh's spacing.
+  if (reader.root().find("spacing.ids")) {
+    const at::Tensor ids = reader.tensor("spacing.ids", at::kLong, {-1});
+    const at::Tensor lengths = reader.tensor("spacing.lengths", at::kFloat, {ids.numel()});
+    require_mesh_ids(reader, ids, o.base, "spacing.ids");
+    require_finite(reader, lengths, "spacing.lengths");
+    if (lengths.numel() > 0 && lengths.min().item<float>() < 0)
+      reader.fail("has negative lengths in 'spacing.lengths'");
+    o.spacing.ids.assign(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + ids.numel());
+    o.spacing.lengths.assign(lengths.data_ptr<float>(), lengths.data_ptr<float>() + lengths.numel());
   }
   try {
     ParsedLog log = parse_log_jsonl(history);

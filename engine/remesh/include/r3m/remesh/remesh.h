@@ -191,8 +191,11 @@ void validate(const RemeshOptions& options);
 /// budget's base; 0 = the current mesh's).
 /// `creases`: the run's crease edges (find_creases of its input, carried
 /// over); nullptr finds those of `base` (a static pass).
+/// `spacing`: the run input's (input_spacing, carried over), for
+/// input-relative targets; nullptr gives absolute ones (a static pass).
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {},
-                    std::size_t input_vertices = 0, std::size_t input_edges = 0, const CreaseEdges* creases = nullptr);
+                    std::size_t input_vertices = 0, std::size_t input_edges = 0, const CreaseEdges* creases = nullptr,
+                    const InputSpacing* spacing = nullptr);
 
 /// The run's vertex budget: budget_factor x input_vertices, capped by
 /// max_vertices and, where input_edges > 0, by budget_factor / 4 x
@@ -214,5 +217,8 @@ void carry_over(CreaseEdges& creases, const RemeshReport& report);
 /// mean of its parents' targets (when both have one). Collapsed ids simply
 /// stop matching; survivors keep theirs.
 void carry_over(TargetLengths& targets, const RemeshReport& report);
+
+/// Carries the input's spacing across a pass, the same way.
+void carry_over(InputSpacing& spacing, const RemeshReport& report);
 
 }  // namespace r3m

@@ -40,27 +40,51 @@ struct SizingOptions {
   /// edges' bend 1.5x the mean under the tiny CLIP, 1.0x without), but the
   /// issue-11 ablation was worse on all five meshes (docs/method.md).
   bool edge_bends = false;
+  /// Targets relative to the run's input (default false; needs an
+  /// InputSpacing, so a static pass stays absolute): h_p = c L_p ((kappa_p +
+  /// floor) / (kappa_base_p + floor_base))^(-exponent), L_p the input's
+  /// spacing and kappa_base the base mesh's own curvature. Where the stylized
+  /// surface bends as the base does, this refines like the 1:4 subdivision
+  /// (which keeps the input's spacing), and vertices go where the
+  /// stylization bends more than the input. Measured (issue-11 ablation,
+  /// docs/method.md deviation 22): better on all five shared meshes over
+  /// three seeds, 2x worse in Chamfer on the teapot, so not the default.
+  bool input_relative = false;
 };
+
+/// The run input's local spacing, keyed by vertex id: the mean distance to
+/// the one-ring neighbours; a split vertex gets its parents' mean
+/// (carry_over in remesh.h).
+struct InputSpacing {
+  std::vector<VertexId> ids;
+  std::vector<float> lengths;  ///< same order as ids
+};
+
+/// The spacing of `input` at its own positions.
+InputSpacing input_spacing(const Mesh& input);
 
 /// Per-vertex sizing field, one entry per live vertex in to_tensors(mesh) row order.
 struct SizingField {
   std::vector<VertexId> ids;         ///< stable vertex ids
   std::vector<float> curvature;      ///< kappa_p: normal change per unit length along the edges, smoothed
-  std::vector<float> target_length;  ///< h_p = c / (kappa_p + floor)^exponent, clamped below by min_length
+  std::vector<float> target_length;  ///< h_p, clamped below by min_length
   std::size_t target_vertices = 0;   ///< the vertex count c was solved for
-  double c = 0, floor = 0, exponent = 1.0 / 3.0, min_length = 0;  ///< of h(kappa) = max(min_length, c / (kappa + floor)^exponent)
+  /// Of the absolute rule h(kappa) = max(min_length, c / (kappa + floor)^exponent)
+  /// at this count (also when target_length is input-relative).
+  double c = 0, floor = 0, exponent = 1.0 / 3.0, min_length = 0;
 
-  /// h(kappa) of this field, for a curvature measured elsewhere (an edge's bend).
+  /// The absolute rule's h(kappa), for a curvature measured elsewhere (an edge's bend).
   double target_for(double kappa) const;
 };
 
 /// The sizing field of `mesh`'s topology at `positions` ([n,3] float32 rows
 /// in to_tensors order; the stylized M^S), scaled so that an isotropic mesh
-/// following it has about `target_vertices` vertices. Throws InputError /
-/// NonFiniteError for bad positions, ConfigError for bad options. An empty
-/// mesh gives an empty field.
+/// following it has about `target_vertices` vertices. Input-relative when
+/// options.input_relative and `spacing` is given (a vertex missing from it
+/// counts as the spacing's mean). Throws InputError / NonFiniteError for bad
+/// positions, ConfigError for bad options. An empty mesh gives an empty field.
 SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
-                           const SizingOptions& options = {});
+                           const SizingOptions& options = {}, const InputSpacing* spacing = nullptr);
 
 /// Throws ConfigError when an option is outside its valid range.
 void validate(const SizingOptions& options);
