@@ -81,14 +81,23 @@ double largest_side(const std::vector<Vec3>& points, const TriMesh& tri) {
   return side > 0 ? side : 1.0;
 }
 
-// Area-weighted mean over the faces of a per-vertex value (corners' mean per face).
-double area_mean(const TriMesh& tri, const std::vector<double>& value, const std::vector<double>& area) {
-  double area_sum = 0, weighted = 0;
+// A per-vertex value's mean over each face's corners, by face handle index.
+std::vector<double> face_means(const TriMesh& tri, const std::vector<double>& value) {
+  std::vector<double> mean(tri.n_faces(), 0.0);
   for (auto f : tri.faces()) {
     double k = 0;
     for (auto v : f.vertices()) k += value[v.idx()] / 3.0;
+    mean[f.idx()] = k;
+  }
+  return mean;
+}
+
+// Area-weighted mean of per-face values.
+double area_mean(const TriMesh& tri, const std::vector<double>& face_value, const std::vector<double>& area) {
+  double area_sum = 0, weighted = 0;
+  for (auto f : tri.faces()) {
     area_sum += area[f.idx()];
-    weighted += area[f.idx()] * k;
+    weighted += area[f.idx()] * face_value[f.idx()];
   }
   return area_sum > 0 ? weighted / area_sum : 0.0;
 }
@@ -109,7 +118,7 @@ std::vector<double> relative_shape(const Mesh& mesh, const std::vector<double>& 
   for (auto v : tri.vertices()) base_points[v.idx()] = tri.point(v);
   const std::vector<double> base_kappa =
       edge_curvature(tri, base_points, geometry(tri, base_points), options.smoothing_sweeps);
-  const double base_mean = area_mean(tri, base_kappa, area);
+  const double base_mean = area_mean(tri, face_means(tri, base_kappa), area);
   const double base_floor = base_mean > 0 ? options.curvature_floor * base_mean : floor;
   std::vector<double> shape(tri.n_vertices(), 1.0);
   for (auto v : remesh_detail::live_vertices(tri)) {
@@ -166,16 +175,8 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   const std::vector<double> kappa = edge_curvature(tri, points, g, options.smoothing_sweeps);
 
   // Area-weighted mean curvature sets the floor; a face's curvature is its corners' mean.
-  double area_sum = 0, kappa_area = 0;
-  std::vector<double> face_kappa(tri.n_faces(), 0.0);
-  for (auto f : tri.faces()) {
-    double k = 0;
-    for (auto v : f.vertices()) k += kappa[v.idx()] / 3.0;
-    face_kappa[f.idx()] = k;
-    area_sum += g.area[f.idx()];
-    kappa_area += g.area[f.idx()] * k;
-  }
-  const double mean_kappa = area_sum > 0 ? kappa_area / area_sum : 0.0;
+  const std::vector<double> face_kappa = face_means(tri, kappa);
+  const double mean_kappa = area_mean(tri, face_kappa, g.area);
   const double side = largest_side(points, tri);
   // No curvature anywhere (a plane): a floor of one over the box side.
   const double floor = mean_kappa > 0 ? options.curvature_floor * mean_kappa : 1.0 / side;
@@ -198,10 +199,10 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   double relative_c = 0;
   if (relative) {  // the same count equation with h_f = c g_f, g_f the corners' mean
     shape = relative_shape(mesh, kappa, floor, g.area, *spacing, options);
+    const std::vector<double> face_shape = face_means(tri, shape);
     double inverse_squares = 0;
     for (auto f : tri.faces()) {
-      double g_f = 0;
-      for (auto v : f.vertices()) g_f += shape[v.idx()] / 3.0;
+      const double g_f = face_shape[f.idx()];
       if (g_f > 0) inverse_squares += g.area[f.idx()] / (g_f * g_f);
     }
     relative_c = scale_for(inverse_squares);
