@@ -114,6 +114,9 @@ Command add_remesh_command(CLI::App& app) {
   sub->add_option("--budget", args->options.budget_factor,
                   "target_length: vertex budget as a multiple of the input's vertices (default 3.95; "
                   "at most a 1:4 subdivision's V + E)");
+  sub->add_option("--growth", args->options.growth_per_pass,
+                  "target_length: largest growth of the vertex count in one pass, as a fraction, in (0, 4] "
+                  "(default 4: the first pass may fill the budget; 0.25 spreads it over passes)");
   sub->add_option("--crease-degrees", args->options.crease_degrees,
                   "target_length: edges between flat parts bent this much are creases, split first "
                   "(default 60; 180 = none)");

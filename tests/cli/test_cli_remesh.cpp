@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -42,15 +43,30 @@ TEST(CliRemesh, ACubeSplitsItsTwelveEdgesBeforeItsFaces) {
   TempDir dir;
   const std::string cube = kUnitCube;
   const auto out = dir / "out.obj";
-  const auto r = run_cli("remesh '" + cube + "' --passes 4 --out '" + out.string() + "'");
+  // 25 % per pass, so that the order shows (the default fills the budget at once).
+  const auto r = run_cli("remesh '" + cube + "' --passes 4 --growth 0.25 --out '" + out.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::array<int, 4> where = cube_vertices_by_faces_touched(testing::slurp(out));
   EXPECT_EQ(where[3], 8);   // the corners
   EXPECT_EQ(where[2], 12);  // one split on each edge (8 -> 10 -> 13 -> 17 -> 22 vertices)
   EXPECT_EQ(where[1], 2);
-  const auto never = run_cli("remesh '" + cube + "' --passes 4 --crease-degrees 180 --out '" + out.string() + "'");
+  const auto never =
+      run_cli("remesh '" + cube + "' --passes 4 --growth 0.25 --crease-degrees 180 --out '" + out.string() + "'");
   ASSERT_EQ(never.exit_code, 0) << never.err;
   EXPECT_LT(cube_vertices_by_faces_touched(testing::slurp(out))[2], 12);
+}
+
+// A growth outside (0, 4] is one line naming the field, exit 2, and no file.
+TEST(CliRemesh, GrowthOutOfRangeIsOneLine) {
+  TempDir dir;
+  const auto out = dir / "out.obj";
+  for (const char* growth : {"0", "5"}) {
+    const auto r = run_cli("remesh '" + kUnitCube + "' --growth " + growth + " --out '" + out.string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err_lines(), 1) << r.err;
+    EXPECT_NE(r.err.find("growth_per_pass"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
 }
 
 }  // namespace

@@ -220,6 +220,10 @@ TEST(TargetLengthPass, SplitsWhereTheSurfaceBendsAndStopsAtTheBudget) {
   Mesh sphere = make_icosphere(2);  // 162 vertices
   const std::size_t input = sphere.n_vertices();
   RemeshOptions o;
+  // Progressive bisection: 25 % per pass leaves the sizing field a choice
+  // (the default spends the budget in one red-green pass, nearly uniform).
+  o.growth_per_pass = 0.25f;
+  o.red_green = false;
   std::size_t cap_splits = 0, all_splits = 0;
   for (int pass = 0; pass < 12; ++pass) {
     SCOPED_TRACE("pass " + std::to_string(pass));
@@ -248,6 +252,8 @@ TEST(TargetLengthPass, RelocationKeepsAnglesAtLeastAsLargeAsMidpointSplits) {
     const std::size_t input = sphere.n_vertices();
     RemeshOptions o;
     o.relocate = relocate;
+    o.growth_per_pass = 0.25f;  // bisection over passes: relocation's case
+    o.red_green = false;
     // With the flips that repair valence (off by default in runs). Split-only,
     // relocation costs the smallest angle here (9.3 -> 7.7 degrees after six
     // passes) but gains normal consistency in runs (docs/method.md).
@@ -268,6 +274,8 @@ TEST(TargetLengthPass, ACubeSplitsItsCreasesBeforeItsFaceDiagonals) {
     Mesh cube = make_cube();
     RemeshOptions o;
     o.crease_degrees = crease_degrees;
+    o.growth_per_pass = 0.25f;  // two splits: which edges go first
+    o.red_green = false;
     const RemeshReport r = remesh(cube, test::positions_of(cube), o);
     EXPECT_EQ(r.splits.size(), 2u);  // 8 vertices grown by a quarter
     int on_creases = 0;
@@ -299,13 +307,77 @@ TEST(Creases, ASplitCreaseBecomesItsTwoHalves) {
   CreaseEdges creases = find_creases(cube, 60.f);
   const RemeshReport r = remesh(cube, test::positions_of(cube), RemeshOptions{}, 0, 0, &creases);
   carry_over(creases, r);
-  EXPECT_EQ(creases.size(), 12u + r.splits.size());
+  // The default pass splits all twelve creases and some face diagonals.
+  const auto on_crease =
+      std::count_if(r.splits.begin(), r.splits.end(), [](const SplitRecord& s) { return s.on_crease; });
+  EXPECT_EQ(on_crease, 12);
+  EXPECT_EQ(creases.size(), 24u);
   for (const SplitRecord& s : r.splits) {
-    ASSERT_TRUE(s.on_crease);
+    if (!s.on_crease) continue;
     EXPECT_EQ(creases.count(crease_key(s.parents[0], s.parents[1])), 0u);
     EXPECT_EQ(creases.count(crease_key(s.parents[0], s.id)), 1u);
     EXPECT_EQ(creases.count(crease_key(s.id, s.parents[1])), 1u);
   }
+}
+
+// Where the targets ask for uniform refinement, red-green refinement is the
+// 1:4 subdivision: every face splits on its three edges into four similar
+// triangles, so new vertices have valence 6 and no angle shrinks; plain
+// bisection leaves the new vertices at valence 4 and halves angles.
+TEST(TargetLengthPass, RedGreenAtAFullBudgetIsTheOneToFourSubdivision) {
+  auto one_pass = [](bool red_green) {
+    Mesh sphere = make_icosphere(1);  // 42 vertices, 120 edges, 80 faces
+    RemeshOptions o;
+    o.red_green = red_green;
+    o.budget_factor = 4.f;  // V + E = 162
+    o.growth_per_pass = 4.f;
+    const RemeshReport r = remesh(sphere, test::positions_of(sphere), o);
+    return std::make_pair(std::move(sphere), r);
+  };
+  const double input_angle = min_angle_degrees(make_icosphere(1).tri());
+  const auto [red, red_report] = one_pass(true);
+  EXPECT_EQ(red_report.splits.size(), 120u);
+  EXPECT_EQ(red.n_faces(), 320u);
+  const auto& tri = red.tri();
+  const auto valence = [&](VertexId id) {
+    for (auto v : tri.vertices()) {
+      if (red.id(v) == id) return tri.valence(v);
+    }
+    return 0u;
+  };
+  for (const SplitRecord& s : red_report.splits) EXPECT_EQ(valence(s.id), 6u);
+  EXPECT_NEAR(min_angle_degrees(tri), input_angle, 1e-3);
+  for (const SplitRecord& s : red_report.splits) {  // midpoints, not relocated
+    const auto points = test::points_by_id(red);
+    const Vec3 mid = (points.at(s.parents[0]) + points.at(s.parents[1])) * 0.5f;
+    EXPECT_LT((points.at(s.id) - mid).norm(), 1e-6f);
+    break;
+  }
+  const auto [bisected, bisected_report] = one_pass(false);
+  EXPECT_EQ(bisected_report.splits.size(), 120u);
+  EXPECT_LT(min_angle_degrees(bisected.tri()), input_angle - 5.0);
+}
+
+// With a local style and a budget spent over passes, red-green passes stay
+// manifold and refine the bumpy cap more than its share, as bisection does.
+TEST(TargetLengthPass, RedGreenRefinesWhereTheSurfaceBends) {
+  Mesh sphere = make_icosphere(2);
+  const std::size_t input = sphere.n_vertices();
+  RemeshOptions o;
+  o.red_green = true;
+  o.growth_per_pass = 0.25f;
+  std::size_t cap_splits = 0, all_splits = 0;
+  for (int pass = 0; pass < 12; ++pass) {
+    const RemeshReport r = remesh(sphere, test::bumpy_positions(sphere, 0.05f, 0.25f), o, input);
+    EXPECT_LE(r.vertices_after, r.target_vertices);
+    for (const SplitRecord& s : r.splits) cap_splits += s.position[1] > 0.2f;
+    all_splits += r.splits.size();
+    const MeshStats stats = compute_stats(sphere);
+    ASSERT_TRUE(stats.manifold);
+    ASSERT_EQ(stats.euler, 2);
+  }
+  EXPECT_GE(sphere.n_vertices(), vertex_budget(input, o) * 9 / 10);
+  EXPECT_GT(static_cast<double>(cap_splits), 0.42 * static_cast<double>(all_splits));
 }
 
 TEST(TargetLengthPass, AUniformStaticMeshAtItsBudgetIsLeftAlone) {

@@ -144,11 +144,16 @@ Mesh bumpy_sphere() {
 // rho +0.171 -> -0.378 (162 -> 285 vertices); E_a alone (remeshing off)
 // 0.171 -> 0.233. From quadric-decimated inputs, which are more adaptive
 // than the 1/3 law asks, the same runs relax it (vase -0.61 -> -0.52, horse
-// -0.52 -> -0.44) or gain (lamp +0.31 -> -0.47); docs/method.md.
+// -0.52 -> -0.44) or gain (lamp +0.31 -> -0.47); docs/method.md. Measured
+// with the budget spent over passes (25 % each), bisected: the default
+// spends it in the first pass, at iteration 10, before the bumps have
+// grown, so its refinement is nearly uniform (rho 0.171 -> 0.172).
 TEST(DensityEnergyInARun, SpacingFollowsTheTargetCurvatureFromAUniformStart) {
   const Mesh bumpy = bumpy_sphere();
   const Mesh start = make_icosphere(2);
   StylizeConfig c = remesh_run_config(100);
+  c.remesh_options.growth_per_pass = 0.25f;
+  c.remesh_options.red_green = false;
   Session session(start, c, std::make_unique<TargetMeshGuidance>(bumpy));
   for (int64_t i = 0; i < c.iterations; ++i) session.step();
   const double before = spacing_curvature_rho(start, bumpy), after = spacing_curvature_rho(session.stylized_mesh(), bumpy);
@@ -273,12 +278,12 @@ void step_through_pass(Session& session, const StylizeConfig& c, SplitSites& sit
 
 // Issue 11 item 5: under CLIP guidance (the tiny random-weight model) a run
 // adds vertices within the budget and keeps a closed manifold.
-SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, bool edge_bends = false) {
+SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, const RemeshOptions& options = {}) {
   const clip::Clip model =
       clip::Clip::load(kData + "/clip/tiny-clip.pt", kData + "/clip/bpe_simple_vocab_16e6.txt.gz");
   StylizeConfig c = remesh_run_config(iterations);
   c.learning_rate = 1e-2;
-  c.remesh_options.sizing.edge_bends = edge_bends;
+  c.remesh_options = options;
   Session session(start, c, ClipGuidance::from_text(model, "a candle made of colorful crochet"));
   SplitSites sites;
   for (int64_t i = 1; i <= iterations; ++i) {
@@ -303,7 +308,9 @@ SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, bool 
 // creases (RemeshOptions::crease_degrees) were split first: vertex normals
 // cannot tell its flat face diagonals from its bent edges, and the diagonals,
 // longer, went first. With creases 1.685; the icosphere has none (1.167 ->
-// 1.161). Split parents' curvature over the mesh mean is recorded as
+// 1.161). With the one red-green pass to the budget (deviation 23) 1.450 and
+// 1.184: the edges the budget leaves unsplit are the flattest. Split
+// parents' curvature over the mesh mean is recorded as
 // split_curvature_ratio (about 1 on both: every corner of a cube is alike).
 TEST(RemeshingUnderClip, CubeGrowsOnItsBends) {
   const SplitSites sites = expect_growth_under_clip(make_cube(), 30);
@@ -324,9 +331,14 @@ TEST(RemeshingUnderClip, IcosphereGrowsOnItsBends) {
 // the mean measured 1.100 on the cube (0.646 without) and 1.502 on the
 // icosphere (1.022 without; 1.325 since issue 12's clip-space kernel). Not the default: the issue-11 ablation was
 // worse with it on all five meshes (docs/method.md).
+// Measured with progressive bisection (25 % per pass), the mode it was made for.
 TEST(RemeshingUnderClip, EdgeBendsPutTheSplitsOnTheBends) {
-  const SplitSites cube = expect_growth_under_clip(make_cube(), 30, true);
-  const SplitSites sphere = expect_growth_under_clip(make_icosphere(2), 30, true);
+  RemeshOptions options;
+  options.sizing.edge_bends = true;
+  options.growth_per_pass = 0.25f;
+  options.red_green = false;
+  const SplitSites cube = expect_growth_under_clip(make_cube(), 30, options);
+  const SplitSites sphere = expect_growth_under_clip(make_icosphere(2), 30, options);
   EXPECT_GT(cube.bend_ratio(), 1.0);
   EXPECT_GT(sphere.bend_ratio(), 1.3);
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "detail.h"
@@ -114,13 +115,18 @@ class Remesher {
   bool collapse_selected(VH v) const;
   std::vector<std::pair<double, EH>> split_candidates(RemeshReport& report) const;
   bool split_ok(EH e, const Vec3d& mid) const;
-  void split_edge(EH e, RemeshReport& report);
+  VH split_edge(EH e, RemeshReport& report);  // invalid when split_ok refused it
   bool try_collapse_vertex(VH v, RemeshReport& report);
   bool try_collapse_edge(EH e, RemeshReport& report);
   double stylized_length(EH e) const;
   double relative_length(EH e) const;
   double bend_target(EH e) const;  // h of the edge's own bend (infinite on a boundary or without edge_bends)
   bool is_crease(EH e) const;      // in creases_ (see RemeshOptions::crease_degrees)
+  bool splittable(EH e) const { return !tri_.status(e).deleted() && length(e) >= min_split_length_; }
+  // Red-green closure of an ordered edge selection, within max_splits.
+  std::vector<EH> close_red_green(const std::vector<EH>& selected, std::size_t max_splits) const;
+  // Splits `edges` (midpoints); faces split on all three edges take the 1:4 pattern.
+  void split_red_green(const std::vector<EH>& edges, const std::vector<char>& on_crease, RemeshReport& report);
   bool collapse_ok(HH h) const;
   bool flip_ok(EH e) const;
   std::array<VH, 4> flip_quad(EH e) const;
@@ -134,6 +140,7 @@ class Remesher {
   std::vector<float> target_;    // kTargetLength: target edge length by handle
   const SizingField* sizing_ = nullptr;  // kTargetLength: for edge bend targets (outlives the Remesher)
   const CreaseEdges* creases_ = nullptr;  // kTargetLength: the run's creases (outlive the Remesher)
+  std::unordered_set<VertexId> regular_;  // red_green: midpoints with red faces only (not relocated)
   double min_split_length_ = 0.0;
   double min_area2_ = 0.0;
   double normal_cos_ = 0.5;
@@ -176,11 +183,11 @@ bool Remesher::split_ok(EH e, const Vec3d& mid) const {
   return true;
 }
 
-void Remesher::split_edge(EH e, RemeshReport& report) {
+VH Remesher::split_edge(EH e, RemeshReport& report) {
   const HH h = tri_.halfedge_handle(e, 0);
   const VH a = tri_.from_vertex_handle(h), b = tri_.to_vertex_handle(h);
   const Vec3 mid = (tri_.point(a) + tri_.point(b)) * 0.5f;
-  if (!split_ok(e, to_d(mid))) return;
+  if (!split_ok(e, to_d(mid))) return VH();
   // Mesh::add_vertex hands out the fresh id, so next_id stays right.
   const VH v = mesh_.add_vertex(mid);
   tri_.set_color(v, (tri_.color(a) + tri_.color(b)) * 0.5f);
@@ -192,6 +199,7 @@ void Remesher::split_edge(EH e, RemeshReport& report) {
     target_.push_back(0.5f * (target_[a.idx()] + target_[b.idx()]));
   }
   report.splits.push_back({mesh_.id(v), {mesh_.id(a), mesh_.id(b)}, mid});
+  return v;
 }
 
 void Remesher::split_pass(RemeshReport& report) {
@@ -365,11 +373,97 @@ void Remesher::split_long_edges(RemeshReport& report, std::size_t max_splits) {
     if (a.crease != b.crease) return a.crease;
     return a.relative > b.relative || (a.relative == b.relative && a.e.idx() < b.e.idx());
   });
+  if (options_.red_green) {
+    std::vector<EH> selected;
+    std::vector<char> on_crease(tri_.n_edges(), 0);
+    for (const Candidate& c : candidates) selected.push_back(c.e), on_crease[c.e.idx()] = c.crease;
+    split_red_green(close_red_green(selected, max_splits), on_crease, report);
+    return;
+  }
   for (const Candidate& c : candidates) {
     if (report.splits.size() >= max_splits || tri_.n_vertices() >= options_.max_vertices) break;
     const std::size_t before = report.splits.size();
     split_edge(c.e, report);
     if (c.crease && report.splits.size() > before) report.splits.back().on_crease = true;
+  }
+}
+
+// Takes `selected` in order; each taken edge's faces that now have two
+// edges taken take their third (and so on), so no face is split on exactly
+// two edges unless the budget ends the chain.
+std::vector<EH> Remesher::close_red_green(const std::vector<EH>& selected, std::size_t max_splits) const {
+  const std::size_t room =
+      std::min(max_splits, options_.max_vertices - std::min(options_.max_vertices, tri_.n_vertices()));
+  std::vector<char> taken(tri_.n_edges(), 0);
+  std::vector<EH> out;
+  auto take = [&](EH e) {
+    if (taken[e.idx()] || out.size() >= room) return false;
+    taken[e.idx()] = 1;
+    out.push_back(e);
+    return true;
+  };
+  for (EH first : selected) {
+    if (out.size() >= room) break;
+    std::vector<EH> pending;
+    if (take(first)) pending.push_back(first);
+    while (!pending.empty()) {
+      const EH e = pending.back();
+      pending.pop_back();
+      for (int side = 0; side < 2; ++side) {
+        const HH h = tri_.halfedge_handle(e, static_cast<unsigned>(side));
+        if (tri_.is_boundary(h)) continue;
+        const EH e1 = tri_.edge_handle(tri_.next_halfedge_handle(h));
+        const EH e2 = tri_.edge_handle(tri_.prev_halfedge_handle(h));
+        if (taken[e1.idx()] == taken[e2.idx()]) continue;  // none or both of the others
+        const EH third = taken[e1.idx()] ? e2 : e1;
+        if (splittable(third) && take(third)) pending.push_back(third);
+      }
+    }
+  }
+  return out;
+}
+
+void Remesher::split_red_green(const std::vector<EH>& edges, const std::vector<char>& on_crease, RemeshReport& report) {
+  std::vector<char> taken(tri_.n_edges(), 0);
+  for (EH e : edges) taken[e.idx()] = 1;
+  // Red faces: corners v0 v1 v2 and the edges opposite them, before any split.
+  struct Red {
+    std::array<VH, 3> corner;
+    std::array<EH, 3> opposite;
+  };
+  std::vector<Red> red;
+  std::vector<int> red_sides(tri_.n_edges(), 0), sides(tri_.n_edges(), 0);
+  for (auto f : tri_.faces()) {
+    const HH h0 = tri_.halfedge_handle(f), h1 = tri_.next_halfedge_handle(h0), h2 = tri_.next_halfedge_handle(h1);
+    const std::array<EH, 3> e{tri_.edge_handle(h0), tri_.edge_handle(h1), tri_.edge_handle(h2)};
+    for (EH x : e) ++sides[x.idx()];
+    if (!taken[e[0].idx()] || !taken[e[1].idx()] || !taken[e[2].idx()]) continue;
+    for (EH x : e) ++red_sides[x.idx()];
+    // h_i runs from v_i to v_{i+1}: the corner opposite e_i is v_{i+2}.
+    red.push_back({{tri_.to_vertex_handle(h1), tri_.to_vertex_handle(h2), tri_.to_vertex_handle(h0)}, e});
+  }
+  std::unordered_map<int, VH> midpoint;  // by the split edge's index
+  for (EH e : edges) {
+    const VH v = split_edge(e, report);
+    if (!v.is_valid()) continue;
+    midpoint.emplace(e.idx(), v);
+    report.splits.back().on_crease = on_crease[e.idx()];
+    if (red_sides[e.idx()] == sides[e.idx()]) regular_.insert(report.splits.back().id);
+  }
+  // The first of a red face's three splits joined its midpoint to the
+  // opposite corner; flipping that edge gives the four similar triangles.
+  auto split_all = [&](const Red& r) {
+    return std::all_of(r.opposite.begin(), r.opposite.end(), [&](EH e) { return midpoint.count(e.idx()) > 0; });
+  };
+  for (const Red& r : red) {
+    if (!split_all(r)) continue;  // a refused split: the face stays as its splits left it
+    for (int i = 0; i < 3; ++i) {
+      const HH h = tri_.find_halfedge(midpoint.at(r.opposite[i].idx()), r.corner[i]);
+      if (!h.is_valid()) continue;
+      const EH diagonal = tri_.edge_handle(h);
+      if (tri_.is_flip_ok(diagonal)) tri_.flip(diagonal);
+      break;
+    }
   }
 }
 
@@ -382,6 +476,7 @@ void Remesher::relocate_new_vertices(RemeshReport& report) {
   for (SplitRecord& split : report.splits) {
     const auto found = handle_of.find(split.id);
     if (found == handle_of.end() || tri_.is_boundary(found->second) || split.on_crease) continue;
+    if (regular_.count(split.id)) continue;  // a 1:4 midpoint: its triangles are its parents', halved
     const VH v = found->second;
     Vec3d centroid(0, 0, 0), normal(0, 0, 0);
     int degree = 0;

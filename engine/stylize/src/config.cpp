@@ -103,7 +103,7 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
   field("remesh_options.budget_factor", "vertex budget as a multiple of the input's vertex count", r.budget_factor,
         FieldRange{1, 16});
   field("remesh_options.growth_per_pass", "largest growth of the vertex count in one pass (fraction)",
-        r.growth_per_pass, FieldRange{0.05, 2});
+        r.growth_per_pass, FieldRange{0.05, 4});
   field("remesh_options.split_length_factor", "target_length: split edges longer than this times their target",
         r.split_length_factor, FieldRange{1.05, 3});
   field("remesh_options.collapse_short_factor", "target_length: collapse edges shorter than this times their target",
@@ -154,6 +154,7 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
   field("remesh_options.collapse", "run the collapse operation", r.collapse);
   field("remesh_options.flip", "run the flip operation", r.flip);
   field("remesh_options.relocate", "target_length: move new vertices towards their one-ring centroid", r.relocate);
+  field("remesh_options.red_green", "target_length: faces split on all edges take the 1:4 pattern", r.red_green);
   field("remesh_options.continue_surface", "place split vertices on the stylized surface their parents spanned",
         r.continue_surface);
 }

@@ -44,9 +44,12 @@ struct RemeshOptions {
   /// a little less than a uniform 1:4 subdivision (V + E) would.
   float budget_factor = 3.95f;
   /// Largest growth of the vertex count in one pass, as a fraction of the
-  /// current count (default 0.25, in (0, 4]): detail is added as it develops
-  /// instead of all in the first pass.
-  float growth_per_pass = 0.25f;
+  /// current count (default 4, in (0, 4]: the first pass may spend the
+  /// whole budget). Measured on the issue-11 ablation with red_green, one
+  /// pass to the budget beat growing by 25 % per pass on all five shared
+  /// meshes (docs/method.md deviation 23); smaller values add detail as
+  /// it develops.
+  float growth_per_pass = 4.f;
   /// kTargetLength: split edges of M^S longer than this times their target
   /// (default 4/3, Botsch-Kobbelt's isotropic remeshing bound).
   float split_length_factor = 4.f / 3.f;
@@ -118,8 +121,16 @@ struct RemeshOptions {
   /// their one-ring within the tangent plane, after the flips (default true):
   /// a midpoint split halves the opposite angles; this restores them
   /// (Palfinger's tangential relocation, on the new vertices only so that
-  /// the NSF's inputs elsewhere stay where it learned them).
+  /// the NSF's inputs elsewhere stay where it learned them). Red-green's
+  /// 1:4 midpoints halve no angle and stay.
   bool relocate = true;
+  /// kTargetLength: red-green refinement (default true). A face with two
+  /// edges to split also splits its third, and a face split on all three
+  /// takes the regular 1:4 pattern (one flip inside the old face) and keeps
+  /// its midpoints where they are (no relocation): where the targets ask
+  /// for uniform refinement this is the 1:4 subdivision itself, where they
+  /// do not, the other faces are bisected (docs/method.md deviation 23).
+  bool red_green = true;
   /// During a run: place each split vertex's base position so that the
   /// style field puts it on the stylized surface its parents spanned, moving
   /// along the base normal only where the base bends there (default true;
