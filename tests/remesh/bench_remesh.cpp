@@ -1,7 +1,8 @@
 // One remesh pass at ~10k / ~41k / ~164k vertices (icosphere levels 5-7),
 // with a styled cap covering 0 %, 5 %, 15 % or 30 % of the surface, and the
 // Mesh <-> tensor conversions that surround a pass in the optimization loop;
-// the sizing field alone, absolute and input-relative.
+// bisection against red-green splits; the sizing field alone, absolute and
+// input-relative.
 #include <benchmark/benchmark.h>
 
 #include "r3m/mesh/mesh_tensors.h"
@@ -39,6 +40,30 @@ void BM_RemeshPass(benchmark::State& state) {
 BENCHMARK(BM_RemeshPass)
     ->ArgsProduct({{5, 6, 7}, {0, 5, 15, 30}})
     ->ArgNames({"level", "cap_pct"})
+    ->Unit(benchmark::kMillisecond);
+
+// The same pass's splits by bisection (red_green 0) or red-green (1), at
+// the old 25 % growth (both split about as many edges) and at the default
+// one pass to the budget (growth 4); 15 % styled cap.
+void BM_SplitPattern(benchmark::State& state) {
+  const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  const at::Tensor stylized = styled(sphere, 15);
+  RemeshOptions options;
+  options.red_green = state.range(1) != 0;
+  options.growth_per_pass = state.range(2) / 100.f;
+  RemeshReport report;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Mesh mesh = sphere;
+    state.ResumeTiming();
+    report = remesh(mesh, stylized, options);
+    benchmark::DoNotOptimize(report.vertices_after);
+  }
+  state.counters["splits"] = static_cast<double>(report.splits.size());
+}
+BENCHMARK(BM_SplitPattern)
+    ->ArgsProduct({{5, 6}, {0, 1}, {25, 400}})
+    ->ArgNames({"level", "red_green", "growth_pct"})
     ->Unit(benchmark::kMillisecond);
 
 // The sizing field alone, absolute (relative 0) or input-relative (1: the
