@@ -20,10 +20,11 @@
 
 #include "../clip/flop_count.h"
 #include "../clip/random_vit.h"
-#include "r3m/clip/clip.h"
 #include "../common/temp_dir.h"
+#include "r3m/clip/clip.h"
 #include "r3m/core/runtime.h"
 #include "r3m/core/zip_check.h"
+#include "r3m/eval/coarsen.h"
 #include "r3m/guidance/clip_guidance.h"
 #include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/io.h"
@@ -103,7 +104,9 @@ double flop_floor_seconds(const r3m::clip::ClipHParams& h, const r3m::StylizeCon
          (1e9 * r3m::testing::matmul_gflops(precision == r3m::Precision::BFloat16 ? at::kBFloat16 : at::kFloat));
 }
 
-// range(0): 0 fp32, 1 bf16; range(1): 1 = draft preset.
+// range(0): 0 fp32, 1 bf16; range(1): 1 = draft preset; range(2): 1 = the
+// candle subdivided 1:4 (67,824 vertices), about where a default run's
+// first remesh pass takes it, and where it spends nearly all its iterations.
 void BM_IterationClipCandle(benchmark::State& state) {
   r3m::tune_allocator();  // as the CLI and the viewer do
   r3m::set_compute_threads(0);
@@ -116,20 +119,23 @@ void BM_IterationClipCandle(benchmark::State& state) {
   c.iterations = 100000;
   c.precision = precision;
   c.draft = state.range(1) != 0;
-  r3m::Session session(r3m::load_mesh(kData + "/meshes/candle.obj").mesh, c,
-                       r3m::ClipGuidance::from_text(model, "a candle made of colorful crochet"));
+  r3m::Mesh candle = r3m::load_mesh(kData + "/meshes/candle.obj").mesh;
+  if (state.range(2) != 0) candle = r3m::subdivide_midpoint(candle);
+  r3m::Session session(std::move(candle), c, r3m::ClipGuidance::from_text(model, "a candle made of colorful crochet"));
   const double iteration = run_iterations(state, session);
   const double floor = flop_floor_seconds(model.model().hparams(), c, session.snapshot()->ids.size(0), precision);
   state.counters["floor_ms"] = 1e3 * floor;
   state.counters["x_floor"] = iteration / floor;
   std::string label = state.range(0) ? "bf16" : "fp32";
-  state.SetLabel(c.draft ? label + " draft" : label);
+  if (c.draft) label += " draft";
+  state.SetLabel(state.range(2) ? label + " subdivided" : label);
 }
 BENCHMARK(BM_IterationClipCandle)
-    ->Args({0, 0})
-    ->Args({1, 0})
-    ->Args({0, 1})
-    ->Args({1, 1})
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
+    ->Args({0, 1, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 

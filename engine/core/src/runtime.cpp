@@ -60,6 +60,12 @@ std::optional<std::string> slow_blas_warning(double min_gflops) {
 }
 
 void tune_allocator() {
+  // 32 MB is glibc's ceiling for the mmap threshold on 64-bit, and a [n, 256]
+  // fp32 activation passes it at 33k vertices: a default run remeshed to 4x
+  // its input faulted such blocks in afresh every iteration (candle at 60k
+  // vertices: 25.6k faults, 7 % of CPU time in the kernel). No mmap at all
+  // keeps them in the heap, which the trim threshold below keeps mapped.
+  mallopt(M_MMAP_MAX, 0);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   mallopt(M_TOP_PAD, 256 << 20);
