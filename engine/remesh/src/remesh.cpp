@@ -362,7 +362,7 @@ void Remesher::split_long_edges(RemeshReport& report, std::size_t max_splits) {
   };
   std::vector<Candidate> candidates;
   for (auto e : tri_.edges()) {
-    if (tri_.status(e).deleted() || length(e) < min_split_length_) continue;
+    if (!splittable(e)) continue;
     const double r = relative_length(e);
     const bool crease = is_crease(e);
     if (r > options_.split_length_factor || (crease && r > 1.0)) candidates.push_back({crease, r, e});
