@@ -64,10 +64,13 @@ void tune_allocator() {
   // fp32 activation passes it at 33k vertices: a default run remeshed to 4x
   // its input faulted such blocks in afresh every iteration (candle at 60k
   // vertices: 25.6k faults, 7 % of CPU time in the kernel). No mmap at all
-  // keeps them in the heap, which the trim threshold below keeps mapped.
+  // keeps them in the heap. And no trimming: at 67k vertices one NSF forward
+  // alone frees more than 1 GB at the heap's top, and a trim there faulted
+  // it back in (~250k faults, 3.4x the fp32 forward's time). The heap keeps
+  // the run's peak, which every iteration reaches again anyway.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, -1);  // -1: never trim (mallopt(3))
   mallopt(M_TOP_PAD, 256 << 20);
 }
 
