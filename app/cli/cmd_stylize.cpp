@@ -144,6 +144,7 @@ int run_stylize(const StylizeArgs& args) {
   check_texture_folder(out, config.texture);
   std::unique_ptr<Session> owned = open_session(args, config);
   Session& session = *owned;
+  session.set_snapshot_fields(false);  // no heatmap to show
   const std::string bf16_unit = cpu_bf16_support();
   std::fprintf(stderr, "precision %s (%s)\n", precision_name(session.config().precision),
                bf16_unit.empty() ? "this CPU has no native bf16" : ("this CPU has " + bf16_unit).c_str());

@@ -36,16 +36,29 @@ namespace {
 
 const std::string kData = R3M_SHARED_DATA;
 
-// Mean ms per stage, and the mean iteration in seconds.
+long minor_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
+
+// Mean ms per stage, and the mean iteration in seconds, after three untimed
+// steps: a run's 1500 iterations are warm, its first few are not (they
+// fault in the heap as its layout settles, ~400k faults at 67k vertices).
+// `faults`: minor page faults per timed iteration.
 double run_iterations(benchmark::State& state, r3m::Session& session) {
+  session.set_snapshot_fields(false);  // as the CLI does
+  for (int warm_up = 0; warm_up < 3; ++warm_up) session.step();
   std::map<std::string, double> total;
   double iteration_seconds = 0;
+  const long faults_before = minor_faults();
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     for (const auto& [stage, s] : session.step().seconds) total[stage] += s;
     iteration_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   const auto n = static_cast<double>(state.iterations());
+  state.counters["faults"] = static_cast<double>(minor_faults() - faults_before) / n;
   for (const auto& [stage, s] : total) state.counters[stage + "_ms"] = 1e3 * s / n;
   return iteration_seconds / n;
 }
@@ -136,6 +149,7 @@ BENCHMARK(BM_IterationClipCandle)
     ->Args({0, 1, 0})
     ->Args({1, 1, 0})
     ->Args({1, 0, 1})
+    ->Args({0, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 

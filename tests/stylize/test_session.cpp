@@ -119,6 +119,26 @@ TEST(Session, RemeshingDuringARunGrowsACube) {
   EXPECT_EQ(session.snapshot()->ratio.size(0), static_cast<int64_t>(out.n_vertices()));
 }
 
+TEST(Session, SnapshotFieldsOffSkipsThemAndLeavesTheRunAsItWas) {
+  StylizeConfig c = small_config(10);
+  c.remesh = true;
+  c.remesh_every = 5;
+  Session with(make_cube(), c, std::make_unique<TargetMeshGuidance>(make_icosphere(2)));
+  Session without(make_cube(), c, std::make_unique<TargetMeshGuidance>(make_icosphere(2)));
+  without.set_snapshot_fields(false);
+  for (int i = 0; i < c.iterations; ++i) {
+    with.step();
+    without.step();
+  }
+  const auto a = with.snapshot(), b = without.snapshot();
+  EXPECT_GT(a->vertices.size(0), 8) << "the run should have remeshed";
+  EXPECT_EQ(a->target_length.size(0), a->vertices.size(0));
+  EXPECT_FALSE(b->mean_length.defined());
+  EXPECT_FALSE(b->target_length.defined());
+  EXPECT_TRUE(at::equal(a->vertices, b->vertices)) << "the fields are for display only";
+  EXPECT_TRUE(at::equal(a->faces, b->faces));
+}
+
 TEST(Session, TinyClipRaisesTheTextRenderCosine) {
   const clip::Clip model =
       clip::Clip::load(kData + "/clip/tiny-clip.pt", kData + "/clip/bpe_simple_vocab_16e6.txt.gz");

@@ -32,6 +32,7 @@ Mesh stylize_towards(const Mesh& start, const Mesh& detailed, StylizeConfig conf
   config.target_mesh.clear();
   config.render_every = 0;
   Session session(start, config, std::make_unique<TargetMeshGuidance>(detailed));
+  session.set_snapshot_fields(false);  // headless: no heatmap to show
   for (int64_t i = 0; i < config.iterations; ++i) session.step();
   return session.stylized_mesh();
 }

@@ -404,6 +404,7 @@ BatchResult run_in_folder(const BatchJob& job, const fs::path& dir, const BatchR
   prepare_folder(job, dir);
   BatchResult r = result_of(job);
   std::unique_ptr<Session> session = open_job_session(job, dir / "checkpoint.pt", r.resumed_from);
+  session->set_snapshot_fields(false);  // headless: no heatmap to show
   run_with_outputs(
       *session, job.config, dir, [&] { return options.stop && *options.stop; },
       [&](const IterationLog& log) {

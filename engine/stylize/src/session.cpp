@@ -96,11 +96,10 @@ struct Stylized {
   at::Tensor colors;    // [n,3]
 };
 
-Stylized stylize(const NeuralStyleField& nsf, const MeshTensors& mesh, int64_t iteration, int64_t total,
-                 double lambda) {
-  const StyleSample style = nsf.forward(mesh.vertices, iteration, total);
-  const at::Tensor normals = vertex_normals(mesh.vertices, mesh.faces);
-  return {mesh.vertices + blend_displacement(style.displacements, normals, lambda), style.colors};
+Stylized stylize(const NeuralStyleField& nsf, const at::Tensor& vertices, const at::Tensor& normals, int64_t iteration,
+                 int64_t total, double lambda) {
+  const StyleSample style = nsf.forward(vertices, iteration, total);
+  return {vertices + blend_displacement(style.displacements, normals, lambda), style.colors};
 }
 
 // Base and stylized position of every vertex, by id (what a remesh pass started from).
@@ -185,7 +184,8 @@ void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const Re
   MeshTensors t = to_tensors(base);
   const at::Tensor normal = vertex_normals(t.vertices, t.faces).index_select(0, index);
   for (int step = 0; step < 3; ++step) {
-    const at::Tensor styled = stylize(nsf, t, iteration, total, lambda).vertices.index_select(0, index);
+    const at::Tensor styled = stylize(nsf, t.vertices, vertex_normals(t.vertices, t.faces), iteration, total, lambda)
+                                  .vertices.index_select(0, index);
     const at::Tensor move = target - styled;
     const at::Tensor along_normal = normal * (move * normal).sum(1, true);
     const at::Tensor free_move = move - (1 - normal_weight) * along_normal;
@@ -271,15 +271,20 @@ struct Session::Optimizer {
   int64_t last_remesh_iteration = 0;  // 0 = no pass yet
   IterationHistory history;
   at::Tensor stylized, colors;  // of the latest iteration, detached
-  EdgeTopology topology;        // of the base mesh's faces; rebuilt after each remesh
+  // Of the base mesh, which changes only in a remesh pass: rebuilt after
+  // one, not every iteration (the normals alone are 15 ms at 67k vertices).
+  MeshTensors tensors;
+  at::Tensor normals;           // area-weighted vertex normals of `tensors`
+  EdgeTopology topology;        // of its faces
   std::size_t input_vertices;   // of the run's input: the base of the vertex budget
   std::size_t input_edges;      // of the run's input: caps the budget (0 = no cap, old checkpoints)
   CreaseEdges creases;          // the input's, carried over its splits
   InputSpacing spacing;         // the input's, carried over its splits (input-relative sizing)
 
-  void refresh_topology() {
-    const MeshTensors t = to_tensors(base);
-    topology = build_edge_topology(t.faces, t.vertices.size(0));
+  void refresh_base() {
+    tensors = to_tensors(base);
+    normals = vertex_normals(tensors.vertices, tensors.faces);
+    topology = build_edge_topology(tensors.faces, tensors.vertices.size(0));
   }
 
   Optimizer(Mesh mesh, const StylizeConfig& config, std::unique_ptr<Guidance> g)
@@ -291,7 +296,7 @@ struct Session::Optimizer {
         input_edges(base.n_edges()),
         creases(find_creases(base, config.remesh_options.crease_degrees)),
         spacing(input_spacing(base)) {
-    refresh_topology();
+    refresh_base();
   }
 
   static NsfOptions nsf_options(const StylizeConfig& config) {
@@ -308,9 +313,8 @@ Session::Session(Mesh base, StylizeConfig config, std::unique_ptr<Guidance> guid
   if (!guidance) throw InputError("a stylization needs guidance: a prompt, an image or a target mesh");
   transform_ = normalize(base);
   opt_ = std::make_unique<Optimizer>(canonical(base), config_, std::move(guidance));
-  const MeshTensors t = to_tensors(opt_->base);
-  opt_->stylized = t.vertices;
-  opt_->colors = at::full_like(t.vertices, 0.5);
+  opt_->stylized = opt_->tensors.vertices;
+  opt_->colors = at::full_like(opt_->tensors.vertices, 0.5);
   publish(nullptr, at::Tensor());
 }
 
@@ -325,11 +329,11 @@ IterationLog Session::step() {
   const StylizeConfig& c = config_;
   IterationLog log;
   log.iteration = o.iteration + 1;
-  const MeshTensors mesh = to_tensors(o.base);
+  const MeshTensors& mesh = o.tensors;
 
   auto t0 = Clock::now();
   log.lambda = normal_weight(log.iteration, c.normal_r);
-  const Stylized styled = stylize(o.nsf, mesh, o.iteration, c.iterations, log.lambda);
+  const Stylized styled = stylize(o.nsf, mesh.vertices, o.normals, o.iteration, c.iterations, log.lambda);
   StageCuts cuts;
   cuts.vertices = styled.vertices;
   cuts.colors = styled.colors;
@@ -436,13 +440,13 @@ IterationLog Session::step() {
     carry_over(o.spacing, o.last_remesh);
     if (o.last_remesh.changed()) {
       o.base = canonical(o.base);
-      o.refresh_topology();
       // Topology changed: re-query the NSF so the snapshot matches the new mesh.
       torch::NoGradGuard no_grad;
       if (c.remesh_options.continue_surface) {
         continue_stylized_surface(o.base, o.nsf, o.last_remesh, before, o.iteration, c.iterations, log.lambda);
       }
-      const Stylized now = stylize(o.nsf, to_tensors(o.base), o.iteration, c.iterations, log.lambda);
+      o.refresh_base();  // after the continuation, which moves base vertices
+      const Stylized now = stylize(o.nsf, o.tensors.vertices, o.normals, o.iteration, c.iterations, log.lambda);
       o.stylized = now.vertices;
       o.colors = now.colors;
     }
@@ -451,7 +455,7 @@ IterationLog Session::step() {
   if (o.scorer && scores_at(c, log.iteration)) {
     t0 = Clock::now();
     torch::NoGradGuard no_grad;
-    log.score = o.scorer(o.stylized, to_tensors(o.base).faces, o.colors);
+    log.score = o.scorer(o.stylized, o.tensors.faces, o.colors);
     log.seconds["score"] = seconds_since(t0);
   }
 
@@ -466,23 +470,25 @@ IterationLog Session::step() {
 void Session::publish(const IterationLog* log, const at::Tensor& views) {
   const Optimizer& o = *opt_;
   auto snap = std::make_shared<Snapshot>();
-  const MeshTensors m = to_tensors(o.base);
+  const MeshTensors& m = o.tensors;
   snap->iteration = o.iteration;
   snap->vertices = o.stylized.clone();
   snap->faces = m.faces;
   snap->colors = o.colors.clone();
   snap->base_vertices = m.vertices;
   snap->ids = m.ids;
-  const DensityField field = compute_density(o.base, o.stylized, config_.remesh_options.density);
-  snap->mean_length = at::tensor(field.mean_length, at::kFloat);
-  snap->complexity = at::tensor(field.complexity, at::kFloat);
-  snap->ratio = at::tensor(field.ratio, at::kFloat);
   const RemeshOptions& remesh_options = config_.remesh_options;
-  const SizingField sizing = compute_sizing(
-      o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options, o.input_edges),
-      remesh_options.sizing, &o.spacing);
-  snap->target_length = at::tensor(sizing.target_length, at::kFloat);
-  snap->relative_length = snap->mean_length / snap->target_length.clamp_min(1e-12);
+  if (snapshot_fields_) {
+    const DensityField field = compute_density(o.base, o.stylized, remesh_options.density);
+    snap->mean_length = at::tensor(field.mean_length, at::kFloat);
+    snap->complexity = at::tensor(field.complexity, at::kFloat);
+    snap->ratio = at::tensor(field.ratio, at::kFloat);
+    const SizingField sizing = compute_sizing(
+        o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options, o.input_edges),
+        remesh_options.sizing, &o.spacing);
+    snap->target_length = at::tensor(sizing.target_length, at::kFloat);
+    snap->relative_length = snap->mean_length / snap->target_length.clamp_min(1e-12);
+  }
   snap->vertex_budget = vertex_budget(o.input_vertices, remesh_options, o.input_edges);
   snap->input_vertices = o.input_vertices;
   snap->last_remesh = o.last_remesh;
@@ -858,8 +864,8 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     // The snapshot of the checkpointed iteration, as the interrupted run published it.
     torch::NoGradGuard no_grad;
     const StylizeConfig& c = session->config_;
-    const Stylized now = stylize(o.nsf, to_tensors(o.base), std::max<int64_t>(0, o.iteration - 1), c.iterations,
-                                 normal_weight(std::max<int64_t>(1, o.iteration), c.normal_r));
+    const Stylized now = stylize(o.nsf, o.tensors.vertices, o.normals, std::max<int64_t>(0, o.iteration - 1),
+                                 c.iterations, normal_weight(std::max<int64_t>(1, o.iteration), c.normal_r));
     o.stylized = now.vertices;
     o.colors = now.colors;
   }

@@ -5,6 +5,7 @@
 /// immutable Snapshot is published; reading it never blocks the optimizer.
 #include <ATen/core/Tensor.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <filesystem>
 #include <functional>
@@ -34,6 +35,8 @@ struct Snapshot {
   at::Tensor colors;        ///< [n,3] float32 in [0,1]
   at::Tensor base_vertices; ///< [n,3] float32 base mesh M (NSF input)
   at::Tensor ids;           ///< [n] int64 stable vertex ids
+  // The density and sizing fields (the viewer's heatmap); undefined while
+  // Session::set_snapshot_fields(false).
   at::Tensor mean_length;   ///< [n] float32 l_p of the stylized mesh
   at::Tensor complexity;    ///< [n] float32 K_p
   at::Tensor ratio;         ///< [n] float32 Kbar/K_p
@@ -102,6 +105,11 @@ class Session {
   /// function stops scoring.
   void set_scorer(MeshScorer scorer);
 
+  /// Whether snapshots carry the density and sizing fields (on by default,
+  /// for the viewer's heatmap). A headless run turns them off: computing
+  /// them after every iteration costs ~17 ms at 67k vertices.
+  void set_snapshot_fields(bool on) { snapshot_fields_ = on; }
+
   /// Every set_field and set_guidance so far, at the iteration it took
   /// effect, oldest first (log.jsonl records them).
   std::vector<RunEvent> events() const;
@@ -155,6 +163,7 @@ class Session {
   std::unique_ptr<Guidance> pending_guidance_;
   std::optional<MeshScorer> pending_scorer_;
   std::function<void(const IterationLog&)> callback_;  // under control_mutex_; called outside it
+  std::atomic<bool> snapshot_fields_{true};
   std::thread worker_;
 
   mutable std::mutex snapshot_mutex_;  // held only to swap or copy the pointer
