@@ -107,6 +107,34 @@ TEST(StyleField, SymmetryMirrorsEveryAxisExactlyAndOnlyWhenAsked) {
   }
 }
 
+// The session keeps encode()'s output once it is settled and calls decode()
+// alone: that must be forward(), bit for bit, with and without symmetry.
+TEST(StyleField, EncodingSettlesOnceEveryFrequencyIsOnAndDecodeIsForward) {
+  const at::Tensor points = unit_box_points(50);
+  for (const Symmetry symmetry : {Symmetry::kNone, Symmetry::kY}) {
+    NsfOptions o;  // 256 frequencies: over 1500 iterations all are on from 2 * 256^2 / 1500 = 87.4
+    o.symmetry = symmetry;
+    const NeuralStyleField nsf(o);
+    randomize(nsf);
+    EXPECT_FALSE(nsf.encoding_settled(87, 1500));
+    EXPECT_TRUE(nsf.encoding_settled(88, 1500));
+    EXPECT_FALSE(nsf.encoding_settled(88, 1000)) << "a shorter run switches its last frequencies on later";
+    const at::Tensor settled = nsf.encode(points, 88, 1500);
+    EXPECT_EQ(settled.size(0), symmetry == Symmetry::kNone ? 50 : 100);
+    EXPECT_TRUE(at::equal(settled, nsf.encode(points, 1400, 1500)));
+    EXPECT_FALSE(at::equal(nsf.encode(points, 87, 1500), settled));
+    const StyleSample a = nsf.forward(points, 300, 1500), b = nsf.decode(settled);
+    EXPECT_TRUE(at::equal(a.colors, b.colors));
+    EXPECT_TRUE(at::equal(a.displacements, b.displacements));
+  }
+  {
+    NsfOptions o = small_options();
+    o.progressive_encoding = false;
+    EXPECT_TRUE(NeuralStyleField(o).encoding_settled(0, 1500));
+  }
+  EXPECT_THROW(NeuralStyleField(small_options()).decode(at::zeros({4, 515})), InputError) << "wrong width";
+}
+
 TEST(StyleField, SameSeedSameField) {
   NsfOptions o = small_options();
   const at::Tensor points = unit_box_points(10);

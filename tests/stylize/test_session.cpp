@@ -271,6 +271,33 @@ TEST(Session, CheckpointAndResumeEqualAnUninterruptedRun) {
   EXPECT_THROW(Session::resume(dir.write("junk.pt", "not a checkpoint"), guidance()), InputError);
 }
 
+// The session keeps the NSF's encoding once every frequency is on (here from
+// iteration 7 of 16: 8 frequencies) until a remesh pass (every 5): a resumed
+// run recomputes it, so both must match before, across and after that.
+TEST(Session, AKeptEncodingGivesTheRunThatRecomputingItGives) {
+  StylizeConfig c = small_config(16);
+  c.nsf.fourier_features = 8;
+  c.remesh = true;
+  c.remesh_every = 5;
+  c.learning_rate = 5e-3;
+  auto guidance = [] { return std::make_unique<TargetMeshGuidance>(make_icosphere(2)); };
+  Session straight(make_cube(), c, guidance());
+  for (int i = 0; i < 16; ++i) straight.step();
+  for (const int stop_at : {3, 12}) {
+    testing::TempDir dir;
+    {
+      Session first(make_cube(), c, guidance());
+      for (int i = 0; i < stop_at; ++i) first.step();
+      first.save_checkpoint(dir.path() / "checkpoint.pt");
+    }
+    const auto resumed = Session::resume(dir.path() / "checkpoint.pt", guidance());
+    for (int i = stop_at; i < 16; ++i) resumed->step();
+    EXPECT_TRUE(at::equal(straight.snapshot()->vertices, resumed->snapshot()->vertices)) << "resumed at " << stop_at;
+    EXPECT_TRUE(at::equal(straight.snapshot()->colors, resumed->snapshot()->colors)) << "resumed at " << stop_at;
+  }
+  EXPECT_GT(straight.snapshot()->vertices.size(0), 8) << "the run remeshed";
+}
+
 // Live changes are events at the iteration they took effect; a checkpoint
 // keeps them, so a resumed run's log.jsonl still lists the earlier ones.
 TEST(Session, EventsRecordLiveChangesAndSurviveACheckpoint) {

@@ -102,33 +102,48 @@ NeuralStyleField& NeuralStyleField::operator=(NeuralStyleField&&) noexcept = def
 const NsfOptions& NeuralStyleField::options() const { return impl_->options; }
 
 StyleSample NeuralStyleField::forward(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const {
+  return decode(encode(positions, iteration, total_iterations));
+}
+
+at::Tensor NeuralStyleField::encode(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const {
   if (positions.dim() != 2 || positions.size(1) != 3 || positions.scalar_type() != at::kFloat) {
     throw InputError("NSF positions must be float32 [n,3]");
   }
-  if (impl_->options.symmetry == Symmetry::kNone) return query(positions, iteration, total_iterations);
+  const NsfOptions& o = impl_->options;
   // f_sym(x) = (f(x) + M f(Mx)) / 2 with M the mirror: f_sym(Mx) = M f_sym(x)
   // holds exactly for any f, and it stays smooth across the plane (folding
   // the input, f(|x|), would tear the mesh there with 3D displacements).
-  const at::Tensor mirror = mirror_diagonal(impl_->options.symmetry);
-  const int64_t n = positions.size(0);
-  const StyleSample both = query(at::cat({positions, positions * mirror}), iteration, total_iterations);
+  const at::Tensor points =
+      o.symmetry == Symmetry::kNone ? positions : at::cat({positions, positions * mirror_diagonal(o.symmetry)});
+  const at::Tensor projected = points.matmul(impl_->fourier_matrix) * (2.0 * M_PI);
+  at::Tensor weights = at::ones({o.fourier_features});
+  if (o.progressive_encoding) weights = progressive_weights(o.fourier_features, iteration, total_iterations);
+  const at::Tensor encoded = at::cat({points, at::sin(projected) * weights, at::cos(projected) * weights}, 1);
+  return effective_precision(o.precision) == Precision::BFloat16 ? encoded.to(at::kBFloat16) : encoded;
+}
+
+bool NeuralStyleField::encoding_settled(int64_t iteration, int64_t total_iterations) const {
+  const NsfOptions& o = impl_->options;
+  if (!o.progressive_encoding) return true;
+  const at::Tensor weights = progressive_weights(o.fourier_features, iteration, total_iterations);
+  return weights.eq(1.0).all().item<bool>();
+}
+
+StyleSample NeuralStyleField::decode(const at::Tensor& encoded) const {
+  const NsfOptions& o = impl_->options;
+  if (encoded.dim() != 2 || encoded.size(1) != 3 + 2 * o.fourier_features) {
+    throw InputError("NSF encodings must be [n," + std::to_string(3 + 2 * o.fourier_features) + "], from encode()");
+  }
+  const at::Tensor hidden = run(impl_->base, encoded);
+  StyleSample both;
+  both.colors = 0.5 + 0.5 * at::tanh(run(impl_->color_head, hidden).to(at::kFloat));
+  both.displacements = bound_norm(run(impl_->displacement_head, hidden).to(at::kFloat), o.max_displacement);
+  if (o.symmetry == Symmetry::kNone) return both;
+  const at::Tensor mirror = mirror_diagonal(o.symmetry);
+  const int64_t n = encoded.size(0) / 2;
   StyleSample out;
   out.colors = 0.5 * (both.colors.slice(0, 0, n) + both.colors.slice(0, n));
   out.displacements = 0.5 * (both.displacements.slice(0, 0, n) + both.displacements.slice(0, n) * mirror);
-  return out;
-}
-
-StyleSample NeuralStyleField::query(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const {
-  const NsfOptions& o = impl_->options;
-  const at::Tensor projected = positions.matmul(impl_->fourier_matrix) * (2.0 * M_PI);
-  at::Tensor weights = at::ones({o.fourier_features});
-  if (o.progressive_encoding) weights = progressive_weights(o.fourier_features, iteration, total_iterations);
-  const at::Tensor encoded = at::cat({positions, at::sin(projected) * weights, at::cos(projected) * weights}, 1);
-  const bool bf16 = effective_precision(o.precision) == Precision::BFloat16;
-  const at::Tensor hidden = run(impl_->base, bf16 ? encoded.to(at::kBFloat16) : encoded);
-  StyleSample out;
-  out.colors = 0.5 + 0.5 * at::tanh(run(impl_->color_head, hidden).to(at::kFloat));
-  out.displacements = bound_norm(run(impl_->displacement_head, hidden).to(at::kFloat), o.max_displacement);
   return out;
 }
 

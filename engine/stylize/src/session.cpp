@@ -96,9 +96,10 @@ struct Stylized {
   at::Tensor colors;    // [n,3]
 };
 
-Stylized stylize(const NeuralStyleField& nsf, const at::Tensor& vertices, const at::Tensor& normals, int64_t iteration,
-                 int64_t total, double lambda) {
-  const StyleSample style = nsf.forward(vertices, iteration, total);
+// `encoding`: nsf.encode() of `vertices`.
+Stylized stylize(const NeuralStyleField& nsf, const at::Tensor& encoding, const at::Tensor& vertices,
+                 const at::Tensor& normals, double lambda) {
+  const StyleSample style = nsf.decode(encoding);
   return {vertices + blend_displacement(style.displacements, normals, lambda), style.colors};
 }
 
@@ -184,8 +185,9 @@ void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const Re
   MeshTensors t = to_tensors(base);
   const at::Tensor normal = vertex_normals(t.vertices, t.faces).index_select(0, index);
   for (int step = 0; step < 3; ++step) {
-    const at::Tensor styled = stylize(nsf, t.vertices, vertex_normals(t.vertices, t.faces), iteration, total, lambda)
-                                  .vertices.index_select(0, index);
+    const at::Tensor styled =
+        stylize(nsf, nsf.encode(t.vertices, iteration, total), t.vertices, vertex_normals(t.vertices, t.faces), lambda)
+            .vertices.index_select(0, index);
     const at::Tensor move = target - styled;
     const at::Tensor along_normal = normal * (move * normal).sum(1, true);
     const at::Tensor free_move = move - (1 - normal_weight) * along_normal;
@@ -276,6 +278,8 @@ struct Session::Optimizer {
   MeshTensors tensors;
   at::Tensor normals;           // area-weighted vertex normals of `tensors`
   EdgeTopology topology;        // of its faces
+  at::Tensor encoding;          // the NSF's input at its vertices, once settled (else undefined)
+  int64_t encoding_total = 0;   // the run length `encoding` was computed for
   std::size_t input_vertices;   // of the run's input: the base of the vertex budget
   std::size_t input_edges;      // of the run's input: caps the budget (0 = no cap, old checkpoints)
   CreaseEdges creases;          // the input's, carried over its splits
@@ -285,6 +289,18 @@ struct Session::Optimizer {
     tensors = to_tensors(base);
     normals = vertex_normals(tensors.vertices, tensors.faces);
     topology = build_edge_topology(tensors.faces, tensors.vertices.size(0));
+    encoding = at::Tensor();
+  }
+
+  // The NSF's input at the base vertices. Kept from the iteration on which
+  // every frequency is on (88 of 1500) until the base or the run length
+  // changes: 43 ms of a 67k-vertex bf16 iteration, 10 ms at 17k.
+  at::Tensor encoding_at(int64_t at_iteration, int64_t total) {
+    if (encoding.defined() && encoding_total == total) return encoding;
+    const at::Tensor e = nsf.encode(tensors.vertices, at_iteration, total);
+    encoding = nsf.encoding_settled(at_iteration, total) ? e : at::Tensor();
+    encoding_total = total;
+    return e;
   }
 
   Optimizer(Mesh mesh, const StylizeConfig& config, std::unique_ptr<Guidance> g)
@@ -333,7 +349,8 @@ IterationLog Session::step() {
 
   auto t0 = Clock::now();
   log.lambda = normal_weight(log.iteration, c.normal_r);
-  const Stylized styled = stylize(o.nsf, mesh.vertices, o.normals, o.iteration, c.iterations, log.lambda);
+  const Stylized styled =
+      stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), mesh.vertices, o.normals, log.lambda);
   StageCuts cuts;
   cuts.vertices = styled.vertices;
   cuts.colors = styled.colors;
@@ -446,7 +463,8 @@ IterationLog Session::step() {
         continue_stylized_surface(o.base, o.nsf, o.last_remesh, before, o.iteration, c.iterations, log.lambda);
       }
       o.refresh_base();  // after the continuation, which moves base vertices
-      const Stylized now = stylize(o.nsf, o.tensors.vertices, o.normals, o.iteration, c.iterations, log.lambda);
+      const Stylized now =
+          stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), o.tensors.vertices, o.normals, log.lambda);
       o.stylized = now.vertices;
       o.colors = now.colors;
     }
@@ -864,8 +882,9 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     // The snapshot of the checkpointed iteration, as the interrupted run published it.
     torch::NoGradGuard no_grad;
     const StylizeConfig& c = session->config_;
-    const Stylized now = stylize(o.nsf, o.tensors.vertices, o.normals, std::max<int64_t>(0, o.iteration - 1),
-                                 c.iterations, normal_weight(std::max<int64_t>(1, o.iteration), c.normal_r));
+    const Stylized now =
+        stylize(o.nsf, o.encoding_at(std::max<int64_t>(0, o.iteration - 1), c.iterations), o.tensors.vertices,
+                o.normals, normal_weight(std::max<int64_t>(1, o.iteration), c.normal_r));
     o.stylized = now.vertices;
     o.colors = now.colors;
   }

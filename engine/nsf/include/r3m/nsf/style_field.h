@@ -56,6 +56,16 @@ class NeuralStyleField {
   /// gives colors 0.5 and zero displacement (the input mesh).
   StyleSample forward(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const;
 
+  /// forward() in two halves: decode(encode(p, i, n)) is forward(p, i, n).
+  /// encode() is the Fourier input of the MLP (under symmetry, of p and its
+  /// mirror image), in the compute precision; it needs no gradient. Once
+  /// encoding_settled(i, n) (every frequency on), it no longer depends on
+  /// the iteration, so a caller that queries the same points again may keep
+  /// it (the session does: 43 ms of a 67k-vertex bf16 iteration).
+  at::Tensor encode(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const;
+  StyleSample decode(const at::Tensor& encoded) const;
+  bool encoding_settled(int64_t iteration, int64_t total_iterations) const;
+
   /// The trainable tensors (B is a fixed buffer, not among them).
   std::vector<at::Tensor> parameters() const;
 
@@ -65,7 +75,6 @@ class NeuralStyleField {
   const NsfOptions& options() const;
 
  private:
-  StyleSample query(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
