@@ -66,7 +66,7 @@ void tune_allocator() {
   // vertices: 25.6k faults, 7 % of CPU time in the kernel). No mmap at all
   // keeps them in the heap. And no trimming: at 67k vertices one NSF forward
   // alone frees more than 1 GB at the heap's top, and a trim there faulted
-  // it back in (~250k faults, 3.4x the fp32 forward's time). The heap keeps
+  // it back in (~190k faults, 2.8x the fp32 forward's time). The heap keeps
   // the run's peak, which every iteration reaches again anyway.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
