@@ -185,9 +185,12 @@ void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const Re
   MeshTensors t = to_tensors(base);
   const at::Tensor normal = vertex_normals(t.vertices, t.faces).index_select(0, index);
   for (int step = 0; step < 3; ++step) {
-    const at::Tensor styled =
-        stylize(nsf, nsf.encode(t.vertices, iteration, total), t.vertices, vertex_normals(t.vertices, t.faces), lambda)
-            .vertices.index_select(0, index);
+    // The field at the split vertices only (72 % of a default run's first
+    // pass): the NSF is per point, and the normals come from the whole mesh.
+    const at::Tensor moved = t.vertices.index_select(0, index);
+    const at::Tensor styled = stylize(nsf, nsf.encode(moved, iteration, total), moved,
+                                      vertex_normals(t.vertices, t.faces).index_select(0, index), lambda)
+                                  .vertices;
     const at::Tensor move = target - styled;
     const at::Tensor along_normal = normal * (move * normal).sum(1, true);
     const at::Tensor free_move = move - (1 - normal_weight) * along_normal;
