@@ -10,7 +10,8 @@
 // reading of a checkpoint of the default NSF on a 10k-vertex icosphere, by
 // Session::checkpoint_config (r3m's own archive reader) and, as the same-run
 // baseline, by torch::serialize::InputArchive (torch::jit::load, the reader
-// before issue 13).
+// before issue 13). BM_FirstRemeshPassCandle: the stall of a default run's
+// first remesh pass.
 #include <benchmark/benchmark.h>
 #include <torch/serialize/input-archive.h>
 #include <sys/resource.h>
@@ -74,6 +75,33 @@ void BM_IterationTargetGuidance(benchmark::State& state) {
   run_iterations(state, session);
 }
 BENCHMARK(BM_IterationTargetGuidance)->Args({3, 64})->Args({5, 224})->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// A default run's first remesh pass on the candle (16,960 vertices to about
+// 60k: the red-green split, the surface continuation's NSF queries, the new
+// base's tensors and NSF query), alone: remesh_every = 1 puts it in step 1.
+// Target guidance, so no CLIP weights are needed; the pass does not use them.
+void BM_FirstRemeshPassCandle(benchmark::State& state) {
+  r3m::tune_allocator();  // as the CLI and the viewer do
+  r3m::set_compute_threads(0);
+  r3m::StylizeConfig c;
+  c.precision = state.range(0) ? r3m::Precision::BFloat16 : r3m::Precision::Float32;
+  c.remesh_every = 1;
+  const r3m::Mesh candle = r3m::load_mesh(kData + "/meshes/candle.obj").mesh;
+  double pass_seconds = 0, vertices = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    r3m::Session session(candle, c, std::make_unique<r3m::TargetMeshGuidance>(candle));
+    session.set_snapshot_fields(false);
+    state.ResumeTiming();
+    const r3m::IterationLog log = session.step();
+    pass_seconds += log.seconds.at("remesh");
+    vertices = static_cast<double>(log.vertices);
+  }
+  state.counters["remesh_ms"] = 1e3 * pass_seconds / static_cast<double>(state.iterations());
+  state.counters["vertices"] = vertices;
+  state.SetLabel(state.range(0) ? "bf16" : "fp32");
+}
+BENCHMARK(BM_FirstRemeshPassCandle)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 const std::filesystem::path& checkpoint_file() {
   static const r3m::testing::TempDir dir;
