@@ -4,20 +4,14 @@
 // default run's first remesh pass takes it); the forward-only case counts
 // minor page faults per call, which should be 0 once the heap is warm.
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <torch/torch.h>
 
+#include "../common/process_counters.h"
 #include "r3m/core/runtime.h"
 #include "r3m/nsf/style_field.h"
 
 namespace {
-
-long minor_faults() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_minflt;
-}
 
 r3m::NsfOptions with_precision(int64_t bf16) {
   r3m::NsfOptions options;
@@ -64,9 +58,10 @@ void BM_NsfForward(benchmark::State& state) {
   const r3m::NeuralStyleField nsf(with_precision(state.range(1)));
   const at::Tensor points = at::rand({state.range(0), 3}) - 0.5;
   benchmark::DoNotOptimize(nsf.forward(points, 100, 1500).colors.data_ptr());  // warm the heap
-  const long faults_before = minor_faults();
+  const long faults_before = r3m::testing::minor_faults();
   for (auto _ : state) benchmark::DoNotOptimize(nsf.forward(points, 100, 1500).colors.data_ptr());
-  state.counters["faults"] = static_cast<double>(minor_faults() - faults_before) / static_cast<double>(state.iterations());
+  state.counters["faults"] =
+      static_cast<double>(r3m::testing::minor_faults() - faults_before) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_NsfForward)
     ->Args({16960, 0})

@@ -14,13 +14,13 @@
 // first remesh pass.
 #include <benchmark/benchmark.h>
 #include <torch/serialize/input-archive.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <fstream>
 
 #include "../clip/flop_count.h"
 #include "../clip/random_vit.h"
+#include "../common/process_counters.h"
 #include "../common/temp_dir.h"
 #include "r3m/clip/clip.h"
 #include "r3m/core/runtime.h"
@@ -37,12 +37,6 @@ namespace {
 
 const std::string kData = R3M_SHARED_DATA;
 
-long minor_faults() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_minflt;
-}
-
 // Mean ms per stage, and the mean iteration in seconds, after three untimed
 // steps: a run's 1500 iterations are warm, its first few are not (they
 // fault in the heap as its layout settles, ~400k faults at 67k vertices).
@@ -52,14 +46,14 @@ double run_iterations(benchmark::State& state, r3m::Session& session) {
   for (int warm_up = 0; warm_up < 3; ++warm_up) session.step();
   std::map<std::string, double> total;
   double iteration_seconds = 0;
-  const long faults_before = minor_faults();
+  const long faults_before = r3m::testing::minor_faults();
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     for (const auto& [stage, s] : session.step().seconds) total[stage] += s;
     iteration_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   const auto n = static_cast<double>(state.iterations());
-  state.counters["faults"] = static_cast<double>(minor_faults() - faults_before) / n;
+  state.counters["faults"] = static_cast<double>(r3m::testing::minor_faults() - faults_before) / n;
   for (const auto& [stage, s] : total) state.counters[stage + "_ms"] = 1e3 * s / n;
   return iteration_seconds / n;
 }
@@ -189,13 +183,6 @@ double resident_mib() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
-// MiB of the process's peak resident memory so far.
-double peak_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
-
 // range(0) iterations of a small remeshing run (icosphere, target guidance,
 // 2 views at 64 px, a snapshot published every iteration as the viewer sees
 // them). Issue 13 asks the 1000-iteration run to stay within a stated bound
@@ -216,7 +203,7 @@ void BM_RunMemory(benchmark::State& state) {
     for (int64_t i = 0; i < c.iterations; ++i) session.step();
     benchmark::DoNotOptimize(session.snapshot());
     state.counters["grow_MiB"] = resident_mib() - before;
-    state.counters["peak_MiB"] = peak_mib();
+    state.counters["peak_MiB"] = r3m::testing::peak_mib();
     state.counters["vertices"] = static_cast<double>(session.snapshot()->ids.size(0));
   }
 }
