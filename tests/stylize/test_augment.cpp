@@ -1,10 +1,12 @@
-// Augmentations: identity cases, fill, reproducibility, gradients.
+// Augmentations: identity cases, fill, reproducibility, gradients, and the
+// warp against ATen's grid_sample composite.
 #include <gtest/gtest.h>
 
 #include <ATen/ATen.h>
 
 #include "r3m/core/errors.h"
 #include "r3m/guidance/augment.h"
+#include "warp_reference.h"
 
 namespace r3m {
 namespace {
@@ -15,28 +17,58 @@ TEST(Augment, IdentityHomographyKeepsTheImage) {
   EXPECT_TRUE(at::allclose(warped, images, 1e-5, 1e-5));
 }
 
-// The warp computes its grid and its inside weight in one loop; this is the
-// composite it replaced: the grid from a matmul, the weight by grid-sampling
-// an all-ones image. A perspective homography with a fractional shift puts
-// taps on both sides of every border.
+// The warp's own bilinear pass against the composite it replaced: the grid
+// from a matmul, grid_sample, and the inside weight by grid-sampling an
+// all-ones image; values and the gradient to the images. A perspective
+// homography with a fractional shift puts taps on both sides of every border.
+struct WarpCase {
+  static constexpr int64_t h = 24, w = 32;
+  at::Tensor images, homographies, grid;
+  WarpCase() {
+    at::manual_seed(3);
+    images = at::rand({2, 3, h, w});
+    homographies = at::stack({at::tensor({1.1, 0.05, -2.3, -0.04, 0.95, 3.7, 1e-3, -2e-3, 1.0}, at::kDouble),
+                              at::tensor({0.8, 0.0, 5.5, 0.1, 1.2, -4.25, 0.0, 4e-3, 1.0}, at::kDouble)})
+                       .view({2, 3, 3});
+    grid = testing::homography_grid(homographies, h, w);
+  }
+  at::Tensor composite(const at::Tensor& input, double fill) const {
+    return testing::grid_sample_warp(input, grid, fill);
+  }
+};
+
 TEST(Augment, WarpEqualsGridSamplingWithAnAllOnesMask) {
-  const int64_t h = 24, w = 32;
-  at::manual_seed(3);
-  const at::Tensor images = at::rand({2, 3, h, w});
-  const at::Tensor hs = at::stack({at::tensor({1.1, 0.05, -2.3, -0.04, 0.95, 3.7, 1e-3, -2e-3, 1.0}, at::kDouble),
-                                   at::tensor({0.8, 0.0, 5.5, 0.1, 1.2, -4.25, 0.0, 4e-3, 1.0}, at::kDouble)})
-                            .view({2, 3, 3});
-  const at::Tensor ys = at::arange(h, at::kDouble).view({h, 1}).expand({h, w});
-  const at::Tensor xs = at::arange(w, at::kDouble).view({1, w}).expand({h, w});
-  const at::Tensor mapped = at::matmul(at::stack({xs, ys, at::ones_like(xs)}, -1).view({1, -1, 3}), hs.transpose(1, 2));
-  const at::Tensor x = mapped.select(2, 0) / mapped.select(2, 2), y = mapped.select(2, 1) / mapped.select(2, 2);
-  const at::Tensor grid = at::stack({(2 * x + 1) / w - 1, (2 * y + 1) / h - 1}, -1).view({2, h, w, 2}).to(at::kFloat);
-  const at::Tensor inside = at::grid_sampler(at::ones({2, 1, h, w}), grid, 0, 0, false);
-  const at::Tensor expected = at::grid_sampler(images, grid, 0, 0, false) + (1 - inside) * 0.7;
-  const at::Tensor warped = warp_homography(images, hs, 0.7);
-  EXPECT_LT((warped - expected).abs().max().item<double>(), 1e-5);
+  const WarpCase c;
+  const at::Tensor warped = warp_homography(c.images, c.homographies, 0.7);
+  EXPECT_LT((warped - c.composite(c.images, 0.7)).abs().max().item<double>(), 1e-5);
+  const at::Tensor inside = at::grid_sampler(at::ones({2, 1, c.h, c.w}), c.grid, 0, 0, false);
   EXPECT_GT((inside < 1).sum().item<int64_t>(), 100) << "the homographies must reach outside the image";
-  EXPECT_THROW(warp_homography(images, hs[0], 0.7), InputError);
+  EXPECT_THROW(warp_homography(c.images, c.homographies[0], 0.7), InputError);
+}
+
+TEST(Augment, WarpGradientEqualsGridSamplers) {
+  const WarpCase c;
+  const at::Tensor upstream = at::randn({2, 3, c.h, c.w});
+  const at::Tensor ours = c.images.clone().requires_grad_();
+  const at::Tensor theirs = c.images.clone().requires_grad_();
+  warp_homography(ours, c.homographies, 0.7).backward(upstream);
+  c.composite(theirs, 0.7).backward(upstream);
+  EXPECT_GT(theirs.grad().abs().sum().item<double>(), 1.0);
+  EXPECT_LT((ours.grad() - theirs.grad()).abs().max().item<double>(), 1e-5);
+}
+
+// Taps far outside the image, and a homography that sends pixels to
+// infinity (w = 0 on a line through the image), give the fill and no
+// gradient, never a read out of range.
+TEST(Augment, WarpFarOutsideAndAtInfinityIsFill) {
+  const at::Tensor images = at::rand({1, 3, 8, 8}).requires_grad_();
+  const at::Tensor far = at::tensor({1.0, 0.0, 1e9, 0.0, 1.0, -1e9, 0.0, 0.0, 1.0}, at::kDouble).view({1, 3, 3});
+  const at::Tensor warped = warp_homography(images, far, 0.25);
+  EXPECT_TRUE(at::allclose(warped, at::full_like(warped, 0.25)));
+  warped.sum().backward();
+  EXPECT_EQ(images.grad().abs().sum().item<double>(), 0.0);
+  const at::Tensor horizon = at::tensor({1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, -4.0}, at::kDouble).view({1, 3, 3});
+  EXPECT_FALSE(warp_homography(images, horizon, 0.25).isnan().any().item<bool>());
 }
 
 TEST(Augment, ShiftFillsFromOutside) {
