@@ -14,8 +14,9 @@ namespace {
 
 constexpr int64_t kViews = 5, kRes = 224;
 
-// A torchvision-style perspective per view (corners moved by up to a
-// quarter of the image, as RandomPerspective(0.5) does).
+// A fixed perspective per view (scale, shear, a shift of 9-12 px and a
+// projective term), so every view samples from outside the image on two
+// borders, as the random perspective's do.
 at::Tensor perspective_homographies() {
   std::vector<at::Tensor> hs;
   for (int64_t v = 0; v < kViews; ++v) {

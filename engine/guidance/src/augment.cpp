@@ -142,7 +142,6 @@ class HomographyWarp : public torch::autograd::Function<HomographyWarp> {
       }
     });
     ctx->saved_data["taps"] = tap_bytes;
-    ctx->saved_data["shape"] = in.sizes();
     return out;
   }
 
@@ -150,14 +149,13 @@ class HomographyWarp : public torch::autograd::Function<HomographyWarp> {
                                                  torch::autograd::variable_list grads) {
     const at::Tensor tap_bytes = ctx->saved_data["taps"].toTensor();
     const Taps* taps = taps_of(tap_bytes);
-    const std::vector<int64_t> shape = ctx->saved_data["shape"].toIntVector();
-    const at::Tensor g = grads[0].contiguous();
-    at::Tensor grad = at::zeros(shape, g.options());
-    const int64_t channels = shape[1], plane = shape[2] * shape[3];
+    const at::Tensor g = grads[0].contiguous();  // the output's shape, which is the input's
+    at::Tensor grad = at::zeros_like(g);
+    const int64_t channels = g.size(1), plane = g.size(2) * g.size(3);
     const float* gp = g.data_ptr<float>();
     float* out = grad.data_ptr<float>();
     // One plane per task: the taps of different output pixels overlap.
-    at::parallel_for(0, shape[0] * channels, 1, [&](int64_t begin, int64_t end) {
+    at::parallel_for(0, g.size(0) * channels, 1, [&](int64_t begin, int64_t end) {
       for (int64_t bc = begin; bc < end; ++bc) {
         const Taps* t = taps + (bc / channels) * plane;
         const float* gs = gp + bc * plane;

@@ -2,7 +2,8 @@
 /// Differentiable 2D augmentations of renders before CLIP (Text2Mesh):
 /// a random perspective shift for the full set and a random resized crop for
 /// the local set. Both resample bilinearly (grid_sample's taps, zeros padding
-/// and a fill), so gradients reach the renders. Randomness comes from the caller's generator (reproducible).
+/// and a fill), so gradients reach the renders. Randomness comes from the
+/// caller's generator (reproducible).
 #include <ATen/core/Tensor.h>
 
 #include <random>
