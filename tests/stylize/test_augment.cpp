@@ -71,6 +71,19 @@ TEST(Augment, WarpFarOutsideAndAtInfinityIsFill) {
   EXPECT_FALSE(warp_homography(images, horizon, 0.25).isnan().any().item<bool>());
 }
 
+// The taps are 32-bit offsets: a larger plane is one InputError, checked
+// before any pixel is touched (the expanded image allocates nothing).
+TEST(Augment, WarpRefusesPlanesBeyond32BitOffsets) {
+  const at::Tensor huge = at::zeros({1, 3, 1, 1}).expand({1, 3, 65536, 32769});
+  const at::Tensor identity = at::eye(3, at::kDouble).view({1, 3, 3});
+  try {
+    warp_homography(huge, identity, 1.0);
+    FAIL() << "a 2^31-pixel plane was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("2^31"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Augment, ShiftFillsFromOutside) {
   const at::Tensor images = at::zeros({1, 3, 8, 8});
   // Output pixel x reads input x + 4: the right half comes from outside.
