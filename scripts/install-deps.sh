@@ -18,6 +18,8 @@ packages=(
   libnanoflann-dev
   # Animated GIF turntables (render --turntable, the viewer's Export panel).
   libgif-dev
+  # scripts/ablate_remeshing.sh: the budget sweep's plot (docs/remeshing-budgets.png).
+  gnuplot-nox
   # glTF 2.0 (.glb) export of meshes.
   libtinygltf-dev
   libglfw3-dev libimgui-dev libglm-dev libosmesa6-dev libstb-dev

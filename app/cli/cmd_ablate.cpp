@@ -20,8 +20,10 @@ namespace {
 
 struct AblateArgs {
   std::vector<std::string> meshes;
-  std::string config_file, out, meshes_out;
+  std::string config_file, out, meshes_out, preset;
   std::vector<std::string> variants;
+  std::string input = "even";
+  std::vector<float> budgets;
   std::vector<std::pair<std::string, std::string>> fields;  // dotted name, raw value
   std::size_t coarse = 300;
   std::size_t samples = 60000;
@@ -34,8 +36,11 @@ AblationOptions make_options(const AblateArgs& a) {
   AblationOptions options;
   options.config = a.config_file.empty() ? StylizeConfig{} : config_from_file(a.config_file);
   options.config.iterations = a.iterations;
+  if (!a.preset.empty()) apply_preset(options.config, a.preset);
   for (const auto& [field, value] : a.fields) set_config_field(options.config, field, value);
   validate(options.config);
+  options.protocol = parse_protocol(a.input);
+  options.budgets = a.budgets;
   options.coarse_vertices = a.coarse;
   options.compare.samples = a.samples;
   options.seeds = a.seeds;
@@ -57,6 +62,8 @@ nlohmann::json row_json(const AblationRow& r) {
   }
   return {{"mesh", r.mesh},
           {"variant", variant_name(r.variant)},
+          {"budget", r.budget},
+          {"detailed_share", r.detailed_share},
           {"vertices_start", r.vertices_start},
           {"vertices_end", r.vertices_end},
           {"chamfer", r.metrics.chamfer},
@@ -68,15 +75,23 @@ nlohmann::json row_json(const AblationRow& r) {
 int run_ablate(const AblateArgs& args) {
   const AblationOptions options = make_options(args);
   std::vector<std::pair<std::string, Mesh>> inputs;  // load everything first: fail before hours of work
+  if (generates_meshes(options.protocol)) {
+    if (!args.meshes.empty()) {
+      throw ConfigError("ablate --input " + args.input + " builds its own meshes (a bumpy sphere): give no MESH");
+    }
+    inputs.emplace_back("bumpy-sphere", protocol_target());
+  } else if (args.meshes.empty()) {
+    throw ConfigError("ablate --input " + args.input + " needs at least one MESH (.obj, .ply, .off, .stl)");
+  }
   for (const std::string& path : args.meshes) {
     inputs.emplace_back(std::filesystem::path(path).stem().string(), load_mesh(path).mesh);
   }
   std::vector<AblationRow> rows;
   for (const auto& [name, mesh] : inputs) {
     const auto more = run_ablation(name, mesh, options, [](const AblationRow& r) {
-      std::fprintf(stderr, "%s %s: %zu -> %zu vertices, Chamfer %.3g, normal consistency %.4f (%.0f s)\n",
-                   r.mesh.c_str(), variant_name(r.variant).c_str(), r.vertices_start, r.vertices_end,
-                   r.metrics.chamfer, r.metrics.normal_consistency, r.seconds);
+      std::fprintf(stderr, "%s %s (budget %g): %zu -> %zu vertices, Chamfer %.3g, normal consistency %.4f, share %.3f (%.0f s)\n",
+                   r.mesh.c_str(), variant_name(r.variant).c_str(), r.budget, r.vertices_start, r.vertices_end,
+                   r.metrics.chamfer, r.metrics.normal_consistency, r.detailed_share, r.seconds);
     });
     rows.insert(rows.end(), more.begin(), more.end());
   }
@@ -94,18 +109,26 @@ Command add_ablate_command(CLI::App& app) {
   auto args = std::make_shared<AblateArgs>();
   CLI::App* sub = app.add_subcommand(
       "ablate", "Remeshing ablation: decimate, stylize towards the full mesh, measure Chamfer and normal consistency");
-  sub->add_option("meshes", args->meshes, "Detailed meshes (.obj, .ply, .off, .stl)")->required();
+  sub->add_option("meshes", args->meshes,
+                  "Detailed meshes (.obj, .ply, .off, .stl); none with --input detail or live");
+  sub->add_option("--input", args->input,
+                  "Protocol: even (decimated to --coarse), uneven (1200 vertices, then one half to 700), detail "
+                  "(icosphere towards a half-bumpy sphere), live (the target turns bumpy mid-run) (default even)");
+  sub->add_option("--budgets", args->budgets,
+                  "Extra 'on' rows, one per remesh budget factor, e.g. --budgets 1.5 2 3 3.95")
+      ->check(CLI::Range(1.0, 64.0));
   sub->add_option("--coarse", args->coarse, "Vertices of the decimated input (default 300)")
       ->check(CLI::Range(4, 1000000));
   sub->add_option("--iters", args->iterations, "Iterations per run (default 300)")->check(CLI::Range(0, 1000000));
   sub->add_option("--samples", args->samples, "Surface samples per mesh for the metrics (default 60000)")
       ->check(CLI::Range(1, 10000000));
-  sub->add_option("--variants", args->variants, "Variants to run: input off on subdiv (default all)");
+  sub->add_option("--variants", args->variants, "Variants to run: input off on subdiv paper (default all but paper)");
   sub->add_option("--seeds", args->seeds,
                   "Runs per stylized variant, seeded --seed, --seed + 1, ...; rows show their mean (range) "
                   "(default 1)")
       ->check(CLI::Range(1, 100));
   sub->add_option("--config", args->config_file, "JSON config of the runs; --<field> options override it");
+  sub->add_option("--preset", args->preset, "Remeshing preset of the 'on' rows: adaptive (default) or paper");
   sub->add_option("--out", args->out, "Also write the table (or JSON) to this file, atomically");
   sub->add_option("--meshes-out", args->meshes_out,
                   "Write each row's mesh here as <mesh>_<variant>.ply (with --seeds N > 1: _seed<S>.ply)");

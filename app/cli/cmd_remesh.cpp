@@ -116,12 +116,16 @@ Command add_remesh_command(CLI::App& app) {
                   "at most a 1:4 subdivision's V + E)");
   sub->add_option("--growth", args->options.growth_per_pass,
                   "target_length: largest growth of the vertex count in one pass, as a fraction, in (0, 4] "
-                  "(default 4: the first pass may fill the budget; 0.25 spreads it over passes)");
+                  "(default 0.5: a large need is spread over passes, most under-resolved edges first)");
   sub->add_option("--crease-degrees", args->options.crease_degrees,
                   "target_length: edges between flat parts bent this much are creases, split first "
                   "(default 60; 180 = none)");
   sub->add_option("--alpha", args->options.alpha, "paper: split where Kbar/K <= alpha, in (0,1) (default 0.5)");
   sub->add_option("--beta", args->options.beta, "paper: collapse where Kbar/K >= beta, > 1 (default 2)");
+  sub->add_option("--collapse", args->options.collapse,
+                  "Also collapse edges below their target (target_length) or at flat vertices (paper) "
+                  "(default false, as in runs)");
+  sub->add_option("--flip", args->options.flip, "Also flip edges towards valence 6 (default false, as in runs)");
   sub->add_flag("--json", args->json, "Print the pass reports and final statistics as one JSON object");
   return {sub, [args] { return run_remesh(*args); }};
 }

@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 std::atomic<bool> g_interrupted{false};
 
 struct StylizeArgs {
-  std::string mesh, out, config_file, image, target, model, vocab, resume;
+  std::string mesh, out, config_file, image, target, model, vocab, resume, preset;
   std::vector<std::string> prompts;
   std::vector<std::pair<std::string, std::string>> fields;  // dotted name, raw value
   bool overwrite = false;
@@ -37,6 +37,7 @@ struct StylizeArgs {
 
 StylizeConfig make_config(const StylizeArgs& a) {
   StylizeConfig config = a.config_file.empty() ? StylizeConfig{} : config_from_file(a.config_file);
+  if (!a.preset.empty()) apply_preset(config, a.preset);
   for (const auto& [field, value] : a.fields) set_config_field(config, field, value);
   for (const auto& p : a.prompts) config.prompts.push_back({p, 1.0});
   if (!a.image.empty()) config.image_prompt = a.image;
@@ -177,6 +178,8 @@ Command add_stylize_command(CLI::App& app) {
   sub->add_option("--image", args->image, "Image prompt (PNG/JPEG)");
   sub->add_option("--target", args->target, "Target mesh for inverse-rendering guidance (no CLIP)");
   sub->add_option("--config", args->config_file, "JSON config; options below override it");
+  sub->add_option("--preset", args->preset,
+                  "Remeshing preset over the config: adaptive (the defaults) or paper (sections 3.3-3.4 as written)");
   sub->add_option("--model", args->model, "CLIP weights (default: the fetch-model cache)");
   sub->add_option("--vocab", args->vocab, "CLIP vocabulary (default: the fetch-model cache)");
   sub->add_flag("--overwrite", args->overwrite, "Replace files in a non-empty --out");

@@ -3,4 +3,5 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/density_energy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/quality.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/remesh.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/remesh_state.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/sizing.cpp)

@@ -9,6 +9,7 @@
 
 #include "../common/temp_dir.h"
 #include "cli_runner.h"
+#include "r3m/stylize/config.h"
 
 namespace r3m {
 namespace {
@@ -78,11 +79,50 @@ TEST(CliAblate, MarkdownTableAndBadInputs) {
   for (const std::string& args : {"ablate '" + kSuzanne + "' --variants bogus" + kTiny,
                                  "ablate /nonexistent.obj" + kTiny,
                                  "ablate '" + kSuzanne + "' --coarse 2",
-                                 "ablate '" + kSuzanne + "' --remesh-options-budget-factor 0.5" + kTiny}) {
+                                 "ablate '" + kSuzanne + "' --remesh-options-budget-factor 0.5" + kTiny,
+                                 "ablate '" + kSuzanne + "' --input bogus" + kTiny,
+                                 "ablate '" + kSuzanne + "' --input detail" + kTiny,
+                                 "ablate --input uneven" + kTiny,
+                                 "ablate '" + kSuzanne + "' --budgets 0.5" + kTiny,
+                                 "ablate '" + kSuzanne + "' --preset papr" + kTiny}) {
     r = run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
+}
+
+// The generated protocols: the bumpy sphere needs no MESH, and the "on" rows
+// (one per --budgets entry, the paper preset's) report the share of their
+// added vertices on the detailed half.
+TEST(CliAblate, DetailProtocolRowsCarryBudgetsAndTheShareOnTheDetail) {
+  for (const char* input : {"detail", "live"}) {
+    const auto r = run_cli(std::string("ablate --input ") + input + " --variants input on paper --budgets 2 --json" + kTiny);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json rows = nlohmann::json::parse(r.out);
+    ASSERT_EQ(rows.size(), 4u);
+    EXPECT_EQ(rows[0]["mesh"], "bumpy-sphere");
+    EXPECT_EQ(rows[0]["vertices_start"], 642);  // the level-3 icosphere
+    EXPECT_EQ(rows[0]["detailed_share"], -1);
+    EXPECT_EQ(rows[1]["variant"], "on");
+    EXPECT_FLOAT_EQ(rows[1]["budget"].get<float>(), StylizeConfig{}.remesh_options.budget_factor);
+    EXPECT_EQ(rows[2]["variant"], "paper");
+    EXPECT_EQ(rows[3]["variant"], "on");
+    EXPECT_EQ(rows[3]["budget"], 2);
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      EXPECT_GE(rows[i]["detailed_share"].get<double>(), 0.0) << input << " row " << i;
+      EXPECT_LE(rows[i]["detailed_share"].get<double>(), 1.0) << input << " row " << i;
+    }
+  }
+}
+
+TEST(CliAblate, UnevenInputHasADenseAndACoarseHalf) {
+  const auto r = run_cli("ablate '" + std::string(R3M_SHARED_DATA) + "/meshes/vase.obj' --input uneven --variants input subdiv --json" + kTiny);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rows = nlohmann::json::parse(r.out);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_LE(rows[0]["vertices_start"].get<int>(), 700);
+  EXPECT_GE(rows[0]["vertices_start"].get<int>(), 690);
+  EXPECT_GT(rows[1]["vertices_start"].get<int>(), 3 * rows[0]["vertices_start"].get<int>());
 }
 
 }  // namespace

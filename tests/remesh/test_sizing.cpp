@@ -305,7 +305,9 @@ TEST(Creases, ACubeHasTwelveASphereNone) {
 TEST(Creases, ASplitCreaseBecomesItsTwoHalves) {
   Mesh cube = make_cube();
   CreaseEdges creases = find_creases(cube, 60.f);
-  const RemeshReport r = remesh(cube, test::positions_of(cube), RemeshOptions{}, 0, 0, &creases);
+  RemeshOptions o;
+  o.growth_per_pass = 4.f;  // room for all twelve in one pass
+  const RemeshReport r = remesh(cube, test::positions_of(cube), o, 0, 0, &creases);
   carry_over(creases, r);
   // The default pass splits all twelve creases and some face diagonals.
   const auto on_crease =

@@ -122,7 +122,7 @@ double spacing_curvature_rho(const Mesh& mesh, const Mesh& target) {
 }
 
 // A sphere of radius 0.5 with six smooth bumps, on the axes.
-Mesh bumpy_sphere() {
+Mesh bumped_icosphere() {
   Mesh m = make_icosphere(4);
   for (auto v : m.tri().vertices()) {
     Vec3 p = m.tri().point(v);
@@ -149,7 +149,7 @@ Mesh bumpy_sphere() {
 // spends it in the first pass, at iteration 10, before the bumps have
 // grown, so its refinement is nearly uniform (rho 0.171 -> 0.172).
 TEST(DensityEnergyInARun, SpacingFollowsTheTargetCurvatureFromAUniformStart) {
-  const Mesh bumpy = bumpy_sphere();
+  const Mesh bumpy = bumped_icosphere();
   const Mesh start = make_icosphere(2);
   StylizeConfig c = remesh_run_config(100);
   c.remesh_options.growth_per_pass = 0.25f;

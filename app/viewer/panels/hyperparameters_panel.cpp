@@ -13,6 +13,7 @@
 
 #include "actions.h"
 #include "panels/panels.h"
+#include "r3m/stylize/config.h"
 #include "r3m/stylize/config_fields.h"
 
 namespace r3m::viewer {
@@ -108,6 +109,26 @@ void HyperparametersPanel::restart_note(AppState& state, const std::string& curr
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("takes effect when a run starts");
 }
 
+void HyperparametersPanel::preset_buttons(AppState& state) {
+  ImGui::TextUnformatted("Remeshing preset:");
+  for (const std::string& name : preset_names()) {
+    ImGui::SameLine();
+    if (ImGui::SmallButton(name.c_str())) {
+      StylizeConfig preset = state.config;
+      apply_preset(preset, name);
+      const std::map<std::string, std::string> now = field_values(state), wanted = config_values(preset);
+      for (const auto& [field, value] : wanted) {
+        if (now.at(field) != value) edit_field(state, field, value);
+      }
+    }
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s", name == "paper" ? "sections 3.3-3.4 as written: alpha/beta splits, collapses and flips, "
+                                                "E_a as Eq. 15 at w_E = 150"
+                                              : "this project's remeshing (the defaults): sizing field, residual, red-green");
+    }
+  }
+}
+
 ImVec2 HyperparametersPanel::widget_center(const std::string& field) const {
   const auto it = centers_.find(field);
   return it == centers_.end() ? ImVec2(-1, -1) : it->second;
@@ -115,6 +136,7 @@ ImVec2 HyperparametersPanel::widget_center(const std::string& field) const {
 
 void HyperparametersPanel::Draw(AppState& state) {
   ImGui::TextDisabled("applied live; Ctrl+Z undoes, Ctrl+Shift+Z redoes");
+  preset_buttons(state);
   if (fields_.empty()) {  // the table never changes; the guidance inputs have their own panel
     for (ConfigFieldInfo& f : config_fields()) {
       if (!f.guidance_input) fields_.push_back(std::move(f));

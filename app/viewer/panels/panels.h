@@ -48,6 +48,8 @@ struct HyperparametersPanel {
  private:
   void field(AppState& state, const ConfigFieldInfo& info, const std::string& current, const std::string& running);
   void restart_note(AppState& state, const std::string& current, const std::string& running);
+  // One button per preset (apply_preset): each field it changes is an edit, as if typed.
+  void preset_buttons(AppState& state);
   std::vector<ConfigFieldInfo> fields_;  // config_fields() less the guidance inputs, filled on the first Draw
   std::string before_;  // JSON value when the active widget was grabbed (one undo step per drag)
   std::map<std::string, std::string> typed_;  // text typed into a field, applied when it loses focus

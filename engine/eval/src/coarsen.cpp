@@ -3,11 +3,16 @@
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "r3m/core/errors.h"
+#include "r3m/mesh/normalize.h"
+#include "r3m/mesh/primitives.h"
 
 namespace r3m {
 
@@ -47,6 +52,67 @@ Mesh decimate(const Mesh& mesh, std::size_t target_vertices) {
   decimater.decimate_to(target_vertices);
   tri.garbage_collection();
   return compact_copy(tri);
+}
+
+Mesh decimate_unevenly(const Mesh& mesh, std::size_t uniform_vertices, std::size_t final_vertices) {
+  if (final_vertices > uniform_vertices) {
+    throw InputError("uneven decimation: the final count (" + std::to_string(final_vertices) +
+                     ") must not exceed the uniform one (" + std::to_string(uniform_vertices) + ")");
+  }
+  const Mesh uniform = decimate(mesh, uniform_vertices);
+  if (uniform.n_vertices() <= final_vertices) return uniform;
+  TriMesh tri = uniform.tri();
+  const BoundingBox box = bounding_box(uniform);
+  const float centre = 0.5f * (box.min[0] + box.max[0]);
+  tri.request_vertex_status();
+  // The Decimater never removes a locked vertex (it may still collapse an
+  // unlocked one into it), so the half below the centre keeps its density.
+  for (auto v : tri.vertices()) tri.status(v).set_locked(tri.point(v)[0] < centre);
+  OpenMesh::Decimater::DecimaterT<TriMesh> decimater(tri);
+  OpenMesh::Decimater::ModQuadricT<TriMesh>::Handle quadric;
+  decimater.add(quadric);
+  decimater.initialize();
+  decimater.decimate_to(final_vertices);
+  tri.garbage_collection();
+  return compact_copy(tri);
+}
+
+Mesh bumpy_sphere(int level, int bumps, float height, float width) {
+  if (!(width > 0.f)) throw ConfigError("bumpy sphere: bump width must be > 0 radians, got " + std::to_string(width));
+  Mesh sphere = make_icosphere(level, 0.5f);  // validates the level
+  // Bump centres: a Fibonacci spiral over the hemisphere x > 0 (x = cos of
+  // the polar angle from +x, uniform in x for equal areas).
+  std::vector<Vec3> centres;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < bumps; ++i) {
+    const double x = 1.0 - (i + 0.5) / bumps * 0.85;  // keep the bumps off the equator x = 0
+    const double r = std::sqrt(1.0 - x * x), phi = golden * i;
+    centres.emplace_back(static_cast<float>(x), static_cast<float>(r * std::cos(phi)),
+                         static_cast<float>(r * std::sin(phi)));
+  }
+  TriMesh& tri = sphere.tri();
+  for (auto v : tri.vertices()) {
+    const Vec3 u = tri.point(v).normalized();
+    double lift = 0;
+    for (const Vec3& c : centres) {
+      const double angle = std::acos(std::clamp(static_cast<double>(OpenMesh::dot(u, c)), -1.0, 1.0));
+      if (angle < width) lift += 0.5 * (1.0 + std::cos(M_PI * angle / width));  // smooth cap, zero slope at its rim
+    }
+    tri.set_point(v, u * static_cast<float>(0.5 * (1.0 + height * lift)));
+  }
+  return sphere;
+}
+
+double added_share_on_detailed_half(const Mesh& start, const Mesh& result) {
+  std::unordered_set<VertexId> before;
+  for (auto v : start.tri().vertices()) before.insert(start.id(v));
+  std::size_t added = 0, detailed = 0;
+  for (auto v : result.tri().vertices()) {
+    if (before.count(result.id(v))) continue;
+    ++added;
+    detailed += on_detailed_half(result.tri().point(v));
+  }
+  return added > 0 ? static_cast<double>(detailed) / static_cast<double>(added) : 0.0;
 }
 
 Mesh subdivide_midpoint(const Mesh& mesh) {

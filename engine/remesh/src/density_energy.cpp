@@ -84,7 +84,7 @@ MatchedTargets match_targets(const at::Tensor& ids, const TargetLengths& prior) 
 }
 
 at::Tensor adaptive_density_energy(const at::Tensor& positions, const at::Tensor& edges, const MatchedTargets& matched,
-                                   float weight) {
+                                   float weight, bool paper_norm) {
   const at::Tensor l = one_ring_mean_length(positions, edges);
   if (!matched.rows.defined() || matched.rows.numel() == 0) {
     // Connected to `positions` so that backward() runs and yields zeros.
@@ -96,6 +96,10 @@ at::Tensor adaptive_density_energy(const at::Tensor& positions, const at::Tensor
                      " rows; match the targets again after a remesh");
   }
   const at::Tensor target = matched.targets.to(positions.scalar_type()).clamp_min(1e-12);
+  if (paper_norm) {
+    const at::Tensor error = l.index_select(0, matched.rows) - target;
+    return (error.pow(2).sum() + 1e-24).sqrt() / static_cast<double>(matched.rows.numel()) * static_cast<double>(weight);
+  }
   const at::Tensor relative = (l.index_select(0, matched.rows) - target) / target;
   // sqrt(mean + tiny): finite gradient even when every length is on target.
   return (relative.pow(2).mean() + 1e-12).sqrt() * static_cast<double>(weight);

@@ -69,18 +69,22 @@ class Remesher {
   }
 
   // kTargetLength: decisions from the sizing field and M^S's edge lengths.
+  // `first_added_id`: a run's input ids are below it and never collapse (0: none protected).
   Remesher(Mesh& mesh, const SizingField& sizing, const std::vector<Vec3>& stylized, const CreaseEdges& creases,
-           const RemeshOptions& options, double scale)
+           const RemeshOptions& options, double scale, VertexId first_added_id = 0)
       : Remesher(mesh, options, scale) {
     sizing_ = &sizing;
     creases_ = &creases;
+    first_added_id_ = first_added_id;
     const auto handles = remesh_detail::live_vertices(tri_);
     stylized_.assign(tri_.n_vertices(), Vec3d(0, 0, 0));
     target_.assign(tri_.n_vertices(), 0.f);
+    settled_.assign(tri_.n_vertices(), 0);
     for (std::size_t row = 0; row < handles.size(); ++row) {
       const int v = handles[row].idx();
       stylized_[v] = to_d(stylized[v]);
       target_[v] = sizing.target_length[row];
+      if (!sizing.settled.empty()) settled_[v] = sizing.settled[row];
       // A collapse may not make an edge the next pass would split again.
       limit_[v] = options.split_length_factor * sizing.target_length[row];
     }
@@ -123,6 +127,15 @@ class Remesher {
   double bend_target(EH e) const;  // h of the edge's own bend (infinite on a boundary or without edge_bends)
   bool is_crease(EH e) const;      // in creases_ (see RemeshOptions::crease_degrees)
   bool splittable(EH e) const { return !tri_.status(e).deleted() && length(e) >= min_split_length_; }
+  // Both ends settled (the loss pushes neither steadily): no split starts here.
+  bool settled(EH e) const {
+    const HH h = tri_.halfedge_handle(e, 0);
+    return settled_[tri_.from_vertex_handle(h).idx()] && settled_[tri_.to_vertex_handle(h).idx()];
+  }
+  // A run may collapse away only vertices it added whose region has settled.
+  bool removable(VH v) const {
+    return first_added_id_ == 0 || (mesh_.id(v) >= first_added_id_ && settled_[v.idx()]);
+  }
   // Red-green closure of an ordered edge selection, within max_splits.
   std::vector<EH> close_red_green(const std::vector<EH>& selected, std::size_t max_splits) const;
   // Splits `edges` (midpoints); faces split on all three edges take the 1:4 pattern.
@@ -141,6 +154,8 @@ class Remesher {
   const SizingField* sizing_ = nullptr;  // kTargetLength: for edge bend targets (outlives the Remesher)
   const CreaseEdges* creases_ = nullptr;  // kTargetLength: the run's creases (outlive the Remesher)
   std::unordered_set<VertexId> regular_;  // red_green: midpoints with red faces only (not relocated)
+  std::vector<char> settled_;  // kTargetLength: the loss no longer pushes here (SizingField::settled), by handle
+  VertexId first_added_id_ = 0;  // kTargetLength: ids below are the run input's, never collapsed
   double min_split_length_ = 0.0;
   double min_area2_ = 0.0;
   double normal_cos_ = 0.5;
@@ -197,6 +212,7 @@ VH Remesher::split_edge(EH e, RemeshReport& report) {
   if (!target_.empty()) {
     stylized_.push_back(0.5 * (stylized_[a.idx()] + stylized_[b.idx()]));
     target_.push_back(0.5f * (target_[a.idx()] + target_[b.idx()]));
+    settled_.push_back(0);  // just added: not collapsed in the pass that made it
   }
   report.splits.push_back({mesh_.id(v), {mesh_.id(a), mesh_.id(b)}, mid});
   return v;
@@ -320,7 +336,7 @@ bool Remesher::try_collapse_edge(EH e, RemeshReport& report) {
     h = tri_.opposite_halfedge_handle(h);
   }
   for (HH candidate : {h, tri_.opposite_halfedge_handle(h)}) {
-    if (!collapse_ok(candidate)) continue;
+    if (!removable(tri_.from_vertex_handle(candidate)) || !collapse_ok(candidate)) continue;
     const VH u = tri_.from_vertex_handle(candidate), w = tri_.to_vertex_handle(candidate);
     report.collapses.push_back({mesh_.id(u), mesh_.id(w), tri_.point(w)});
     tri_.collapse(candidate);
@@ -362,7 +378,7 @@ void Remesher::split_long_edges(RemeshReport& report, std::size_t max_splits) {
   };
   std::vector<Candidate> candidates;
   for (auto e : tri_.edges()) {
-    if (!splittable(e)) continue;
+    if (!splittable(e) || settled(e)) continue;
     const double r = relative_length(e);
     const bool crease = is_crease(e);
     if (r > options_.split_length_factor || (crease && r > 1.0)) candidates.push_back({crease, r, e});
@@ -644,16 +660,18 @@ namespace {
 // pass's target count, then flips.
 void target_length_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
                         std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* run_creases,
-                        const InputSpacing* spacing, RemeshReport& report) {
+                        const InputSpacing* spacing, const SurfaceReading* reading, RemeshReport& report) {
   const std::size_t n = base.n_vertices();
   report.vertex_budget = vertex_budget(input_vertices, options, input_edges);
   report.target_vertices = pass_target_vertices(n, input_vertices, options, input_edges);
-  const SizingField sizing = compute_sizing(base, stylized_positions, report.target_vertices, options.sizing, spacing);
+  const SizingField sizing =
+      compute_sizing(base, stylized_positions, report.target_vertices, options.sizing, spacing, reading);
   const std::vector<Vec3> stylized =
       remesh_detail::positions_by_handle(base.tri(), stylized_positions, "stylized positions");
   // A static pass finds the creases of the mesh it is given.
   const CreaseEdges creases = run_creases ? CreaseEdges() : find_creases(base, options.crease_degrees);
-  Remesher remesher(base, sizing, stylized, run_creases ? *run_creases : creases, options, largest_side(base));
+  Remesher remesher(base, sizing, stylized, run_creases ? *run_creases : creases, options, largest_side(base),
+                    reading ? reading->first_added_id : 0);
   std::size_t collapsed = 0;
   if (options.collapse) {
     collapsed = remesher.collapse_short_edges(
@@ -667,9 +685,15 @@ void target_length_pass(Mesh& base, const at::Tensor& stylized_positions, const 
   if (options.relocate) remesher.relocate_new_vertices(report);
 }
 
-void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options, RemeshReport& report) {
+// kPaper: section 3.4's thresholds, splits capped by the run's vertex budget
+// (the paper has none; without it every pass may split a third of the edges).
+void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
+                std::size_t input_vertices, std::size_t input_edges, RemeshReport& report) {
   const DensityField field = compute_density(base, stylized_positions, options.density);
-  Remesher remesher(base, field, options, largest_side(base));
+  RemeshOptions capped = options;
+  report.vertex_budget = vertex_budget(input_vertices, options, input_edges);
+  capped.max_vertices = std::max(base.n_vertices(), report.vertex_budget);
+  Remesher remesher(base, field, capped, largest_side(base));
   if (options.split) remesher.split_pass(report);
   if (options.collapse) remesher.collapse_pass(report);
   if (options.flip) remesher.flip_pass(report);
@@ -679,7 +703,7 @@ void paper_pass(Mesh& base, const at::Tensor& stylized_positions, const RemeshOp
 
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options,
                     std::size_t input_vertices, std::size_t input_edges, const CreaseEdges* creases,
-                    const InputSpacing* spacing) {
+                    const InputSpacing* spacing, const SurfaceReading* reading) {
   const auto start = std::chrono::steady_clock::now();
   validate(options);
   remesh_detail::require_finite_points(base.tri(), "base mesh");
@@ -688,9 +712,10 @@ RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const Reme
   report.faces_before = base.n_faces();
   if (input_vertices == 0) input_vertices = base.n_vertices(), input_edges = base.n_edges();
   if (options.sizing_rule == SizingRule::kTargetLength) {
-    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, creases, spacing, report);
+    target_length_pass(base, stylized_positions, options, input_vertices, input_edges, creases, spacing, reading,
+                       report);
   } else {
-    paper_pass(base, stylized_positions, options, report);
+    paper_pass(base, stylized_positions, options, input_vertices, input_edges, report);
   }
   if (!report.collapses.empty()) base.garbage_collection();
   report.vertices_after = base.n_vertices();

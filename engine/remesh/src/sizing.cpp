@@ -154,6 +154,22 @@ void validate(const SizingOptions& o) {
   if (o.smoothing_sweeps < 0 || o.smoothing_sweeps > 100) {
     throw ConfigError("sizing smoothing_sweeps must be in [0, 100], got " + std::to_string(o.smoothing_sweeps));
   }
+  if (!(o.tolerance_degrees >= 0.f && o.tolerance_degrees <= 90.f)) {
+    throw ConfigError("sizing tolerance_degrees must be in [0, 90] (0 = solve for the vertex count), got " +
+                      std::to_string(o.tolerance_degrees));
+  }
+  if (!(o.activity_exponent >= 0.f && o.activity_exponent <= 2.f)) {
+    throw ConfigError("sizing activity_exponent must be in [0, 2], got " + std::to_string(o.activity_exponent));
+  }
+  if (!(o.activity_max >= 1.f && o.activity_max <= 100.f)) {
+    throw ConfigError("sizing activity_max must be in [1, 100], got " + std::to_string(o.activity_max));
+  }
+  if (!(o.persistence_min >= 0.f && o.persistence_min <= 1.f)) {
+    throw ConfigError("sizing persistence_min must be in [0, 1], got " + std::to_string(o.persistence_min));
+  }
+  if (!(o.activity_decay >= 0.f && o.activity_decay < 1.f)) {
+    throw ConfigError("sizing activity_decay must be in [0, 1), got " + std::to_string(o.activity_decay));
+  }
   if (!(o.min_length >= 0.f && o.min_length < 1.f)) {
     throw ConfigError("sizing min_length must be in [0, 1) (a fraction of the bounding box), got " +
                       std::to_string(o.min_length));
@@ -162,8 +178,28 @@ void validate(const SizingOptions& o) {
 
 double SizingField::target_for(double kappa) const { return std::max(min_length, c / std::pow(kappa + floor, exponent)); }
 
+// Per handle: how much shorter than curvature alone asks a vertex's target
+// is, from its relative activity (1 everywhere without one).
+std::vector<double> activity_factors(const TriMesh& tri, const std::vector<float>* activity,
+                                     const SizingOptions& options) {
+  std::vector<double> factor(tri.n_vertices(), 1.0);
+  if (!activity || activity->empty() || options.activity_exponent == 0.f) return factor;
+  const auto handles = remesh_detail::live_vertices(tri);
+  if (activity->size() != handles.size()) {
+    throw InputError("sizing activity has " + std::to_string(activity->size()) + " rows, the mesh " +
+                     std::to_string(handles.size()) + " vertices");
+  }
+  const double hi = options.activity_max, lo = 1.0 / hi;
+  for (std::size_t row = 0; row < handles.size(); ++row) {
+    const double a = std::isfinite((*activity)[row]) ? std::clamp<double>((*activity)[row], lo, hi) : 1.0;
+    factor[handles[row].idx()] = std::pow(a, options.activity_exponent);
+  }
+  return factor;
+}
+
 SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
-                           const SizingOptions& options, const InputSpacing* spacing) {
+                           const SizingOptions& options, const InputSpacing* spacing,
+                           const SurfaceReading* reading) {
   validate(options);
   const TriMesh& tri = mesh.tri();
   const std::vector<Vec3> points = remesh_detail::positions_by_handle(tri, positions, "sizing positions");
@@ -185,8 +221,13 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   // unit area; with h = c / (kappa + floor)^e the count is
   // (2 / sqrt(3)) sum_f A_f (kappa_f + floor)^(2e) / c^2: solve for c.
   const double e = options.exponent;
+  const std::vector<double> factor = activity_factors(tri, reading ? &reading->activity : nullptr, options);
+  const std::vector<double> face_factor = face_means(tri, factor);
   double weighted = 0;
-  for (auto f : tri.faces()) weighted += g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e);
+  for (auto f : tri.faces()) {
+    weighted += g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e) * face_factor[f.idx()] *
+                face_factor[f.idx()];
+  }
   const auto scale_for = [&](double weighted_area) {
     return std::sqrt(2.0 / std::sqrt(3.0) * weighted_area /
                      static_cast<double>(std::max<std::size_t>(1, target_vertices)));
@@ -194,11 +235,13 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   const double c = scale_for(weighted);
   const double min_length = options.min_length * side;
   field.c = c, field.floor = floor, field.exponent = e, field.min_length = min_length;
-  const bool relative = options.input_relative && spacing;
+  const bool tolerance = options.tolerance_degrees > 0.f;
+  const bool relative = !tolerance && options.input_relative && spacing;
   std::vector<double> shape;
   double relative_c = 0;
   if (relative) {  // the same count equation with h_f = c g_f, g_f the corners' mean
     shape = relative_shape(mesh, kappa, floor, g.area, *spacing, options);
+    for (auto v : handles) shape[v.idx()] /= factor[v.idx()];
     const std::vector<double> face_shape = face_means(tri, shape);
     double inverse_squares = 0;
     for (auto f : tri.faces()) {
@@ -207,11 +250,27 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
     }
     relative_c = scale_for(inverse_squares);
   }
+  const bool gated = reading && !reading->persistence.empty() && options.persistence_min > 0.f;
+  if (gated && reading->persistence.size() != handles.size()) {
+    throw InputError("sizing persistence has " + std::to_string(reading->persistence.size()) + " rows, the mesh " +
+                     std::to_string(handles.size()) + " vertices");
+  }
+  std::size_t row = 0;
   for (auto v : handles) {
+    const bool settled = gated && reading->persistence[row++] < options.persistence_min;
     field.ids.push_back(mesh.id(v));
     field.curvature.push_back(static_cast<float>(kappa[v.idx()]));
-    const double h = relative ? std::max(min_length, relative_c * shape[v.idx()]) : field.target_for(kappa[v.idx()]);
+    double h = 0;
+    if (tolerance) {  // kappa = 0 (flat): an infinite target, never split
+      const double turn = options.tolerance_degrees * M_PI / 180.0;
+      h = std::max(min_length, turn / std::max(kappa[v.idx()] * factor[v.idx()], 1e-30));
+    } else if (relative) {
+      h = std::max(min_length, relative_c * shape[v.idx()]);
+    } else {
+      h = std::max(min_length, c / (std::pow(kappa[v.idx()] + floor, e) * factor[v.idx()]));
+    }
     field.target_length.push_back(static_cast<float>(h));
+    if (gated) field.settled.push_back(settled ? 1 : 0);
   }
   return field;
 }

@@ -122,6 +122,19 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
         r.sizing.edge_bends);
   field("remesh_options.input_relative",
         "sizing: targets follow the input's spacing, shorter where M^S outbends the base", r.sizing.input_relative);
+  field("remesh_options.tolerance_degrees",
+        "sizing: targets where the stylized normal turns this much per edge (0 = solve for the pass's count)",
+        r.sizing.tolerance_degrees, FieldRange{2, 45, true});
+  field("remesh_options.activity_exponent",
+        "sizing: targets shrink by the relative loss residual to this power (0 = curvature only)",
+        r.sizing.activity_exponent, FieldRange{0, 2});
+  field("remesh_options.activity_max", "sizing: clamp of the relative residual, [1/max, max]",
+        r.sizing.activity_max, FieldRange{1, 16, true});
+  field("remesh_options.persistence_min",
+        "sizing: no split starts at a vertex the loss pushes less steadily than this (|mean| / RMS gradient)",
+        r.sizing.persistence_min, FieldRange{0, 1});
+  field("remesh_options.activity_decay", "sizing: weight of the past in the residual's running moments per iteration",
+        r.sizing.activity_decay, FieldRange{0, 0.99});
   field("remesh_options.crease_degrees",
         "target_length: creases between flat parts bent this much split first (180 = off)", r.crease_degrees,
         FieldRange{1, 180});
@@ -201,8 +214,10 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit(FieldDoc{kLoss, "weight_full", "w_s of the full set", FieldRange{0, 10}}, c.weight_full);
   visit(FieldDoc{kLoss, "weight_local", "w_s of the local set", FieldRange{0, 10}}, c.weight_local);
   visit(FieldDoc{kLoss, "weight_displ", "w_s of the grey displ set", FieldRange{0, 10}}, c.weight_displ);
-  visit(FieldDoc{kLoss, "density_weight", "w_E of the adaptive density energy (0 disables it)", FieldRange{0, 100}},
+  visit(FieldDoc{kLoss, "density_weight", "w_E of the adaptive density energy (0 disables it)", FieldRange{0, 200}},
         c.density_weight);
+  visit(FieldDoc{kLoss, "density_paper_norm", "E_a as Eq. 15 prints it, (1/n')||l - l'|| (the paper preset; w_E = 150)"},
+        c.density_paper_norm);
   visit_remesh_fields(c, visit);
   visit_nsf_fields(c.nsf, visit);
   visit(FieldDoc{kOutputs, "render_every", "iterations between render grids (0 = only at the end)", FieldRange{0, 1000}},
@@ -400,6 +415,37 @@ void validate(const StylizeConfig& c) {
   } catch (const ConfigError& e) {
     throw ConfigError(std::string("remesh_options: ") + e.what());
   }
+}
+
+const std::vector<std::string>& preset_names() {
+  static const std::vector<std::string> names = {"adaptive", "paper"};
+  return names;
+}
+
+void apply_preset(StylizeConfig& c, const std::string& name) {
+  const StylizeConfig defaults;
+  if (name != "adaptive" && name != "paper") {
+    std::string valid;
+    for (const std::string& n : preset_names()) valid += (valid.empty() ? "" : ", ") + n;
+    throw ConfigError("unknown preset '" + name + "'; use one of: " + valid);
+  }
+  c.remesh = true;
+  c.remesh_options = defaults.remesh_options;
+  c.density_weight = defaults.density_weight;
+  c.density_paper_norm = false;
+  if (name == "adaptive") return;
+  RemeshOptions& r = c.remesh_options;
+  r.sizing_rule = SizingRule::kPaper;
+  r.split = r.collapse = r.flip = true;
+  // Collapse at Kbar/K >= beta = 2 (flat): METHOD-NOTES' reading of 3.4, whose
+  // literal formula selects the same vertices as the split.
+  r.collapse_rule = CollapseRule::kFlat;
+  r.red_green = false;
+  r.relocate = false;
+  r.continue_surface = false;
+  r.sizing.activity_exponent = 0.f;
+  c.density_weight = 150;  // the paper's w_E on Eq. 15's 1/n' norm
+  c.density_paper_norm = true;
 }
 
 std::string config_to_json(const StylizeConfig& config) {

@@ -17,6 +17,7 @@
 #include "r3m/nsf/style_field.h"
 #include "r3m/remesh/density.h"
 #include "r3m/remesh/density_energy.h"
+#include "r3m/remesh/remesh_state.h"
 #include "r3m/remesh/sizing.h"
 #include "r3m/render/views.h"
 #include "r3m/stylize/outputs.h"
@@ -230,8 +231,9 @@ std::vector<at::Tensor> grads_to(const std::vector<at::Tensor>& outputs, const s
 at::Tensor sum_defined(const at::Tensor& a, const at::Tensor& b) { return !a.defined() ? b : !b.defined() ? a : a + b; }
 
 // Guidance (+ density), then rasterizer, then NSF; accumulates into the NSF
-// parameters' .grad exactly as total.backward() would.
-void staged_backward(const at::Tensor& total, const StageCuts& g, std::map<std::string, double>& seconds) {
+// parameters' .grad exactly as total.backward() would. Returns the loss's
+// gradient with respect to the stylized vertices (undefined when none).
+at::Tensor staged_backward(const at::Tensor& total, const StageCuts& g, std::map<std::string, double>& seconds) {
   auto t = Clock::now();
   std::vector<at::Tensor> inputs = g.render_cuts;
   inputs.push_back(g.vertices_cut);
@@ -257,6 +259,7 @@ void staged_backward(const at::Tensor& total, const StageCuts& g, std::map<std::
   if (grad_colors.defined()) outputs.push_back(g.colors), grads.push_back(grad_colors);
   if (!outputs.empty()) torch::autograd::backward(outputs, grads);
   seconds["nsf_backward"] = seconds_since(t);
+  return grad_vertices;
 }
 
 }  // namespace
@@ -268,8 +271,7 @@ struct Session::Optimizer {
   torch::optim::Adam adam;
   std::unique_ptr<Guidance> guidance;
   MeshScorer scorer;  // empty: the run is not scored
-  TargetLengths prior;
-  bool has_prior = false;
+  RemeshState remesh;  // prior, creases, spacing, push: carried from pass to pass
   int64_t iteration = 0;
   double lr_scale = 1.0;  // halved after every non-finite step
   RemeshReport last_remesh;
@@ -283,10 +285,6 @@ struct Session::Optimizer {
   EdgeTopology topology;        // of its faces
   at::Tensor encoding;          // the NSF's input at its vertices, once settled (else undefined)
   int64_t encoding_total = 0;   // the run length `encoding` was computed for
-  std::size_t input_vertices;   // of the run's input: the base of the vertex budget
-  std::size_t input_edges;      // of the run's input: caps the budget (0 = no cap, old checkpoints)
-  CreaseEdges creases;          // the input's, carried over its splits
-  InputSpacing spacing;         // the input's, carried over its splits (input-relative sizing)
 
   void refresh_base() {
     tensors = to_tensors(base);
@@ -311,10 +309,7 @@ struct Session::Optimizer {
         nsf(nsf_options(config)),
         adam(nsf.parameters(), torch::optim::AdamOptions(config.learning_rate)),
         guidance(std::move(g)),
-        input_vertices(base.n_vertices()),
-        input_edges(base.n_edges()),
-        creases(find_creases(base, config.remesh_options.crease_degrees)),
-        spacing(input_spacing(base)) {
+        remesh(base, config.remesh_options.crease_degrees) {
     refresh_base();
   }
 
@@ -408,11 +403,11 @@ IterationLog Session::step() {
   t0 = Clock::now();
   // Paper 3.3: the prior and the energy every n_iter iterations, against
   // the prior of n_iter iterations ago; the pull is along the surface only.
-  if (c.density_weight > 0 && o.has_prior && log.iteration % c.prior_every == 0) {
+  if (c.density_weight > 0 && o.remesh.has_prior && log.iteration % c.prior_every == 0) {
     const at::Tensor along_surface = tangential_only(stylized, vertex_normals(stylized.detach(), mesh.faces));
     const at::Tensor energy = adaptive_density_energy(along_surface, edge_rows(o.base),
-                                                      match_targets(mesh.ids, o.prior),
-                                                      static_cast<float>(c.density_weight));
+                                                      match_targets(mesh.ids, o.remesh.prior),
+                                                      static_cast<float>(c.density_weight), c.density_paper_norm);
     log.terms["density"] = energy.item<double>();
     total = total + energy;
   }
@@ -423,7 +418,10 @@ IterationLog Session::step() {
   o.adam.zero_grad();
   bool finite = std::isfinite(log.loss);
   if (finite && total.requires_grad()) {
-    staged_backward(total, cuts, log.seconds);
+    const at::Tensor pushed = staged_backward(total, cuts, log.seconds);
+    if (c.remesh && pushed.defined() && at::isfinite(pushed).all().item<bool>()) {
+      o.remesh.observe(mesh.ids, pushed, c.remesh_options.sizing.activity_decay);
+    }
     for (const auto& p : o.nsf.parameters()) {
       if (p.grad().defined() && !at::isfinite(p.grad()).all().item<bool>()) finite = false;
     }
@@ -446,18 +444,12 @@ IterationLog Session::step() {
   o.colors = styled.colors.detach();
   t0 = Clock::now();
   if (log.iteration == 1 || log.iteration % c.prior_every == 0) {
-    o.prior = target_lengths(compute_density(o.base, o.stylized, c.remesh_options.density),
-                             c.remesh_options.density.kappa_min);
-    o.has_prior = true;
+    o.remesh.refresh_prior(o.base, o.stylized, c.remesh_options.density);
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) {
     const PositionsById before = positions_by_id(o.base, o.stylized);
-    o.last_remesh =
-        remesh(o.base, o.stylized, c.remesh_options, o.input_vertices, o.input_edges, &o.creases, &o.spacing);
+    o.last_remesh = o.remesh.pass(o.base, o.stylized, c.remesh_options);
     o.last_remesh_iteration = log.iteration;
-    carry_over(o.prior, o.last_remesh);
-    carry_over(o.creases, o.last_remesh);
-    carry_over(o.spacing, o.last_remesh);
     if (o.last_remesh.changed()) {
       o.base = canonical(o.base);
       // Topology changed: re-query the NSF so the snapshot matches the new mesh.
@@ -504,14 +496,16 @@ void Session::publish(const IterationLog* log, const at::Tensor& views) {
     snap->mean_length = at::tensor(field.mean_length, at::kFloat);
     snap->complexity = at::tensor(field.complexity, at::kFloat);
     snap->ratio = at::tensor(field.ratio, at::kFloat);
+    const RemeshState& r = o.remesh;
+    const SurfaceReading reading = read_surface(o.base, o.stylized, r.push, remesh_options.sizing.smoothing_sweeps);
     const SizingField sizing = compute_sizing(
-        o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), o.input_vertices, remesh_options, o.input_edges),
-        remesh_options.sizing, &o.spacing);
+        o.base, o.stylized, pass_target_vertices(o.base.n_vertices(), r.input_vertices, remesh_options, r.input_edges),
+        remesh_options.sizing, &r.spacing, &reading);
     snap->target_length = at::tensor(sizing.target_length, at::kFloat);
     snap->relative_length = snap->mean_length / snap->target_length.clamp_min(1e-12);
   }
-  snap->vertex_budget = vertex_budget(o.input_vertices, remesh_options, o.input_edges);
-  snap->input_vertices = o.input_vertices;
+  snap->vertex_budget = vertex_budget(o.remesh.input_vertices, remesh_options, o.remesh.input_edges);
+  snap->input_vertices = o.remesh.input_vertices;
   snap->last_remesh = o.last_remesh;
   snap->last_remesh_iteration = o.last_remesh_iteration;
   snap->history = o.history;
@@ -772,16 +766,23 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   torch::serialize::OutputArchive adam;
   o.adam.save(adam);
   archive.write("adam", adam);
-  archive.write("prior.ids", ids_tensor(o.prior.ids));
-  archive.write("prior.lengths", at::tensor(o.prior.lengths, at::kFloat));
+  const RemeshState& r = o.remesh;
+  archive.write("prior.ids", ids_tensor(r.prior.ids));
+  archive.write("prior.lengths", at::tensor(r.prior.lengths, at::kFloat));
   std::vector<int64_t> crease_ids;
-  for (const auto& [a, b] : o.creases)
+  for (const auto& [a, b] : r.creases)
     crease_ids.insert(crease_ids.end(), {static_cast<int64_t>(a), static_cast<int64_t>(b)});
   archive.write("creases", at::tensor(crease_ids, at::kLong).view({-1, 2}));
-  archive.write("spacing.ids", ids_tensor(o.spacing.ids));
-  archive.write("spacing.lengths", at::tensor(o.spacing.lengths, at::kFloat));
-  archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, o.has_prior ? 1.0 : 0.0,
-                                     static_cast<double>(o.input_vertices), static_cast<double>(o.input_edges)},
+  archive.write("spacing.ids", ids_tensor(r.spacing.ids));
+  archive.write("spacing.lengths", at::tensor(r.spacing.lengths, at::kFloat));
+  if (r.push.ids.defined()) {
+    archive.write("push.ids", r.push.ids);
+    archive.write("push.first", r.push.first);
+    archive.write("push.second", r.push.second);
+  }
+  archive.write("remesh.first_added_id", at::tensor({static_cast<int64_t>(r.first_added_id)}, at::kLong));
+  archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, r.has_prior ? 1.0 : 0.0,
+                                     static_cast<double>(r.input_vertices), static_cast<double>(r.input_edges)},
                                     at::kDouble));
   // Serialized in memory first: libtorch's zip writer throws from its
   // destructor when the stream fails mid-way (std::terminate on a full disk).
@@ -830,35 +831,36 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   const at::Tensor state = reader.tensor("state", at::kDouble, {-1});
   if (state.numel() < 3 || state.numel() > 5) reader.fail("has a 'state' record of " + shape_text(state));
   require_finite(reader, state, "state");
-  o.prior.ids.assign(prior_ids.data_ptr<int64_t>(), prior_ids.data_ptr<int64_t>() + prior_ids.numel());
-  o.prior.lengths.assign(prior_lengths.data_ptr<float>(), prior_lengths.data_ptr<float>() + prior_lengths.numel());
+  RemeshState& r = o.remesh;
+  r.prior.ids.assign(prior_ids.data_ptr<int64_t>(), prior_ids.data_ptr<int64_t>() + prior_ids.numel());
+  r.prior.lengths.assign(prior_lengths.data_ptr<float>(), prior_lengths.data_ptr<float>() + prior_lengths.numel());
   const double iteration = state[0].item<double>();
   if (iteration < 0 || iteration > 1e12 || iteration != std::floor(iteration))
     reader.fail("has an iteration count that is not a non-negative integer");
   o.iteration = static_cast<int64_t>(iteration);
   o.lr_scale = state[1].item<double>();
-  o.has_prior = state[2].item<double>() != 0.0;
+  r.has_prior = state[2].item<double>() != 0.0;
   // Checkpoints before the vertex budget existed: the budget counts from now.
   if (state.numel() > 3) {
     const double input = state[3].item<double>();
     if (input < 1 || input > 1e12 || input != std::floor(input)) reader.fail("has an input vertex count that is not a positive integer");
-    o.input_vertices = static_cast<std::size_t>(input);
-    o.input_edges = 0;  // a 4-value state predates the subdivision cap
+    r.input_vertices = static_cast<std::size_t>(input);
+    r.input_edges = 0;  // a 4-value state predates the subdivision cap
   }
   if (state.numel() > 4) {
     const double edges = state[4].item<double>();
     if (edges < 0 || edges > 1e12 || edges != std::floor(edges)) reader.fail("has an input edge count that is not a non-negative integer");
-    o.input_edges = static_cast<std::size_t>(edges);
+    r.input_edges = static_cast<std::size_t>(edges);
   }
   // Checkpoints before creases: the restored mesh's (its splits' coplanar
   // halves may add some the uninterrupted run would not have).
   if (reader.root().find("creases")) {
     const at::Tensor creases = reader.tensor("creases", at::kLong, {-1, 2}).contiguous();
     const int64_t* id = creases.data_ptr<int64_t>();
-    o.creases.clear();
+    r.creases.clear();
     require_mesh_ids(reader, creases, o.base, "creases");
     for (int64_t i = 0; i < creases.size(0); ++i) {
-      o.creases.insert(crease_key(static_cast<VertexId>(id[2 * i]), static_cast<VertexId>(id[2 * i + 1])));
+      r.creases.insert(crease_key(static_cast<VertexId>(id[2 * i]), static_cast<VertexId>(id[2 * i + 1])));
     }
   }
   // Checkpoints before input-relative sizing: the restored mesh's spacing.
@@ -869,8 +871,26 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     require_finite(reader, lengths, "spacing.lengths");
     if (lengths.numel() > 0 && lengths.min().item<float>() < 0)
       reader.fail("has negative lengths in 'spacing.lengths'");
-    o.spacing.ids.assign(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + ids.numel());
-    o.spacing.lengths.assign(lengths.data_ptr<float>(), lengths.data_ptr<float>() + lengths.numel());
+    r.spacing.ids.assign(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + ids.numel());
+    r.spacing.lengths.assign(lengths.data_ptr<float>(), lengths.data_ptr<float>() + lengths.numel());
+  }
+  // Checkpoints before run-added collapses: every restored vertex counts as the input's.
+  if (reader.root().find("remesh.first_added_id")) {
+    const int64_t first = reader.tensor("remesh.first_added_id", at::kLong, {1}).item<int64_t>();
+    if (first < 0 || static_cast<std::size_t>(first) > o.base.next_id()) {
+      reader.fail("has a 'remesh.first_added_id' outside [0, next_id]");
+    }
+    r.first_added_id = static_cast<VertexId>(first);
+  }
+  // Checkpoints before the sizing's activity: the push starts afresh.
+  if (reader.root().find("push.ids")) {
+    const at::Tensor ids = reader.tensor("push.ids", at::kLong, {-1});
+    const at::Tensor first = reader.tensor("push.first", at::kFloat, {ids.numel(), 3});
+    const at::Tensor second = reader.tensor("push.second", at::kFloat, {ids.numel()});
+    require_finite(reader, first, "push.first");
+    require_finite(reader, second, "push.second");
+    if (second.numel() > 0 && second.min().item<float>() < 0) reader.fail("has negative moments in 'push.second'");
+    r.push = {ids.contiguous(), first.contiguous(), second.contiguous()};
   }
   try {
     ParsedLog log = parse_log_jsonl(history);

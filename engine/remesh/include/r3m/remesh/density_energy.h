@@ -39,8 +39,11 @@ MatchedTargets match_targets(const at::Tensor& ids, const TargetLengths& prior);
 /// the mesh's scale (n' = number of matched rows). Returns a 0-dim tensor of
 /// `positions`' dtype, differentiable in `positions`; with no matched row it
 /// is 0 and its gradient is zero (an empty selection is not an error).
+/// With `paper_norm`, Eq. 15 as printed instead: (1/n') || l(M^S) - l'(M') ||_2,
+/// absolute lengths, whose weight the paper gives as w_E = 150.
 at::Tensor adaptive_density_energy(const at::Tensor& positions, const at::Tensor& edges,
-                                   const MatchedTargets& matched, float weight = kDefaultDensityWeight);
+                                   const MatchedTargets& matched, float weight = kDefaultDensityWeight,
+                                   bool paper_norm = false);
 
 /// `positions` unchanged in value, but its gradient keeps only the part
 /// tangent to the surface: g - (g . n) n per row, `normals` [n,3] unit

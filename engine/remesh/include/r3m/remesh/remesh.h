@@ -44,12 +44,11 @@ struct RemeshOptions {
   /// a little less than a uniform 1:4 subdivision (V + E) would.
   float budget_factor = 3.95f;
   /// Largest growth of the vertex count in one pass, as a fraction of the
-  /// current count (default 4, in (0, 4]: the first pass may spend the
-  /// whole budget). Measured on the issue-11 ablation with red_green, one
-  /// pass to the budget beat growing by 25 % per pass on all five shared
-  /// meshes (docs/method.md deviation 23); smaller values add detail as
-  /// it develops.
-  float growth_per_pass = 4.f;
+  /// current count (default 0.5, in (0, 4]). With the tolerance sizing the
+  /// surface decides how many vertices it needs; this only spreads a large
+  /// need over several passes, most under-resolved edges first, so that
+  /// later passes still have budget for detail that develops later.
+  float growth_per_pass = 0.5f;
   /// kTargetLength: split edges of M^S longer than this times their target
   /// (default 4/3, Botsch-Kobbelt's isotropic remeshing bound).
   float split_length_factor = 4.f / 3.f;
@@ -111,11 +110,15 @@ struct RemeshOptions {
   /// edges, the planar woody 71 (the edges its decimation folded over; 180 = never).
   float crease_degrees = 60.f;
   bool split = true;  ///< run the split operation
-  /// Run the collapse operation (default off: measured on the issue-11
-  /// ablation, collapses and flips during a run change the triangulation the
-  /// style field has fitted, and cost the horse 0.007 normal consistency;
-  /// docs/method.md). The static `remesh` command and kPaper may turn them on.
-  bool collapse = false;
+  /// Run the collapse operation (default on). kTargetLength during a run:
+  /// only vertices the run added, where the loss has settled
+  /// (SizingOptions::persistence_min), shorter than collapse_short_factor of
+  /// their target, at most max_collapse_fraction per pass: at the budget this
+  /// moves vertices from where the surface settled to where it is still
+  /// pushed (issue 33's live change), and the input's own vertices, which the
+  /// style field has fitted, stay (deviation 19 measured collapses of input
+  /// vertices costing the horse 0.007 NC).
+  bool collapse = true;
   bool flip = false;  ///< run the flip operation (default off, see collapse)
   /// kTargetLength: move the pass's new vertices towards the centroid of
   /// their one-ring within the tangent plane, after the flips (default true):
@@ -204,9 +207,10 @@ void validate(const RemeshOptions& options);
 /// over); nullptr finds those of `base` (a static pass).
 /// `spacing`: the run input's (input_spacing, carried over), for
 /// input-relative targets; nullptr gives absolute ones (a static pass).
+/// `reading`: the optimization's per-row activity and persistence (RemeshState), or nullptr.
 RemeshReport remesh(Mesh& base, const at::Tensor& stylized_positions, const RemeshOptions& options = {},
                     std::size_t input_vertices = 0, std::size_t input_edges = 0, const CreaseEdges* creases = nullptr,
-                    const InputSpacing* spacing = nullptr);
+                    const InputSpacing* spacing = nullptr, const SurfaceReading* reading = nullptr);
 
 /// The run's vertex budget: budget_factor x input_vertices, capped by
 /// max_vertices and, where input_edges > 0, by budget_factor / 4 x

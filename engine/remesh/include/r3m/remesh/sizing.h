@@ -50,6 +50,42 @@ struct SizingOptions {
   /// docs/method.md deviation 22): better on all five shared meshes over
   /// three seeds, 2x worse in Chamfer on the teapot, so not the default.
   bool input_relative = false;
+  /// Normal-error tolerance in degrees (default 0 = off, in [0, 90]):
+  /// h_p = tolerance / (kappa_p x activity factor), the length over which
+  /// the stylized normal turns by the tolerance, with no scale solved for a
+  /// vertex count, so the surface alone decides the count. Measured on the
+  /// developing-detail protocol at 10 degrees: every added vertex on the
+  /// bumps, but the plain half left at its input's 8 degrees per edge cost
+  /// more than the bumps gained (docs/method.md deviation 24).
+  float tolerance_degrees = 0.f;
+  /// Where the optimization keeps pushing: targets shrink by the vertex's
+  /// relative activity (read_surface in remesh_state.h, clamped to
+  /// [1/activity_max, activity_max]) to this power (default 1/2, in [0, 2];
+  /// 0 = curvature only). Curvature cannot see detail the style field has
+  /// not drawn yet; the loss's residual can (docs/method.md deviation 24).
+  float activity_exponent = 0.5f;
+  /// Clamp of the relative activity (default 4, in [1, 100]).
+  float activity_max = 4.f;
+  /// A vertex whose persistence is below this is settled (default 0.5, in
+  /// [0, 1]; 0 = never): no split starts from it, and a collapse may remove
+  /// it when the run added it. Zero-mean noise of the moments' decay reads about 0.23 and a steady
+  /// push 1, so 0.5 splits only where the loss keeps pushing one way, which
+  /// is what decides when a region has enough vertices (docs/method.md 24).
+  float persistence_min = 0.5f;
+  /// Weight of the past in the activity's running moments per iteration
+  /// (default 0.9, in [0, 1): about ten iterations, one remesh interval).
+  float activity_decay = 0.9f;
+};
+
+/// What the optimization says about each vertex of the mesh (one entry per
+/// row; either vector may be empty): where the loss pushes, and how
+/// steadily (remesh_state.h computes both from the loss's gradient).
+struct SurfaceReading {
+  std::vector<float> activity;     ///< relative residual (mean 1): targets shrink where it is high
+  std::vector<float> persistence;  ///< |mean gradient| / RMS gradient in [0, 1]: ~0.2 for noise, 1 for a steady push
+  /// Ids below this are the run input's: a run's collapses never remove them
+  /// (0 = no vertex is protected), so the input's resolution is a floor.
+  VertexId first_added_id = 0;
 };
 
 /// The run input's local spacing, keyed by vertex id: the mean distance to
@@ -68,6 +104,7 @@ struct SizingField {
   std::vector<VertexId> ids;         ///< stable vertex ids
   std::vector<float> curvature;      ///< kappa_p: normal change per unit length along the edges, smoothed
   std::vector<float> target_length;  ///< h_p, clamped below by min_length
+  std::vector<char> settled;         ///< the reading's persistence below persistence_min (empty: none read)
   std::size_t target_vertices = 0;   ///< the vertex count c was solved for
   /// Of the absolute rule h(kappa) = max(min_length, c / (kappa + floor)^exponent)
   /// at this count (also when target_length is input-relative).
@@ -81,10 +118,13 @@ struct SizingField {
 /// in to_tensors order; the stylized M^S), scaled so that an isotropic mesh
 /// following it has about `target_vertices` vertices. Input-relative when
 /// options.input_relative and `spacing` is given (a vertex missing from it
-/// counts as the spacing's mean). Throws InputError / NonFiniteError for bad
-/// positions, ConfigError for bad options. An empty mesh gives an empty field.
+/// counts as the spacing's mean). `reading`: the optimization's activity and
+/// persistence per row (RemeshState), or nullptr for curvature alone. Throws
+/// InputError / NonFiniteError for bad positions, ConfigError for bad
+/// options. An empty mesh gives an empty field.
 SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
-                           const SizingOptions& options = {}, const InputSpacing* spacing = nullptr);
+                           const SizingOptions& options = {}, const InputSpacing* spacing = nullptr,
+                           const SurfaceReading* reading = nullptr);
 
 /// Throws ConfigError when an option is outside its valid range.
 void validate(const SizingOptions& options);

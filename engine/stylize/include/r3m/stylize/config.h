@@ -56,6 +56,7 @@ struct StylizeConfig {
   double weight_local = 1.0;    ///< w_s of the local set
   double weight_displ = 1.0;    ///< w_s of the grey displ set
   double density_weight = kDefaultDensityWeight;  ///< w_E of the adaptive density energy (0 disables it)
+  bool density_paper_norm = false;  ///< E_a as Eq. 15 prints it, (1/n')||l - l'|| (the paper preset; w_E = 150)
 
   // Remeshing (section 3.4).
   bool remesh = true;          ///< run remesh passes during optimization
@@ -76,6 +77,18 @@ struct StylizeConfig {
 
 /// Throws ConfigError naming the first invalid field ("learning_rate must be > 0, got -1").
 void validate(const StylizeConfig& config);
+
+/// The presets apply_preset knows, in the order help texts list them:
+/// "adaptive" (this project's remeshing, the defaults) and "paper" (sections
+/// 3.3-3.4 as written: alpha/beta splits, collapses at flat vertices
+/// (METHOD-NOTES' reading of the collapse rule) and flips
+/// every n_r, E_a as Eq. 15 at w_E = 150 every n_iter; no sizing field,
+/// red-green or surface continuation).
+const std::vector<std::string>& preset_names();
+
+/// Sets the remeshing and density-energy fields of `config` to preset
+/// `name` (the rest is untouched). Throws ConfigError listing the valid names.
+void apply_preset(StylizeConfig& config, const std::string& name);
 
 /// Pretty-printed JSON of every field.
 std::string config_to_json(const StylizeConfig& config);
