@@ -6,7 +6,7 @@
 # fresh run of the binary given. Two runs at a time, one thread each: about
 # an hour on 2 cores at the default 300 iterations and one seed.
 #
-#   ./scripts/ablate_remeshing.sh            # SEEDS=3 ITERS=300 CLI=... to change
+#   ./scripts/ablate_remeshing.sh            # SEEDS=3 ITERS=300 CLI=... WORK=... to change
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cli=${CLI:-build/app/textr3mesh-cli}
@@ -16,34 +16,36 @@ work=${WORK:-runs/ablate-remeshing}
 doc=docs/remeshing-ablation.md
 plot=docs/remeshing-budgets.png
 meshes=tests/data/shared/meshes
-previous=(--remesh-options-growth-per-pass 4 --remesh-options-activity-exponent 0)
+# Issue 11's defaults: the budget in the pass at iteration 10, split-only, no push reading.
+previous=(--remesh-options-growth-per-pass 4 --remesh-options-activity-exponent 0 --remesh-options-persistence-min 0
+  --remesh-options-collapse false --remesh-options-max-collapse-fraction 0.02)
 [[ -x $cli ]] || { echo "ablate_remeshing.sh: no $cli; build first (./scripts/test.sh or cmake --build build)" >&2; exit 2; }
 command -v gnuplot >/dev/null || { echo "ablate_remeshing.sh: gnuplot is missing; run ./scripts/install-deps.sh" >&2; exit 2; }
 mkdir -p "$work"
 
-# job NAME ARGS...: one ablate run, its Markdown table in $work/NAME.md.
+# job NAME ARGS...: one ablate run, its Markdown table in $work/NAME.md. A
+# table already there is kept (an interrupted run resumes; delete $work for
+# a fresh one).
 job() {
   local name=$1
   shift
+  [[ -f $work/$name.md ]] && return 0
   "$cli" ablate "$@" --iters "$iters" --seeds "$seeds" --threads 1 --out "$work/$name.md" >/dev/null 2>"$work/$name.log"
 }
 
-# Pairs of about equal length run side by side.
+# Three rounds of two jobs of about equal length, side by side.
 job detail --input detail --variants input off on subdiv paper &
-job live --input live --variants off on subdiv &
+(job live --input live --variants off on subdiv && job previous-live --input live --variants on "${previous[@]}") &
 wait
-job budgets --input detail --variants input --budgets 1.5 2 3 &
-job uneven-vase --input uneven "$meshes/vase.obj" --variants input off on subdiv &
+job uneven-vase --input uneven "$meshes/vase.obj" --variants input off on subdiv paper &
+(job budgets --input detail --variants input --budgets 1.5 2 3 &&
+  job previous-detail --input detail --variants on "${previous[@]}") &
 wait
 job uneven-horse --input uneven "$meshes/horse.obj" --variants input off on subdiv &
-job even-candle --input even "$meshes/candle.obj" --variants input off on subdiv &
-wait
-job previous-detail --input detail --variants on "${previous[@]}" &
-job previous-live --input live --variants on "${previous[@]}" &
-wait
-job previous-uneven --input uneven "$meshes/vase.obj" "$meshes/horse.obj" --variants on "${previous[@]}" &
-# A detailed input guided towards itself: the vertices it gains in 40 iterations (four passes).
 (
+  job previous-uneven --input uneven "$meshes/vase.obj" --variants on "${previous[@]}"
+  job even-candle --input even "$meshes/candle.obj" --variants input on subdiv
+  # A detailed input guided towards itself: the vertices it gains in 40 iterations (four passes).
   "$cli" stylize --mesh "$meshes/horse.obj" --target "$meshes/horse.obj" --out "$work/horse-self" --overwrite \
     --iters 40 --threads 1 --render-every 0 >/dev/null 2>"$work/horse-self.log"
 ) &

@@ -57,8 +57,11 @@ struct RemeshOptions {
   /// split_length_factor x target is rejected, so the two never oscillate.
   float collapse_short_factor = 0.8f;
   /// kTargetLength: most collapses in one pass as a fraction of the vertex
-  /// count (default 0.02, in [0, 1]): collapses redistribute, never eat, the budget.
-  float max_collapse_fraction = 0.02f;
+  /// count (default 0.005, in [0, 1]): collapses redistribute, never eat, the
+  /// budget. At 0.02 the developing-detail protocol moved too much of the
+  /// plain half to the bumps (share 0.884, NC 0.9855 against 0.9867 at
+  /// 0.005; docs/method.md deviation 24).
+  float max_collapse_fraction = 0.005f;
   /// kPaper: split every edge adjacent to a vertex with Kbar/K <= alpha, in (0,1)
   /// (default 0.5: curvature at least twice the mean is "abnormally high").
   float alpha = 0.5f;
