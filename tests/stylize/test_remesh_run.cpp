@@ -154,6 +154,13 @@ TEST(DensityEnergyInARun, SpacingFollowsTheTargetCurvatureFromAUniformStart) {
   StylizeConfig c = remesh_run_config(100);
   c.remesh_options.growth_per_pass = 0.25f;
   c.remesh_options.red_green = false;
+  // The curvature sizing alone, as issue 11 measured it: with the push's
+  // activity, persistence gate and collapses (the defaults since issue 33)
+  // this run ends at rho +0.20, and with the activity alone at +0.13: the
+  // splits follow the residual rather than the target's curvature.
+  c.remesh_options.sizing.activity_exponent = 0.f;
+  c.remesh_options.sizing.persistence_min = 0.f;
+  c.remesh_options.collapse = false;
   Session session(start, c, std::make_unique<TargetMeshGuidance>(bumpy));
   for (int64_t i = 0; i < c.iterations; ++i) session.step();
   const double before = spacing_curvature_rho(start, bumpy), after = spacing_curvature_rho(session.stylized_mesh(), bumpy);
@@ -284,6 +291,13 @@ SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, const
   StylizeConfig c = remesh_run_config(iterations);
   c.learning_rate = 1e-2;
   c.remesh_options = options;
+  // The curvature sizing's placement: under the tiny random CLIP the
+  // 8-vertex cube reads settled everywhere (persistence below 0.5) and at
+  // the defaults gains no vertex at all, and with the activity the
+  // icosphere's split edges bend 1.09x the mean instead of 1.3x
+  // (docs/method.md deviation 24).
+  c.remesh_options.sizing.activity_exponent = 0.f;
+  c.remesh_options.sizing.persistence_min = 0.f;
   Session session(start, c, ClipGuidance::from_text(model, "a candle made of colorful crochet"));
   SplitSites sites;
   for (int64_t i = 1; i <= iterations; ++i) {

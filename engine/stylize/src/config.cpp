@@ -123,15 +123,15 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
   field("remesh_options.input_relative",
         "sizing: targets follow the input's spacing, shorter where M^S outbends the base", r.sizing.input_relative);
   field("remesh_options.tolerance_degrees",
-        "sizing: targets where the stylized normal turns this much per edge (0 = solve for the pass's count)",
-        r.sizing.tolerance_degrees, FieldRange{2, 45, true});
+        "sizing: the normal's turn per edge that targets ask for (0 = off)",
+        r.sizing.tolerance_degrees, FieldRange{0, 45});
   field("remesh_options.activity_exponent",
-        "sizing: targets shrink by the relative loss residual to this power (0 = curvature only)",
+        "sizing: targets shrink by the loss residual to this power (0 = off)",
         r.sizing.activity_exponent, FieldRange{0, 2});
   field("remesh_options.activity_max", "sizing: clamp of the relative residual, [1/max, max]",
         r.sizing.activity_max, FieldRange{1, 16, true});
   field("remesh_options.persistence_min",
-        "sizing: no split starts at a vertex the loss pushes less steadily than this (|mean| / RMS gradient)",
+        "sizing: no split where the push is less steady than this (|mean| / RMS)",
         r.sizing.persistence_min, FieldRange{0, 1});
   field("remesh_options.activity_decay", "sizing: weight of the past in the residual's running moments per iteration",
         r.sizing.activity_decay, FieldRange{0, 0.99});
