@@ -2,12 +2,14 @@
 // with a styled cap covering 0 %, 5 %, 15 % or 30 % of the surface, and the
 // Mesh <-> tensor conversions that surround a pass in the optimization loop;
 // bisection against red-green splits; the sizing field alone, absolute and
-// input-relative.
+// input-relative; the push a run observes every iteration and reads every pass.
+#include <ATen/ATen.h>
 #include <benchmark/benchmark.h>
 
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/mesh/primitives.h"
 #include "r3m/remesh/remesh.h"
+#include "r3m/remesh/remesh_state.h"
 #include "remesh_test_util.h"
 
 namespace r3m {
@@ -101,6 +103,30 @@ void BM_SetPositions(benchmark::State& state) {
   state.counters["V"] = static_cast<double>(sphere.n_vertices());
 }
 BENCHMARK(BM_SetPositions)->DenseRange(5, 7)->ArgName("level")->Unit(benchmark::kMillisecond);
+
+// RemeshState::observe, once per iteration of a run: the running moments of
+// the loss's gradient (rows in the same order as the last call).
+void BM_ObservePush(benchmark::State& state) {
+  const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  RemeshState remesh_state(sphere, 60.f);
+  const at::Tensor ids = to_tensors(sphere).ids;
+  const at::Tensor gradient = at::randn({ids.size(0), 3});
+  remesh_state.observe(ids, gradient, 0.9f);
+  for (auto _ : state) remesh_state.observe(ids, gradient, 0.9f);
+  state.counters["V"] = static_cast<double>(sphere.n_vertices());
+}
+BENCHMARK(BM_ObservePush)->Arg(6)->Arg(7)->ArgName("level")->Unit(benchmark::kMillisecond);
+
+// read_surface, once per pass: activity and persistence from the push.
+void BM_ReadSurface(benchmark::State& state) {
+  const Mesh sphere = make_icosphere(static_cast<int>(state.range(0)));
+  RemeshState remesh_state(sphere, 60.f);
+  remesh_state.observe(to_tensors(sphere).ids, at::randn({static_cast<int64_t>(sphere.n_vertices()), 3}), 0.9f);
+  const at::Tensor positions = test::positions_of(sphere);
+  for (auto _ : state) benchmark::DoNotOptimize(read_surface(sphere, positions, remesh_state.push, 2));
+  state.counters["V"] = static_cast<double>(sphere.n_vertices());
+}
+BENCHMARK(BM_ReadSurface)->Arg(6)->Arg(7)->ArgName("level")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace r3m
