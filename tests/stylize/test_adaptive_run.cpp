@@ -12,24 +12,13 @@
 #include "r3m/stylize/config.h"
 #include "r3m/stylize/session.h"
 #include "../common/shared_data.h"
+#include "small_run.h"
 
 namespace r3m {
 namespace {
 
 using testing::kData;
-
-// The defaults, on a small style field and few small views (the remeshing
-// options are not touched).
-StylizeConfig small_run(int64_t iterations) {
-  StylizeConfig c;
-  c.iterations = iterations;
-  c.n_views = 3;
-  c.render_size = 96;
-  c.nsf.width = 64;
-  c.nsf.fourier_features = 64;
-  c.precision = Precision::Float32;  // the same run on every CPU
-  return c;
-}
+using testing::small_run_config;
 
 struct PassCounts {
   std::size_t splits = 0, collapses = 0, flips = 0;
@@ -52,7 +41,7 @@ PassCounts step_to(Session& session, int64_t until) {
 
 TEST(AdaptiveRun, VerticesGoWhereTheDetailDevelops) {
   const Mesh start = make_icosphere(2);
-  Session session(start, small_run(80), std::make_unique<TargetMeshGuidance>(bumpy_sphere(4, 12, 0.15f, 0.3f)));
+  Session session(start, small_run_config(80), std::make_unique<TargetMeshGuidance>(bumpy_sphere(4, 12, 0.15f, 0.3f)));
   const PassCounts counts = step_to(session, 80);
   const Mesh result = session.stylized_mesh();
   EXPECT_GT(counts.splits, start.n_vertices() / 4);
@@ -63,7 +52,7 @@ TEST(AdaptiveRun, VerticesGoWhereTheDetailDevelops) {
 
 TEST(AdaptiveRun, ALiveChangeToDetailIsFollowedByNewSplitsThere) {
   const Mesh start = make_icosphere(2);
-  Session session(start, small_run(120), std::make_unique<TargetMeshGuidance>(make_icosphere(4)));
+  Session session(start, small_run_config(120), std::make_unique<TargetMeshGuidance>(make_icosphere(4)));
   step_to(session, 60);
   session.set_guidance(std::make_unique<TargetMeshGuidance>(bumpy_sphere(4, 12, 0.15f, 0.3f)));
   const PassCounts after = step_to(session, 120);
@@ -78,13 +67,13 @@ TEST(AdaptiveRun, ALiveChangeToDetailIsFollowedByNewSplitsThere) {
 
 TEST(AdaptiveRun, ADetailedInputGuidedTowardsItselfGainsFewVertices) {
   const Mesh horse = decimate(load_mesh(kData + "/meshes/horse.obj").mesh, 2000);
-  Session session(horse, small_run(40), std::make_unique<TargetMeshGuidance>(horse));
+  Session session(horse, small_run_config(40), std::make_unique<TargetMeshGuidance>(horse));
   step_to(session, 40);
   EXPECT_LE(session.snapshot()->ids.size(0), static_cast<int64_t>(horse.n_vertices() * 5 / 4));
 }
 
 TEST(PaperPreset, SplitsCollapsesAndFlipsAndStaysManifold) {
-  StylizeConfig c = small_run(60);
+  StylizeConfig c = small_run_config(60);
   apply_preset(c, "paper");
   const Mesh start = decimate(load_mesh(kData + "/meshes/vase.obj").mesh, 400);
   Session session(start, c, std::make_unique<TargetMeshGuidance>(load_mesh(kData + "/meshes/vase.obj").mesh));

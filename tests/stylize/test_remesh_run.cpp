@@ -22,22 +22,14 @@
 #include "r3m/remesh/sizing.h"
 #include "r3m/stylize/session.h"
 #include "../common/shared_data.h"
+#include "small_run.h"
 
 namespace r3m {
 namespace {
 
 using testing::kData;
 
-StylizeConfig remesh_run_config(int64_t iterations) {
-  StylizeConfig c;
-  c.iterations = iterations;
-  c.n_views = 3;
-  c.render_size = 96;
-  c.nsf.width = 64;
-  c.nsf.fourier_features = 64;
-  c.precision = Precision::Float32;  // the same run on every CPU (bf16 only where it is native)
-  return c;
-}
+StylizeConfig remesh_run_config(int64_t iterations) { return testing::small_run_config(iterations); }
 
 struct RunResult {
   double chamfer = 0;

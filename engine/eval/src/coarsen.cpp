@@ -36,6 +36,17 @@ Mesh compact_copy(const TriMesh& tri) {
   return Mesh::from_arrays(positions, faces);
 }
 
+// Quadric decimation of `tri` to `target_vertices` (locked vertices stay), compacted.
+Mesh quadric_decimated(TriMesh& tri, std::size_t target_vertices) {
+  OpenMesh::Decimater::DecimaterT<TriMesh> decimater(tri);
+  OpenMesh::Decimater::ModQuadricT<TriMesh>::Handle quadric;
+  decimater.add(quadric);
+  decimater.initialize();
+  decimater.decimate_to(target_vertices);
+  tri.garbage_collection();
+  return compact_copy(tri);
+}
+
 }  // namespace
 
 Mesh decimate(const Mesh& mesh, std::size_t target_vertices) {
@@ -45,13 +56,7 @@ Mesh decimate(const Mesh& mesh, std::size_t target_vertices) {
   if (mesh.n_faces() == 0) throw InputError("cannot decimate a mesh without faces");
   if (mesh.n_vertices() <= target_vertices) return compact_copy(mesh.tri());
   TriMesh tri = mesh.tri();
-  OpenMesh::Decimater::DecimaterT<TriMesh> decimater(tri);
-  OpenMesh::Decimater::ModQuadricT<TriMesh>::Handle quadric;
-  decimater.add(quadric);
-  decimater.initialize();
-  decimater.decimate_to(target_vertices);
-  tri.garbage_collection();
-  return compact_copy(tri);
+  return quadric_decimated(tri, target_vertices);
 }
 
 Mesh decimate_unevenly(const Mesh& mesh, std::size_t uniform_vertices, std::size_t final_vertices) {
@@ -68,13 +73,7 @@ Mesh decimate_unevenly(const Mesh& mesh, std::size_t uniform_vertices, std::size
   // The Decimater never removes a locked vertex (it may still collapse an
   // unlocked one into it), so the half below the centre keeps its density.
   for (auto v : tri.vertices()) tri.status(v).set_locked(tri.point(v)[0] < centre);
-  OpenMesh::Decimater::DecimaterT<TriMesh> decimater(tri);
-  OpenMesh::Decimater::ModQuadricT<TriMesh>::Handle quadric;
-  decimater.add(quadric);
-  decimater.initialize();
-  decimater.decimate_to(final_vertices);
-  tri.garbage_collection();
-  return compact_copy(tri);
+  return quadric_decimated(tri, final_vertices);
 }
 
 Mesh bumpy_sphere(int level, int bumps, float height, float width) {
