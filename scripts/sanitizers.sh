@@ -22,6 +22,10 @@ ASAN_SKIP="DensityEnergyInARun.*:Session.TinyClip*:Session.Bf16*:Session.TargetM
 ASAN_SKIP+=":CompareMeshes.Decimating*:SurfaceContinuation.*:RemeshingUnderClip.*"
 ASAN_SKIP+=":Meshes/RemeshProperties.*:AllSharedMeshes.*:OsMesaCrossCheck.*:CliMeshCorpus.*"
 ASAN_SKIP+=":CliStylize.Killed*:CliBatch.Killed*:CliBatch.Terminated*:CliAblate.*:ViewerCli.*"
+# Memory under ASan is not the program's: its shadow maps terabytes of
+# address space (an RLIMIT_AS test cannot run) and its allocator refuses a
+# failed allocation by aborting.
+ASAN_SKIP+=":MemoryModel.PredictsIterations*:MemoryModel.RoomReads*:SessionMemory.*:CliMemory.*"
 # The Session worker tests (start, pause, step, stop, restart, live changes)
 # and the viewer's run controller and frame loop.
 TSAN_ONLY="Session.Worker*:Session.StartsAgain*:Session.LiveEdits*:Session.Snapshots*:FrameLoop.*:Actions.*"

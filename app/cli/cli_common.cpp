@@ -6,11 +6,12 @@
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/memory.h"
 #include "r3m/stylize/config_fields.h"
 
 namespace r3m::cli {
 
-int run_chosen(const std::vector<Command>& commands) {
+int run_chosen(const std::vector<Command>& commands, bool verbose) {
   for (const Command& command : commands) {
     if (!command.parser->parsed()) continue;
     const std::string name = command.parser->get_name();
@@ -25,7 +26,16 @@ int run_chosen(const std::vector<Command>& commands) {
       std::fprintf(stderr, "textr3mesh-cli %s: %s\n", name.c_str(), e.what());
       return 2;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "textr3mesh-cli %s: internal error: %s (please report it)\n", name.c_str(), e.what());
+      // A library's exception: its first line only (c10::Error carries its
+      // frame list, which --verbose adds). Running out of memory is no bug.
+      if (is_allocation_failure(e)) {
+        std::fprintf(stderr, "textr3mesh-cli %s: out of memory: %s; lower the input's size or the run's views, "
+                     "render size or vertex budget\n", name.c_str(), first_line(e).c_str());
+        return 2;
+      }
+      std::fprintf(stderr, "textr3mesh-cli %s: internal error: %s (please report it%s)\n", name.c_str(),
+                   first_line(e).c_str(), verbose ? "" : "; --verbose adds the library's frames");
+      if (verbose) std::fprintf(stderr, "%s\n", e.what());
       return 1;
     }
   }

@@ -19,7 +19,7 @@ struct Command {
 };
 
 /// Runs the chosen command and maps errors to one line on stderr.
-int run_chosen(const std::vector<Command>& commands);
+int run_chosen(const std::vector<Command>& commands, bool verbose = false);
 
 /// Adds `--lenient` (LoadOptions::lenient) to a command that reads a mesh;
 /// its refusals of recoverable defects then name the flag.

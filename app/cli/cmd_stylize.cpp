@@ -91,10 +91,14 @@ void report_progress(const IterationLog& log, int64_t total, double elapsed, boo
     std::fprintf(stderr, "iteration %lld/%lld  %.2f it/s  loss %.4f  vertices %zu\n",
                  static_cast<long long>(log.iteration), static_cast<long long>(total), rate, log.loss, log.vertices);
   }
-  // The score is rarer than the progress line: on a terminal, a line of its own.
+  // The score and notices are rarer than the progress line: on a terminal, lines of their own.
   if (std::isfinite(log.score)) {
     std::fprintf(stderr, "%sMES %.4f at iteration %lld\n", terminal ? "\n" : "", log.score,
                  static_cast<long long>(log.iteration));
+  }
+  if (!log.notice.empty()) {
+    std::fprintf(stderr, "%siteration %lld: %s\n", terminal ? "\n" : "", static_cast<long long>(log.iteration),
+                 log.notice.c_str());
   }
 }
 

@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "Print the full help (for stylize and ablate: every config field) and exit");
   int threads = 0;
   app.add_option("--threads", threads, "libtorch threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "On an internal error, also print the library's stack frames");
   const std::vector<r3m::cli::Command> commands = {
       r3m::cli::add_info_command(app),
       r3m::cli::add_generate_command(app),
@@ -81,5 +83,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "textr3mesh-cli: %s\n", e.what());
     return 2;
   }
-  return r3m::cli::run_chosen(commands);
+  return r3m::cli::run_chosen(commands, verbose);
 }

@@ -102,6 +102,7 @@ std::string RunController::poll() {
     if (!worker_error.empty() && worker_error != reported_error_) error = worker_error;
     reported_error_ = worker_error;
     if (const std::string skipped = newly_skipped(); !skipped.empty() && error.empty()) error = skipped;
+    log_new_notices();
     track_rate(session_->iteration());
   }
   if (!error.empty()) log_.error(error);
@@ -116,6 +117,16 @@ std::string RunController::newly_skipped() {
   reported_skip_ = iteration;
   return "iteration " + std::to_string(iteration) +
          ": non-finite loss or gradient (NaN); the step was skipped and the learning rate halved";
+}
+
+void RunController::log_new_notices() {
+  const IterationHistory history = session_->snapshot()->history;
+  std::size_t first = history.size();
+  while (first > 0 && history[first - 1].iteration > reported_notice_) --first;
+  for (std::size_t i = first; i < history.size(); ++i) {
+    if (!history[i].notice.empty()) log_.info("iteration " + std::to_string(history[i].iteration) + ": " + history[i].notice);
+  }
+  if (history.size() > 0) reported_notice_ = history.back().iteration;
 }
 
 bool RunController::job_ready() const { return ready(start_job_) || ready(guidance_job_); }
@@ -149,6 +160,7 @@ void RunController::reset() {
   rate_samples_.clear();
   reported_error_.clear();
   reported_skip_ = 0;
+  reported_notice_ = 0;
 }
 
 RunPhase RunController::phase() const {

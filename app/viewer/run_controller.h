@@ -70,6 +70,7 @@ class RunController {
   const clip::Clip* clip_for(const StylizeConfig& config);  // job thread only
   void track_rate(int64_t iteration);
   std::string newly_skipped();  // a line for a new non-finite iteration, else ""
+  void log_new_notices();       // IterationLog::notice of iterations since the last poll (a capped budget)
 
   LogBuffer& log_;
   std::unique_ptr<Session> session_;
@@ -85,6 +86,7 @@ class RunController {
   bool starting_ = false;
   std::string reported_error_;
   int64_t reported_skip_ = 0;  // latest skipped (non-finite) iteration already reported
+  int64_t reported_notice_ = 0;  // latest iteration whose notice was logged
   mutable std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>> rate_samples_;
 };
 

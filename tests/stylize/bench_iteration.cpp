@@ -11,11 +11,13 @@
 // Session::checkpoint_config (r3m's own archive reader) and, as the same-run
 // baseline, by torch::serialize::InputArchive (torch::jit::load, the reader
 // before issue 13). BM_FirstRemeshPassCandle: the stall of a default run's
-// first remesh pass.
+// first remesh pass. BM_PassSafety: the pre-pass checkpoint and the pass's
+// undo copy, against the iteration they guard.
 #include <benchmark/benchmark.h>
 #include <torch/serialize/input-archive.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <fstream>
 
 #include "../clip/flop_count.h"
@@ -96,6 +98,45 @@ void BM_FirstRemeshPassCandle(benchmark::State& state) {
   state.SetLabel(state.range(0) ? "bf16" : "fp32");
 }
 BENCHMARK(BM_FirstRemeshPassCandle)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// What issue 37's safety adds to a run, beside the iteration it guards (same
+// run, target guidance, candle at 16,960 vertices): the checkpoint written
+// before every remesh pass (checkpoint_ms, once per remesh_every = 10
+// iterations) and the copy of the base mesh a pass keeps to undo itself
+// (copy_ms, at the 1:4 subdivision's 67,824 vertices, also once per pass).
+void BM_PassSafety(benchmark::State& state) {
+  r3m::tune_allocator();
+  r3m::set_compute_threads(0);
+  const r3m::Mesh candle = r3m::load_mesh(kData + "/meshes/candle.obj").mesh;
+  const r3m::Mesh subdivided = r3m::subdivide_midpoint(candle);
+  r3m::StylizeConfig c;
+  c.remesh = false;
+  r3m::Session session(candle, c, std::make_unique<r3m::TargetMeshGuidance>(candle));
+  session.set_snapshot_fields(false);
+  for (int warm_up = 0; warm_up < 2; ++warm_up) session.step();
+  const r3m::testing::TempDir dir;
+  double step_s = 0, checkpoint_s = 0, copy_s = 0;
+  using Clock = std::chrono::steady_clock;
+  for (auto _ : state) {
+    auto t = Clock::now();
+    session.step();
+    step_s += std::chrono::duration<double>(Clock::now() - t).count();
+    t = Clock::now();
+    session.save_checkpoint(dir / "checkpoint.pt");
+    checkpoint_s += std::chrono::duration<double>(Clock::now() - t).count();
+    t = Clock::now();
+    const r3m::Mesh copy = subdivided;
+    benchmark::DoNotOptimize(copy.n_vertices());
+    copy_s += std::chrono::duration<double>(Clock::now() - t).count();
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["iteration_ms"] = 1e3 * step_s / n;
+  state.counters["checkpoint_ms"] = 1e3 * checkpoint_s / n;
+  state.counters["copy_ms"] = 1e3 * copy_s / n;
+  // Per iteration of a default run: both once every 10 iterations.
+  state.counters["share_per_iteration"] = (checkpoint_s + copy_s) / 10.0 / step_s;
+}
+BENCHMARK(BM_PassSafety)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 const std::filesystem::path& checkpoint_file() {
   static const r3m::testing::TempDir dir;

@@ -84,7 +84,7 @@ TEST(Config, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(config_to_json(back), json);
   EXPECT_EQ(back.prompts.size(), 2u);
   EXPECT_EQ(back.remesh_options.collapse_rule, CollapseRule::kLiteral);
-  EXPECT_EQ(config_field_names().size(), 82u) << "a new field needs a line in visit_fields";
+  EXPECT_EQ(config_field_names().size(), 83u) << "a new field needs a line in visit_fields";
 }
 
 TEST(Config, PartialJsonKeepsDefaults) {

@@ -25,6 +25,16 @@ std::vector<at::Tensor> CombinedGuidance::losses(const std::vector<RenderSet>& s
   return totals;
 }
 
+GuidanceFootprint CombinedGuidance::footprint() const {
+  GuidanceFootprint sum;
+  for (const auto& part : parts_) {
+    const GuidanceFootprint f = part.second->footprint();
+    sum.elements_per_image += f.elements_per_image;
+    sum.parameters += f.parameters;
+  }
+  return sum;
+}
+
 std::string CombinedGuidance::describe() const {
   std::string out;
   for (const auto& [weight, guidance] : parts_) {
@@ -82,6 +92,15 @@ std::vector<at::Tensor> ClipGuidance::losses(const std::vector<RenderSet>& sets)
     row += batch.size(0);
   }
   return out;
+}
+
+GuidanceFootprint ClipGuidance::footprint() const {
+  const clip::ClipHParams& h = model_.model().hparams();
+  const std::int64_t grid = h.vision_patch_size > 0 ? h.image_resolution / h.vision_patch_size : 0;
+  // A residual block holds 12 width^2 weights (attention 4, MLP 8); conv1 the patches'.
+  const std::int64_t parameters = h.vision_layers * 12 * h.vision_width * h.vision_width +
+                                  3 * h.vision_patch_size * h.vision_patch_size * h.vision_width;
+  return {(grid * grid + 1) * h.vision_width * h.vision_layers, parameters};
 }
 
 double ClipGuidance::similarity(const at::Tensor& images) const {

@@ -17,6 +17,7 @@
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/memory.h"
 #include "r3m/mesh/io.h"
 #include "r3m/stylize/guidance_factory.h"
 #include "r3m/stylize/outputs.h"
@@ -457,11 +458,10 @@ BatchResult run_batch_job(const BatchJob& job, const fs::path& out, const BatchR
   }  // a stored failure is retried
   try {
     return run_in_folder(job, dir, options);
-  } catch (const std::bad_alloc&) {
-    throw;
   } catch (const std::exception& e) {
-    const bool ours = dynamic_cast<const Error*>(&e) != nullptr;
-    BatchResult r = failed_result(job, "line " + std::to_string(job.line) + ": " + (ours ? "" : "internal error: ") + e.what());
+    // Out of memory is this job's failure, not the batch's: the next job may fit.
+    const char* kind = dynamic_cast<const Error*>(&e) ? "" : is_allocation_failure(e) ? "out of memory: " : "internal error: ";
+    BatchResult r = failed_result(job, "line " + std::to_string(job.line) + ": " + kind + first_line(e));
     try {
       write_file_atomically(dir / "result.json", result_json(r).dump(1) + "\n");
     } catch (const Error&) {

@@ -228,6 +228,8 @@ void visit_fields(StylizeConfig& c, Visit&& visit) {
   visit(FieldDoc{kOutputs, "score_model", "CLIP weights that score the run (MES) every render_every iterations (\"\" = none)"},
         c.score_model);
   visit(FieldDoc{kOutputs, "threads", "libtorch threads (0 = all cores)", FieldRange{0, 64}}, c.threads);
+  visit(FieldDoc{kOutputs, "memory_check", "fit the run to free memory: cap remesh budgets, refuse what cannot fit"},
+        c.memory_check);
   // No slider range: most values between two powers of two are invalid.
   visit(FieldDoc{kOutputs, "texture", "baked texture size for textured/ (0 = none; a power of two in [16, 8192])"},
         c.texture);

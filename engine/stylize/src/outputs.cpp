@@ -41,6 +41,7 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
                         {"skipped", log.skipped},     {"seconds", log.seconds}};
     for (const auto& [name, value] : log.terms) j[name] = value;
     if (std::isfinite(log.score)) j["mes"] = log.score;
+    if (!log.notice.empty()) j["notice"] = log.notice;
     out += j.dump() + "\n";
     events_until(log.iteration);
   }
@@ -52,7 +53,7 @@ namespace {
 
 IterationLog iteration_of(const nlohmann::json& j) {
   static const std::set<std::string> fixed = {"iteration", "loss", "lambda", "lr", "vertices", "faces", "skipped",
-                                              "seconds",   "mes"};
+                                              "seconds",   "mes",    "notice"};
   IterationLog log;
   log.iteration = j.at("iteration");
   log.loss = j.at("loss");
@@ -63,6 +64,7 @@ IterationLog iteration_of(const nlohmann::json& j) {
   log.skipped = j.at("skipped");
   log.seconds = j.at("seconds").get<std::map<std::string, double>>();
   if (j.contains("mes")) log.score = j.at("mes");
+  if (j.contains("notice")) log.notice = j.at("notice");
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
   }
@@ -113,7 +115,12 @@ void run_with_outputs(Session& session, const StylizeConfig& config, const std::
       std::snprintf(name, sizeof name, "iter_%05lld.png", static_cast<long long>(log.iteration));
       write_view_grid(*session.snapshot(), config, dir / "renders" / name);
     }
-    if (config.checkpoint_every > 0 && log.iteration % config.checkpoint_every == 0) session.save_checkpoint(checkpoint);
+    // And before each remesh pass: the step most likely to grow memory.
+    const StylizeConfig now = session.config();
+    const bool pass_next = now.remesh && (log.iteration + 1) % now.remesh_every == 0;
+    if ((config.checkpoint_every > 0 && log.iteration % config.checkpoint_every == 0) || pass_next) {
+      session.save_checkpoint(checkpoint);
+    }
   }
   session.save_checkpoint(checkpoint);
 }

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <unordered_map>
 
 #include "r3m/core/angles.h"
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
+#include "r3m/core/memory.h"
 #include "r3m/core/printable.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/nsf/displacement.h"
@@ -20,6 +22,7 @@
 #include "r3m/remesh/remesh_state.h"
 #include "r3m/remesh/sizing.h"
 #include "r3m/render/views.h"
+#include "r3m/stylize/memory_model.h"
 #include "r3m/stylize/outputs.h"
 #include "checkpoint_reader.h"
 
@@ -285,6 +288,14 @@ struct Session::Optimizer {
   EdgeTopology topology;        // of its faces
   at::Tensor encoding;          // the NSF's input at its vertices, once settled (else undefined)
   int64_t encoding_total = 0;   // the run length `encoding` was computed for
+  // Memory: whether this process already ran an iteration at the current
+  // size (the allocator keeps its peak, so only growth needs room), the
+  // vertex count passes are held to after one ran out of memory, and the
+  // cap the log last reported.
+  bool memory_held = false;
+  std::size_t memory_cap = std::numeric_limits<std::size_t>::max();
+  std::size_t reported_cap = 0;
+  const char* stage = "";       // what the iteration is doing, for an out-of-memory message
 
   void refresh_base() {
     tensors = to_tensors(base);
@@ -337,8 +348,58 @@ Session::~Session() {
   wait();
 }
 
+RunShape Session::run_shape() const {
+  const Optimizer& o = *opt_;
+  const double weights[] = {config_.weight_full, config_.weight_local, config_.weight_displ};
+  const auto sets = std::count_if(std::begin(weights), std::end(weights), [](double w) { return w != 0; });
+  RunShape shape;
+  shape.vertices = static_cast<std::int64_t>(o.base.n_vertices());
+  shape.images = sets * front_view_options(config_).n_views;
+  shape.render_size = config_.render_size;
+  shape.precision = effective_precision(config_.precision);
+  const GuidanceFootprint footprint = o.guidance->footprint();
+  shape.retained_elements = footprint.elements_per_image;
+  shape.guidance_parameters = footprint.parameters;
+  return shape;
+}
+
 IterationLog Session::step() {
   apply_pending();
+  Optimizer& o = *opt_;
+  if (config_.memory_check && !o.memory_held) refuse_unless_it_fits();
+  try {
+    IterationLog log = iterate();
+    o.memory_held = true;
+    return log;
+  } catch (const std::exception& e) {
+    if (!is_allocation_failure(e)) throw;
+    throw OutOfMemoryError(out_of_memory_line(e, o.stage));
+  }
+}
+
+void Session::refuse_unless_it_fits() const {
+  const RunShape shape = run_shape();
+  const MemoryNeed need = projected_iteration_memory(shape);
+  const MemoryRoom room = memory_room();
+  if (fits(need, room)) return;
+  const bool address_bound = need.address * kMemoryMargin + kMemoryReserveMib > room.address;
+  throw OutOfMemoryError(
+      "this run does not fit in memory: an iteration of " + describe(shape) + " needs about " +
+      describe_mib(address_bound ? need.address : need.resident) + (address_bound ? " of address space" : "") +
+      " and " + describe_mib(address_bound ? room.address : room.resident) + " are free (" +
+      (address_bound ? std::string("RLIMIT_AS") : room.resident_limit) +
+      "); lower n_views, render_size or the mesh's vertex count (memory_check false runs it anyway)");
+}
+
+std::string Session::out_of_memory_line(const std::exception& e, const std::string& stage) const {
+  const std::int64_t bytes = failed_allocation_bytes(e);
+  return "out of memory in " + (stage.empty() ? std::string("iteration ") : stage + " of iteration ") +
+         std::to_string(opt_->iteration + 1) + " at " + std::to_string(opt_->base.n_vertices()) + " vertices" +
+         (bytes > 0 ? " (" + describe_mib(static_cast<double>(bytes) / (1024.0 * 1024.0)) + " asked for)" : "") +
+         ": lower remesh_options.budget_factor, n_views or render_size";
+}
+
+IterationLog Session::iterate() {
   Optimizer& o = *opt_;
   const StylizeConfig& c = config_;
   IterationLog log;
@@ -346,6 +407,7 @@ IterationLog Session::step() {
   const MeshTensors& mesh = o.tensors;
 
   auto t0 = Clock::now();
+  o.stage = "the style field";
   log.lambda = normal_weight(log.iteration, c.normal_r);
   const Stylized styled =
       stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), mesh.vertices, o.normals, log.lambda);
@@ -370,6 +432,7 @@ IterationLog Session::step() {
   std::vector<RenderSet> render_sets;
   std::vector<int> set_index;
   auto tr = Clock::now();
+  o.stage = "rendering";
   for (int s = 0; s < 3; ++s) {
     if (weights[s] == 0) continue;
     const ViewSet views = sample_view_set(sets[s].first, front, mix_seed(c.seed, log.iteration, s), c.local_min_radius);
@@ -391,6 +454,7 @@ IterationLog Session::step() {
   }
   const double render_seconds = seconds_since(tr);
   auto tg = Clock::now();
+  o.stage = "the guidance";
   const std::vector<at::Tensor> terms = o.guidance->losses(render_sets);  // one CLIP batch for all sets
   const double guidance_seconds = seconds_since(tg);
   for (size_t k = 0; k < terms.size(); ++k) {
@@ -415,6 +479,7 @@ IterationLog Session::step() {
   log.loss = total.item<double>();
 
   t0 = Clock::now();
+  o.stage = "the backward pass";
   o.adam.zero_grad();
   bool finite = std::isfinite(log.loss);
   if (finite && total.requires_grad()) {
@@ -446,24 +511,7 @@ IterationLog Session::step() {
   if (log.iteration == 1 || log.iteration % c.prior_every == 0) {
     o.remesh.refresh_prior(o.base, o.stylized, c.remesh_options.density);
   }
-  if (c.remesh && log.iteration % c.remesh_every == 0) {
-    const PositionsById before = positions_by_id(o.base, o.stylized);
-    o.last_remesh = o.remesh.pass(o.base, o.stylized, c.remesh_options);
-    o.last_remesh_iteration = log.iteration;
-    if (o.last_remesh.changed()) {
-      o.base = canonical(o.base);
-      // Topology changed: re-query the NSF so the snapshot matches the new mesh.
-      torch::NoGradGuard no_grad;
-      if (c.remesh_options.continue_surface) {
-        continue_stylized_surface(o.base, o.nsf, o.last_remesh, before, o.iteration, c.iterations, log.lambda);
-      }
-      o.refresh_base();  // after the continuation, which moves base vertices
-      const Stylized now =
-          stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), o.tensors.vertices, o.normals, log.lambda);
-      o.stylized = now.vertices;
-      o.colors = now.colors;
-    }
-  }
+  if (c.remesh && log.iteration % c.remesh_every == 0) remesh_pass(log);
   log.seconds["remesh"] = seconds_since(t0);
   if (o.scorer && scores_at(c, log.iteration)) {
     t0 = Clock::now();
@@ -478,6 +526,68 @@ IterationLog Session::step() {
   o.history.push_back(log);
   publish(&log, full_views);
   return log;
+}
+
+// The pass's vertex budget, capped so that the next iteration fits in the
+// memory the process has (said once per new cap in log.notice).
+RemeshOptions Session::pass_options(IterationLog& log) {
+  Optimizer& o = *opt_;
+  RemeshOptions options = config_.remesh_options;
+  options.max_vertices = std::min(options.max_vertices, o.memory_cap);
+  if (!config_.memory_check) return options;
+  const MemoryRoom room = memory_room();
+  const auto fit = static_cast<std::size_t>(vertices_that_fit(run_shape(), room));
+  const std::size_t budget = vertex_budget(o.remesh.input_vertices, options, o.remesh.input_edges);
+  if (fit >= budget) return options;
+  options.max_vertices = fit;
+  if (o.reported_cap == 0 || fit * 50 < o.reported_cap * 49 || fit * 49 > o.reported_cap * 50) {
+    const bool address_bound = room.address < room.resident;
+    log.notice = "remesh budget capped at " + std::to_string(fit) + " vertices (the run's is " +
+                 std::to_string(budget) + "): " + describe_mib(address_bound ? room.address : room.resident) +
+                 " free (" + (address_bound ? std::string("RLIMIT_AS") : room.resident_limit) + ")";
+    o.reported_cap = fit;
+  }
+  return options;
+}
+
+// One remesh pass. One that runs out of memory is undone (the mesh and the
+// remesher's state as before it) and the run goes on at its size: every
+// allocation of an iteration at that size already succeeded.
+void Session::remesh_pass(IterationLog& log) {
+  Optimizer& o = *opt_;
+  const StylizeConfig& c = config_;
+  o.stage = "the remesh pass";
+  const RemeshOptions options = pass_options(log);
+  const Mesh base_before = o.base;
+  const RemeshState state_before = o.remesh;
+  const at::Tensor stylized_before = o.stylized, colors_before = o.colors;
+  try {
+    const PositionsById before = positions_by_id(o.base, o.stylized);
+    o.last_remesh = o.remesh.pass(o.base, o.stylized, options);
+    o.last_remesh_iteration = log.iteration;
+    if (!o.last_remesh.changed()) return;
+    o.base = canonical(o.base);
+    // Topology changed: re-query the NSF so the snapshot matches the new mesh.
+    torch::NoGradGuard no_grad;
+    if (c.remesh_options.continue_surface) {
+      continue_stylized_surface(o.base, o.nsf, o.last_remesh, before, o.iteration, c.iterations, log.lambda);
+    }
+    o.refresh_base();  // after the continuation, which moves base vertices
+    const Stylized now =
+        stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), o.tensors.vertices, o.normals, log.lambda);
+    o.stylized = now.vertices;
+    o.colors = now.colors;
+  } catch (const std::exception& e) {
+    if (!is_allocation_failure(e)) throw;
+    o.base = base_before;
+    o.remesh = state_before;
+    o.refresh_base();
+    o.stylized = stylized_before;
+    o.colors = colors_before;
+    o.last_remesh = RemeshReport{};
+    o.memory_cap = o.base.n_vertices();
+    log.notice = "remesh pass skipped: " + out_of_memory_line(e, "") + "; the run goes on at this size";
+  }
 }
 
 void Session::publish(const IterationLog* log, const at::Tensor& views) {
@@ -571,9 +681,9 @@ void Session::worker_loop() {
     }
     try {
       step();
-    } catch (const std::exception& e) {  // e.g. a guidance that fails: end the run, keep the state
+    } catch (const std::exception& e) {  // e.g. a guidance that fails, memory: end the run, keep the state
       std::lock_guard<std::mutex> lock(control_mutex_);
-      error_ = e.what();
+      error_ = first_line(e);
       break;
     }
   }

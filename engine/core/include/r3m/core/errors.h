@@ -86,6 +86,13 @@ class TopologyError : public Error {
   using Error::Error;
 };
 
+/// An allocation failed, or a run would not fit in the memory the process
+/// has. Not a bug: the message says what to lower.
+class OutOfMemoryError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Model weights that are missing, malformed or of an unsupported kind.
 class ModelError : public Error {
  public:

@@ -28,6 +28,8 @@ class ClipGuidance : public Guidance {
   at::Tensor loss(const RenderSet& set) override;
   std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets) override;
   std::string describe() const override { return description_; }
+  /// tokens x width x layers per image; the vision tower's parameters.
+  GuidanceFootprint footprint() const override;
 
   /// Cosine of the mean embedding of `images` ([B,3,H,W], no augmentation)
   /// with the target; what the loss maximizes, for reports and tests.

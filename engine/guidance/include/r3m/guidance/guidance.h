@@ -32,6 +32,12 @@ struct RenderSet {
 };
 
 /// A differentiable loss of one render set; lower is better.
+/// What a guidance's memory grows with.
+struct GuidanceFootprint {
+  std::int64_t elements_per_image = 0;  ///< activations kept per rendered image until the backward
+  std::int64_t parameters = 0;          ///< weights the iteration works with (packed copies, their gradients' buffers)
+};
+
 class Guidance {
  public:
   virtual ~Guidance() = default;
@@ -49,6 +55,8 @@ class Guidance {
   }
   /// How it reads in logs: "clip text 'a candle'".
   virtual std::string describe() const = 0;
+  /// What its memory grows with, for the memory model (zeros: nothing of its own).
+  virtual GuidanceFootprint footprint() const { return {}; }
 };
 
 /// Weighted sum of several guidances (several prompts, or prompt + target).
@@ -59,6 +67,7 @@ class CombinedGuidance : public Guidance {
   at::Tensor loss(const RenderSet& set) override;
   std::vector<at::Tensor> losses(const std::vector<RenderSet>& sets) override;
   std::string describe() const override;
+  GuidanceFootprint footprint() const override;  ///< the parts' sum: each keeps its own graph
 
  private:
   std::vector<std::pair<double, std::unique_ptr<Guidance>>> parts_;

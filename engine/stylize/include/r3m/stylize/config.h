@@ -72,6 +72,7 @@ struct StylizeConfig {
   /// render_every iterations and at the end ("" = no score). May differ from `model`.
   std::string score_model;
   int threads = 0;                 ///< libtorch threads (0 = all cores)
+  bool memory_check = true;        ///< fit the run to free memory: cap remesh budgets, refuse what cannot fit
   int64_t texture = 0;             ///< baked texture size for textured/ (0 = none; a power of two in [16, 8192])
 };
 

@@ -31,6 +31,9 @@ struct IterationLog {
   /// MES of the mesh after this iteration (docs/evaluate.md), when the run
   /// has a scoring model and the iteration is a render_every one; else NaN.
   double score = std::numeric_limits<double>::quiet_NaN();
+  /// One line for the user about this iteration ("" = none): a remesh
+  /// budget capped to the memory the process has, a pass skipped.
+  std::string notice;
 };
 
 /// A change made to a live run (a field or the guidance), in force from

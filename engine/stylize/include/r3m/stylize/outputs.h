@@ -29,7 +29,8 @@ void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, cons
 /// Runs `session` to config.iterations or until `stop` returns true
 /// (checked before each iteration), calling `on_iteration` after each one,
 /// writing dir/renders/iter_NNNNN.png every config.render_every iterations
-/// and dir/checkpoint.pt every config.checkpoint_every and at the end. The
+/// and dir/checkpoint.pt every config.checkpoint_every, before each remesh
+/// pass (the step most likely to run out of memory) and at the end. The
 /// loop of `stylize` and of each `batch` job; `config` is the run's (with a
 /// budget that set_field may not have applied yet, as after a resume).
 void run_with_outputs(Session& session, const StylizeConfig& config, const std::filesystem::path& dir,

@@ -24,6 +24,7 @@
 #include "r3m/render/views.h"
 #include "r3m/stylize/config.h"
 #include "r3m/stylize/history.h"
+#include "r3m/stylize/memory_model.h"
 
 namespace r3m {
 
@@ -72,7 +73,14 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   /// One iteration on the calling thread (not while the worker runs).
+  /// With config.memory_check, the first iteration of a process is refused
+  /// (OutOfMemoryError) when the memory model says it cannot fit, and remesh
+  /// passes are capped to what fits. An allocation failure is an
+  /// OutOfMemoryError that leaves the state as before the iteration.
   IterationLog step();
+
+  /// The shape the memory model reads: vertices, images, render size, precision, guidance.
+  RunShape run_shape() const;
 
   // Worker control; every call but the two waits returns at once.
   void start();         ///< run until config.iterations or stop(); again after either
@@ -148,6 +156,11 @@ class Session {
   Session() = default;  // for resume()
   void worker_loop();
   void apply_pending();
+  IterationLog iterate();
+  void refuse_unless_it_fits() const;
+  std::string out_of_memory_line(const std::exception& e, const std::string& stage) const;
+  RemeshOptions pass_options(IterationLog& log);
+  void remesh_pass(IterationLog& log);
   void publish(const IterationLog* log, const at::Tensor& views);
 
   StylizeConfig config_;  // written by the stepping thread under control_mutex_, read elsewhere under it
