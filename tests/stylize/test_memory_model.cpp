@@ -122,6 +122,17 @@ TEST(SessionMemory, ARunThatCannotFitIsRefusedBeforeItsFirstIteration) {
   EXPECT_EQ(session.iteration(), 0);
 }
 
+TEST(SessionMemory, ALiveEditThatAsksForMoreIsCheckedAgain) {
+  Session session(make_icosphere(3), testing::small_run_config(5), std::make_unique<TargetMeshGuidance>(make_cube()));
+  session.step();
+  AddressLimit limit(200);  // enough for the iteration as it is, not for 16 views of 512 px per set
+  EXPECT_EQ(session.step().iteration, 2) << "no check while the run does not ask for more";
+  session.set_field("n_views", "16");
+  session.set_field("render_size", "512");
+  EXPECT_THROW(session.step(), OutOfMemoryError);
+  EXPECT_EQ(session.iteration(), 2);
+}
+
 // Target guidance that, while armed, asks libtorch for 256 TiB: its CPU
 // allocator fails as it does when memory runs out.
 class GreedyGuidance : public TargetMeshGuidance {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -288,11 +289,11 @@ struct Session::Optimizer {
   EdgeTopology topology;        // of its faces
   at::Tensor encoding;          // the NSF's input at its vertices, once settled (else undefined)
   int64_t encoding_total = 0;   // the run length `encoding` was computed for
-  // Memory: whether this process already ran an iteration at the current
-  // size (the allocator keeps its peak, so only growth needs room), the
-  // vertex count passes are held to after one ran out of memory, and the
-  // cap the log last reported.
-  bool memory_held = false;
+  // Memory: the shape of the last iteration this process ran (checked
+  // again when a live edit or a new guidance asks for more), the vertex
+  // count passes are held to after one ran out of memory, and the cap the
+  // log last reported.
+  std::optional<RunShape> memory_held;
   std::size_t memory_cap = std::numeric_limits<std::size_t>::max();
   std::size_t reported_cap = 0;
   const char* stage = "";       // what the iteration is doing, for an out-of-memory message
@@ -366,10 +367,14 @@ RunShape Session::run_shape() const {
 IterationLog Session::step() {
   apply_pending();
   Optimizer& o = *opt_;
-  if (config_.memory_check && !o.memory_held) refuse_unless_it_fits();
+  const RunShape shape = run_shape();
+  if (config_.memory_check && (!o.memory_held || projected_iteration_memory(shape).resident >
+                                                     projected_iteration_memory(*o.memory_held).resident)) {
+    refuse_unless_it_fits();
+  }
   try {
     IterationLog log = iterate();
-    o.memory_held = true;
+    o.memory_held = run_shape();
     return log;
   } catch (const std::exception& e) {
     if (!is_allocation_failure(e)) throw;
