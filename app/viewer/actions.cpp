@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -10,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "r3m/core/memory.h"
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/mesh/normalize.h"
 #include "r3m/render/gif.h"
@@ -144,6 +146,18 @@ UsableGuidance usable_guidance(const AppState& state) {
   return u;
 }
 
+namespace {
+
+// The prompt at the front of its history, once (a Start or an Apply again moves it there).
+void remember_prompt(PromptState& prompt) {
+  if (prompt.text.empty()) return;
+  auto& history = prompt.history;
+  history.erase(std::remove(history.begin(), history.end(), prompt.text), history.end());
+  history.insert(history.begin(), prompt.text);
+}
+
+}  // namespace
+
 void start_run(AppState& state) {
   if (!state.document) return report_error(state, "open a mesh first (Mesh panel, or drop a file on the window)");
   const UsableGuidance guidance = usable_guidance(state);
@@ -159,9 +173,21 @@ void start_run(AppState& state) {
   state.banner_error.clear();
   state.run.start(state.document->input, usable);
   state.prompt.mark_applied();
-  if (!state.prompt.text.empty()) state.prompt.history.insert(state.prompt.history.begin(), state.prompt.text);
+  remember_prompt(state.prompt);
   state.settings.prompt = state.prompt.text;
   state.settings.image_prompt = state.prompt.image;
+}
+
+bool start_needs_confirmation(const RunEstimate& estimate, const MemoryRoom& room) {
+  return estimate.total_seconds > kLongRunSeconds || !fits(estimate.memory, room);
+}
+
+void request_start(AppState& state) {
+  if (!state.run.has_session() && state.estimate && start_needs_confirmation(*state.estimate, memory_room())) {
+    state.confirm_start = state.estimate;
+    return;
+  }
+  start_run(state);
 }
 
 void apply_prompt(AppState& state, bool record_undo) {
@@ -169,10 +195,7 @@ void apply_prompt(AppState& state, bool record_undo) {
   state.settings.prompt = state.prompt.text;
   state.settings.image_prompt = state.prompt.image;
   if (record_undo) state.undo.record({"prompt", before, state.prompt.text});
-  auto& history = state.prompt.history;
-  if (!state.prompt.text.empty() && (history.empty() || history.front() != state.prompt.text)) {
-    history.insert(history.begin(), state.prompt.text);
-  }
+  remember_prompt(state.prompt);
   if (!state.run.has_session()) return;
   const UsableGuidance guidance = usable_guidance(state);
   if (!guidance.error.empty()) return report_error(state, guidance.error);

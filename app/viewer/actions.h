@@ -36,6 +36,13 @@ UsableGuidance usable_guidance(const AppState& state);
 
 /// Starts a run; a run with unwritten iterations is written first.
 void start_run(AppState& state);
+
+/// Past an hour (kLongRunSeconds) or the free memory, Start asks first.
+constexpr double kLongRunSeconds = 3600;
+bool start_needs_confirmation(const RunEstimate& estimate, const MemoryRoom& room);
+/// The Start button: start_run, or (a new run whose pre-Start estimate
+/// needs it) the Run panel's confirmation of that estimate (AppState::confirm_start).
+void request_start(AppState& state);
 /// Drops the run after writing its unwritten iterations (Reset).
 void reset_run(AppState& state);
 /// Applies the Prompt panel to the running session (new guidance).

@@ -7,6 +7,7 @@
 #include <deque>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,7 @@ enum class BrowseFor { Nothing, Mesh, Target, Image };
 struct AppOptions {
   std::filesystem::path settings_dir;  ///< settings.json and imgui.ini
   bool persist = true;                 ///< write settings on exit (off for screenshots)
+  bool estimate_cost = true;           ///< calibrate the pre-Start estimate (seconds of CPU; off in UI tests)
 };
 
 struct AppState {
@@ -95,6 +97,8 @@ struct AppState {
   OrbitCamera camera;
   MarkerHistory markers;
   UndoStack undo;
+  std::optional<RunEstimate> estimate;        ///< the Run panel's latest pre-Start estimate, kept through the run
+  std::optional<RunEstimate> confirm_start;  ///< Start asked, with this estimate: the Run panel opens its confirmation
   std::string banner_error;                  ///< the latest error, shown until dismissed
   std::string mesh_path_input;               ///< the Mesh panel's path field
   std::string run_folder;                    ///< where exports go ("" = a new one below output_root)

@@ -1,5 +1,8 @@
 #include "run_controller.h"
 
+#include <nlohmann/json.hpp>
+
+#include "r3m/core/memory.h"
 #include "r3m/stylize/guidance_factory.h"
 #include "r3m/stylize/outputs.h"
 
@@ -37,6 +40,49 @@ const char* phase_name(RunPhase phase) {
 RunController::~RunController() {
   if (start_job_.valid()) start_job_.wait();  // its session is dropped with it
   if (guidance_job_.valid()) guidance_job_.wait();
+  if (calibration_job_.valid()) calibration_job_.wait();
+}
+
+namespace {
+
+// What an iteration's cost depends on: not the prompt's words, the seed or
+// the schedule, so editing those keeps the calibration.
+std::string cost_key(const StylizeConfig& c) {
+  nlohmann::json key = {{"views", front_view_options(c).n_views}, {"size", c.render_size},
+                        {"precision", precision_name(effective_precision(c.precision))},
+                        {"sets", {c.weight_full != 0, c.weight_local != 0, c.weight_displ != 0}},
+                        {"nsf", nlohmann::json::parse(config_to_json(c)).at("nsf")}, {"threads", c.threads},
+                        {"clip", needs_clip(c) ? clip_paths(c).weights.string() : ""}, {"target", c.target_mesh}};
+  return key.dump();
+}
+
+}  // namespace
+
+std::optional<RunController::Calibration> RunController::calibration(const StylizeConfig& config) {
+  const std::string key = cost_key(config);
+  if (ready(calibration_job_)) {
+    try {
+      calibration_ = calibration_job_.get();
+    } catch (const std::exception& e) {
+      calibration_.reset();  // e.g. a target that does not load: Start reports it
+      log_.info(std::string("no cost estimate: ") + first_line(e));
+    }
+  }
+  if (key == calibration_key_) return calibration_job_.valid() ? std::nullopt : calibration_;
+  if (calibration_job_.valid() || session_ || starting_) return std::nullopt;  // one at a time; a run's CPU is its own
+  calibration_key_ = key;
+  calibration_.reset();
+  calibration_job_ = std::async(std::launch::async, [this, config]() {
+    const clip::Clip* model = clip_for(config);
+    GuidanceFootprint footprint;
+    const IterationCost cost = calibrate_iteration_cost(config, [&] {
+      std::unique_ptr<Guidance> g = make_guidance(config, model);
+      footprint = g->footprint();
+      return g;
+    });
+    return Calibration{cost, footprint};
+  });
+  return std::nullopt;
 }
 
 const clip::Clip* RunController::clip_for(const StylizeConfig& config) {
@@ -129,7 +175,9 @@ void RunController::log_new_notices() {
   if (history.size() > 0) reported_notice_ = history.back().iteration;
 }
 
-bool RunController::job_ready() const { return ready(start_job_) || ready(guidance_job_); }
+bool RunController::job_ready() const {
+  return ready(start_job_) || ready(guidance_job_) || ready(calibration_job_);
+}
 
 void RunController::pause() {
   if (session_) session_->pause();

@@ -13,6 +13,7 @@
 
 #include "log_buffer.h"
 #include "r3m/clip/clip.h"
+#include "r3m/stylize/run_estimate.h"
 #include "r3m/stylize/session.h"
 
 namespace r3m::viewer {
@@ -59,6 +60,18 @@ class RunController {
   /// Iterations per second over the last few seconds (0 when idle).
   double iterations_per_second() const;
 
+  /// What an iteration of `config` costs on this machine and the footprint
+  /// of its guidance (the pre-Start estimate). Starts the calibration
+  /// (calibrate_iteration_cost) in the background when none for the same
+  /// views, render size, precision, style field and guidance kind is known
+  /// or running, and not while a run is; nullopt until it is done.
+  struct Calibration {
+    IterationCost cost;
+    GuidanceFootprint footprint;
+  };
+  std::optional<Calibration> calibration(const StylizeConfig& config);
+  bool calibrating() const { return calibration_job_.valid(); }
+
   /// Applies a field to the running session (returns "needs a restart").
   bool set_field(const std::string& field, const std::string& json_value);
   /// Writes the run's outputs and checkpoint to `dir` between two
@@ -80,6 +93,9 @@ class RunController {
     MeshScorer scorer;  // the new prompts' score (empty without a score_model)
   };
   std::future<GuidanceUpdate> guidance_job_;
+  std::future<Calibration> calibration_job_;
+  std::string calibration_key_;  // of the job, or of `calibration_` once done
+  std::optional<Calibration> calibration_;
   std::mutex clip_mutex_;  // the cached model; jobs may overlap
   std::optional<clip::Clip> clip_;
   std::string clip_key_;  // paths + precision of clip_

@@ -7,4 +7,5 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/guidance_factory.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/ablation.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/batch.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/memory_model.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/memory_model.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/run_estimate.cpp)

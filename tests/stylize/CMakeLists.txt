@@ -1,5 +1,6 @@
 r3m_add_test_suite(r3m_tests_stylize test_config.cpp test_config_fields.cpp test_session.cpp test_augment.cpp test_remesh_run.cpp
-                   test_checkpoint_faults.cpp test_run_score.cpp test_adaptive_run.cpp test_memory_model.cpp)
+                   test_checkpoint_faults.cpp test_run_score.cpp test_adaptive_run.cpp test_memory_model.cpp
+                   test_run_estimate.cpp)
 r3m_add_benchmark(r3m_bench_stylize bench_iteration.cpp bench_augment.cpp)
 # One memory measurement per process (scripts/measure_memory.sh, test_memory_model.cpp).
 if(R3M_BUILD_TESTS)

@@ -179,13 +179,13 @@ TEST(SessionMemory, ARemeshPassIsCappedToTheRoomAndSaysSo) {
   c.remesh_options.sizing.persistence_min = 0;
   Session session(make_icosphere(3), c, std::make_unique<TargetMeshGuidance>(make_cube()));
   for (int i = 0; i < 9; ++i) session.step();
-  // Room for the 642 vertices to grow to about 1,200, not to the budget's 2,530.
-  RunShape shape = session.run_shape();
-  shape.vertices = 1200;
-  const double growth = projected_iteration_memory(shape).address;
+  // Address space for the 642 vertices to grow to about 1,200, not to the budget's 2,530.
+  const RunShape shape = session.run_shape();
+  MemoryRoom room{1e9, kMemoryReserveMib, ""};
+  while (vertices_that_fit(shape, room) < 1200) room.address += 0.25;
   IterationLog pass;
   {
-    AddressLimit limit(growth * kMemoryMargin + kMemoryReserveMib + 1);
+    AddressLimit limit(room.address + 1);
     pass = session.step();
   }
   EXPECT_NE(pass.notice.find("remesh budget capped at"), std::string::npos) << pass.notice;

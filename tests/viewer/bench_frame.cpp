@@ -20,7 +20,7 @@ constexpr int kWidth = 1280, kHeight = 800;
 
 struct Fixture {
   OffscreenContext context{kWidth, kHeight};
-  AppState state{AppOptions{"/nonexistent", false}};
+  AppState state{AppOptions{"/nonexistent", false, false}};
   Fixture() {
     ImGui::CreateContext();
     ImGuiIO& io = ImGui::GetIO();
@@ -92,7 +92,7 @@ std::string bench_mesh(int which) {
 void BM_FrameEveryVertexMarked(benchmark::State& bench) {
   const bool thinned = bench.range(1) != 0, orbit = bench.range(2) != 0;
   OffscreenContext context{kWidth, kHeight};
-  AppState state{AppOptions{"/nonexistent", false}};
+  AppState state{AppOptions{"/nonexistent", false, false}};
   state.display.markers = bench.range(1) != 2;
   state.display.cull_closed = bench.range(3) != 0;
   ImGui::CreateContext();
@@ -137,7 +137,7 @@ void BM_PickSubdividedSuzanne(benchmark::State& bench) {
   for (int i = 0; i < 4; ++i) mesh = subdivide_midpoint(mesh);
   const std::string path = (std::filesystem::temp_directory_path() / "r3m-bench-suzanne-256.ply").string();
   save_mesh(mesh, path);
-  AppState state{AppOptions{"/nonexistent", false}};
+  AppState state{AppOptions{"/nonexistent", false, false}};
   if (!open_mesh(state, path)) throw Error(state.banner_error);
   const Ray ray = camera_ray(state.camera, 1.0f, glm::vec2(0.0f));
   for (auto _ : bench) benchmark::DoNotOptimize(pick(*state.document->preview, false, ray));

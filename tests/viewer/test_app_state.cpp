@@ -462,5 +462,18 @@ TEST(Camera, OptimizerViewMatchesTheEngineEyeConvention) {
   EXPECT_LT(std::abs(edge.y / edge.w), 1.0f) << "a framed sphere stays inside the view";
 }
 
+TEST(Actions, StartAsksFirstPastAnHourOrTheFreeMemory) {
+  RunEstimate e;
+  e.total_seconds = kLongRunSeconds - 1;
+  e.memory = {100, 100};
+  const MemoryRoom room{1000, 1000, "MemAvailable"};
+  EXPECT_FALSE(start_needs_confirmation(e, room));
+  e.total_seconds = kLongRunSeconds + 1;
+  EXPECT_TRUE(start_needs_confirmation(e, room)) << "past an hour";
+  e.total_seconds = 60;
+  e.memory = {800, 100};  // 800 x 1.25 + 128 > 1000
+  EXPECT_TRUE(start_needs_confirmation(e, room)) << "past the free memory";
+}
+
 }  // namespace
 }  // namespace r3m::viewer

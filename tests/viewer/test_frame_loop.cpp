@@ -3,11 +3,13 @@
 // it is stuck inside an iteration), new snapshots reach the GPU, display
 // modes change the pixels, and the run folder is written.
 #include <gtest/gtest.h>
+#include <imgui.h>
 #include <stb_image.h>
 
 #include <ATen/ATen.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <condition_variable>
 #include <fstream>
 #include <memory>
@@ -20,6 +22,7 @@
 #include "actions.h"
 #include "frame_harness.h"
 #include "gl/offscreen_context.h"
+#include "r3m/render/image_io.h"
 #include "viewer.h"
 
 namespace r3m::viewer {
@@ -104,7 +107,7 @@ StylizeConfig small_config() {
 class FrameLoop : public ::testing::Test {
  protected:
   static constexpr int kWidth = 1024, kHeight = 640;
-  FrameLoop() : context_(kWidth, kHeight), imgui_(kWidth, kHeight), state_(AppOptions{dir_.path(), false}) {
+  FrameLoop() : context_(kWidth, kHeight), imgui_(kWidth, kHeight), state_(AppOptions{dir_.path(), false, false}) {
     state_.settings.model = kData + "/clip/tiny-clip.pt";
     state_.settings.vocab = kData + "/clip/bpe_simple_vocab_16e6.txt.gz";
     state_.settings.output_root = (dir_.path() / "runs").string();
@@ -458,6 +461,43 @@ TEST_F(FrameLoop, CancelledTurntableLeavesNoFile) {
   EXPECT_TRUE(names_in(path.parent_path()).empty());
   EXPECT_TRUE(state_.banner_error.empty()) << "a cancel is no error: " << state_.banner_error;
   EXPECT_TRUE(logged(state_.log, "turntable cancelled"));
+}
+
+}  // namespace
+}  // namespace r3m::viewer
+
+namespace r3m::viewer {
+namespace {
+
+// The Run panel's pre-Start estimate: measured in the background once a mesh
+// and guidance are there, then a run past the threshold asks before it starts.
+// R3M_SCREENSHOT_DIR=docs keeps the confirmation's frame (docs/viewer-long-run.png).
+TEST_F(FrameLoop, PreStartEstimateIsMeasuredAndALongRunAsksFirst) {
+  state_.options.estimate_cost = true;
+  ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
+  Viewer viewer(context_.gl(), state_);
+  ASSERT_TRUE(draw_until(viewer, [&] { return state_.estimate.has_value(); })) << state_.banner_error;
+  EXPECT_EQ(state_.estimate->input_vertices, state_.document->input.n_vertices());
+  EXPECT_GE(state_.estimate->final_vertices, state_.estimate->input_vertices);
+  EXPECT_GT(state_.estimate->total_seconds, 0.0);
+  EXPECT_GT(state_.estimate->memory.resident, 0.0);
+  // As if the run were long: Start opens the confirmation instead of starting.
+  state_.estimate->total_seconds = 2 * kLongRunSeconds;
+  request_start(state_);
+  ASSERT_TRUE(state_.confirm_start.has_value());
+  EXPECT_EQ(state_.confirm_start->total_seconds, 2 * kLongRunSeconds) << "the popup shows the estimate that asked";
+  viewer.frame(kWidth, kHeight);
+  viewer.frame(kWidth, kHeight);
+  EXPECT_TRUE(ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId));
+  EXPECT_FALSE(state_.run.has_session()) << "nothing started yet";
+  if (const char* dir = std::getenv("R3M_SCREENSHOT_DIR")) {
+    const auto rgb = context_.read_rgb();
+    const at::Tensor image = at::from_blob(const_cast<std::uint8_t*>(rgb.data()), {kHeight, kWidth, 3}, at::kByte)
+                                 .permute({2, 0, 1})
+                                 .to(at::kFloat)
+                                 .div(255);
+    write_png(std::filesystem::path(dir) / "viewer-long-run.png", image);
+  }
 }
 
 }  // namespace

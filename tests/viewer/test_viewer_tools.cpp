@@ -29,7 +29,7 @@ constexpr const char* kTwoSquares =
 class ViewerTools : public ::testing::Test {
  protected:
   static constexpr int kWidth = 1024, kHeight = 640;
-  ViewerTools() : context_(kWidth, kHeight), imgui_(kWidth, kHeight), state_(AppOptions{dir_.path(), false}) {}
+  ViewerTools() : context_(kWidth, kHeight), imgui_(kWidth, kHeight), state_(AppOptions{dir_.path(), false, false}) {}
 
   void frame_at(glm::vec2 point, bool down) {
     ImGuiIO& io = ImGui::GetIO();
@@ -368,7 +368,7 @@ TEST_F(ViewerTools, ColumnsCollapseResizeAndTheWidthPersists) {
   EXPECT_EQ(viewer_->viewports()[0].x, static_cast<int>(state_.settings.left_panel_width));
   const auto file = dir_.path() / "settings.json";
   save_settings(state_.settings, file);
-  AppState again(AppOptions{dir_.path(), false});
+  AppState again(AppOptions{dir_.path(), false, false});
   again.settings = load_settings(file);
   EXPECT_EQ(again.settings.left_panel_width, state_.settings.left_panel_width);
   ASSERT_TRUE(open_mesh(again, kMeshDir + "suzanne.obj"));

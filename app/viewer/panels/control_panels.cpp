@@ -5,10 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
 
 #include "actions.h"
 #include "panels/panels.h"
+#include "r3m/core/memory.h"
 #include "r3m/stylize/guidance_factory.h"
+#include "r3m/stylize/run_estimate.h"
 
 namespace r3m::viewer {
 
@@ -165,6 +169,77 @@ void draw_progress(AppState& state) {
   }
 }
 
+// "42 s", "19 min", "2.3 h".
+std::string duration(double seconds) {
+  char text[32];
+  if (seconds < 120) std::snprintf(text, sizeof text, "%.0f s", seconds);
+  else if (seconds < 7200) std::snprintf(text, sizeof text, "%.0f min", seconds / 60);
+  else std::snprintf(text, sizeof text, "%.1f h", seconds / 3600);
+  return text;
+}
+
+// The estimate of the run Start would begin (nullopt while it is measured,
+// or without a mesh or guidance); during a run, the one made before it.
+std::optional<RunEstimate> pre_start_estimate(AppState& state) {
+  if (state.run.has_session()) return state.estimate;
+  state.estimate.reset();
+  if (!state.document || !state.options.estimate_cost) return std::nullopt;
+  const UsableGuidance guidance = usable_guidance(state);
+  if (!guidance.error.empty()) return std::nullopt;
+  const auto calibration = state.run.calibration(guidance.config);
+  if (!calibration) return std::nullopt;
+  const TriMesh& input = state.document->input.tri();
+  const MemoryRoom room = memory_room();
+  state.estimate = estimate_run(guidance.config, input.n_vertices(), input.n_edges(), calibration->cost,
+                                calibration->footprint, &room);
+  return state.estimate;
+}
+
+// Two lines before Start: where the mesh goes and what it costs.
+void draw_estimate(AppState& state, const std::optional<RunEstimate>& e) {
+  if (!e) {
+    ImGui::TextDisabled(state.run.has_session()     ? "estimate: none was ready at Start"
+                        : state.run.calibrating() ? "estimating the cost on this machine..."
+                                                  : "estimate: open a mesh and choose guidance");
+    ImGui::TextDisabled(" ");
+    return;
+  }
+  ImGui::Text("%s%zu -> at most %zu vertices%s", state.run.has_session() ? "estimated: " : "", e->input_vertices,
+              e->final_vertices, e->memory_capped ? " (memory cap)" : "");
+  ImGui::Text("%.2f -> %.2f s/it  ETA %s  %s", e->first_seconds, e->final_seconds, duration(e->total_seconds).c_str(),
+              describe_mib(e->memory.resident).c_str());
+  help_marker("Measured here: two iterations of this config on icospheres of 2,562 and 40,962 vertices give a cost "
+              "per iteration and per vertex. Each remesh pass grows the mesh by at most growth_per_pass up to the "
+              "vertex budget (and what memory allows); the ETA adds every iteration at its size. Memory: "
+              "docs/memory.md.");
+}
+
+// The confirmation a long or too large run asks for, with cheaper choices.
+void draw_long_run_popup(AppState& state, const RunEstimate& e) {
+  if (!ImGui::BeginPopupModal("Long run", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("This run takes about %s and needs %s at %zu vertices.", duration(e.total_seconds).c_str(),
+              describe_mib(e.memory.resident).c_str(), e.final_vertices);
+  ImGui::Text("Past %s or the free memory (%s), Start asks first.", duration(kLongRunSeconds).c_str(),
+              describe_mib(memory_room().resident).c_str());
+  if (ImGui::Button("Start anyway")) {
+    ImGui::CloseCurrentPopup();
+    start_run(state);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Draft preset")) {  // at most 2 views per set
+    state.config.draft = true;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Budget 2x input")) {
+    state.config.remesh_options.budget_factor = 2.0f;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+  ImGui::EndPopup();
+}
+
 // A finished run continues once the iteration budget is raised.
 bool extendable(const AppState& state) {
   const auto snap = state.run.snapshot();
@@ -176,7 +251,14 @@ bool extendable(const AppState& state) {
 void RunPanel::Draw(AppState& state) {
   const RunPhase phase = state.run.phase();
   const bool idle = phase == RunPhase::Idle || phase == RunPhase::Finished || phase == RunPhase::Stopped;
-  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting)) start_run(state);
+  const std::optional<RunEstimate> estimate = pre_start_estimate(state);
+  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting)) request_start(state);
+  if (state.confirm_start) {
+    ImGui::OpenPopup("Long run");
+    confirming_ = *state.confirm_start;
+    state.confirm_start.reset();
+  }
+  draw_long_run_popup(state, confirming_);
   ImGui::SameLine();
   if (phase == RunPhase::Running) {
     if (ImGui::Button("Pause")) state.run.pause();
@@ -189,6 +271,7 @@ void RunPanel::Draw(AppState& state) {
   if (button("Stop", phase == RunPhase::Running || phase == RunPhase::Paused)) state.run.stop();
   ImGui::SameLine();
   if (button("Reset", state.run.has_session() && idle)) reset_run(state);
+  draw_estimate(state, estimate);
   draw_progress(state);
 }
 

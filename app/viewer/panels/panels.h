@@ -24,9 +24,10 @@ struct MeshPanel {
   void Draw(AppState& state);
 };
 
-/// Start, pause/resume, single step, stop, reset; progress.
+/// Start, pause/resume, single step, stop, reset; the pre-Start estimate; progress.
 struct RunPanel {
   void Draw(AppState& state);
+  RunEstimate confirming_;  ///< what the open "Long run" confirmation shows
 };
 
 /// Surface, base mesh, wireframe, ghost, heatmap settings and legend, markers.

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "r3m/stylize/session.h"
+
 namespace r3m {
 namespace {
 
@@ -43,6 +45,9 @@ constexpr std::int64_t kFittedFrom = 10000;
 
 struct Fit {
   std::array<double, kFeatures> resident{}, address{};
+  // The smallest iteration measured: below the fitted range the line falls
+  // under what any iteration needs (thread pools, the first buffers).
+  double least_resident = 0, least_address = 0;
 };
 
 // Solves the k x k system m x = rhs in place (Gaussian elimination with
@@ -93,13 +98,31 @@ Fit fit(Precision precision) {
       address[i] += x[i] * m->address_mib / m->resident_mib;
     }
   }
-  return {solve(normal, resident), solve(normal, address)};
+  Fit out{solve(normal, resident), solve(normal, address), 0, 0};
+  bool first = true;
+  for (const Measurement& m : measurements()) {
+    if (m.precision != precision) continue;
+    out.least_resident = first ? m.resident_mib : std::min(out.least_resident, m.resident_mib);
+    out.least_address = first ? m.address_mib : std::min(out.least_address, m.address_mib);
+    first = false;
+  }
+  return out;
 }
 
 double dot(const std::array<double, kFeatures>& c, const std::array<double, kFeatures>& x) {
   double sum = 0;
   for (int k = 0; k < kFeatures; ++k) sum += c[k] * x[k];
-  return std::max(0.0, sum);
+  return sum;
+}
+
+// The fitted line, not floored: what vertices_that_fit solves.
+MemoryNeed line(const Fit& f, const RunShape& shape) {
+  const auto x = features(shape);
+  return {dot(f.resident, x), dot(f.address, x)};
+}
+
+Fit fit_of(const RunShape& shape) {
+  return fit(shape.precision == Precision::BFloat16 ? Precision::BFloat16 : Precision::Float32);
 }
 
 }  // namespace
@@ -120,10 +143,23 @@ MemoryTerms memory_terms(Precision precision) {
           std::vector<double>(f.address.begin(), f.address.end())};
 }
 
+RunShape shape_of(const StylizeConfig& config, std::int64_t vertices, const GuidanceFootprint& footprint) {
+  const double weights[] = {config.weight_full, config.weight_local, config.weight_displ};
+  const auto sets = std::count_if(std::begin(weights), std::end(weights), [](double w) { return w != 0; });
+  RunShape shape;
+  shape.vertices = vertices;
+  shape.images = sets * front_view_options(config).n_views;
+  shape.render_size = config.render_size;
+  shape.precision = effective_precision(config.precision);
+  shape.retained_elements = footprint.elements_per_image;
+  shape.guidance_parameters = footprint.parameters;
+  return shape;
+}
+
 MemoryNeed projected_iteration_memory(const RunShape& shape) {
-  const Fit f = fit(shape.precision == Precision::BFloat16 ? Precision::BFloat16 : Precision::Float32);
-  const auto x = features(shape);
-  return {dot(f.resident, x), dot(f.address, x)};
+  const Fit f = fit_of(shape);
+  const MemoryNeed on_line = line(f, shape);
+  return {std::max(f.least_resident, on_line.resident), std::max(f.least_address, on_line.address)};
 }
 
 bool fits(const MemoryNeed& growth, const MemoryRoom& room) {
@@ -137,7 +173,8 @@ std::int64_t vertices_that_fit(const RunShape& shape, const MemoryRoom& room) {
   RunShape none = shape, step = shape;
   none.vertices = 0;
   step.vertices = kStep;
-  const MemoryNeed base = projected_iteration_memory(none), more = projected_iteration_memory(step);
+  const Fit f = fit_of(shape);
+  const MemoryNeed base = line(f, none), more = line(f, step);
   double cap = std::numeric_limits<double>::max();
   const auto limit = [&](double room_mib, double at_zero, double at_step) {
     if (at_step <= at_zero) return;

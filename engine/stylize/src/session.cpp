@@ -350,18 +350,7 @@ Session::~Session() {
 }
 
 RunShape Session::run_shape() const {
-  const Optimizer& o = *opt_;
-  const double weights[] = {config_.weight_full, config_.weight_local, config_.weight_displ};
-  const auto sets = std::count_if(std::begin(weights), std::end(weights), [](double w) { return w != 0; });
-  RunShape shape;
-  shape.vertices = static_cast<std::int64_t>(o.base.n_vertices());
-  shape.images = sets * front_view_options(config_).n_views;
-  shape.render_size = config_.render_size;
-  shape.precision = effective_precision(config_.precision);
-  const GuidanceFootprint footprint = o.guidance->footprint();
-  shape.retained_elements = footprint.elements_per_image;
-  shape.guidance_parameters = footprint.parameters;
-  return shape;
+  return shape_of(config_, static_cast<std::int64_t>(opt_->base.n_vertices()), opt_->guidance->footprint());
 }
 
 IterationLog Session::step() {
@@ -513,12 +502,14 @@ IterationLog Session::iterate() {
   o.stylized = stylized.detach();
   o.colors = styled.colors.detach();
   t0 = Clock::now();
+  o.stage = "the density prior";
   if (log.iteration == 1 || log.iteration % c.prior_every == 0) {
     o.remesh.refresh_prior(o.base, o.stylized, c.remesh_options.density);
   }
   if (c.remesh && log.iteration % c.remesh_every == 0) remesh_pass(log);
   log.seconds["remesh"] = seconds_since(t0);
   if (o.scorer && scores_at(c, log.iteration)) {
+    o.stage = "scoring";
     t0 = Clock::now();
     torch::NoGradGuard no_grad;
     log.score = o.scorer(o.stylized, o.tensors.faces, o.colors);

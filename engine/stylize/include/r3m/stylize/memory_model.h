@@ -10,6 +10,8 @@
 
 #include "r3m/core/memory.h"
 #include "r3m/core/precision.h"
+#include "r3m/guidance/guidance.h"
+#include "r3m/stylize/config.h"
 
 namespace r3m {
 
@@ -22,6 +24,9 @@ struct RunShape {
   std::int64_t retained_elements = 0;  ///< per image, kept by the guidance (GuidanceFootprint)
   std::int64_t guidance_parameters = 0; ///< the guidance's weights (GuidanceFootprint)
 };
+
+/// The shape of an iteration of `config` at `vertices` with a guidance of `footprint`.
+RunShape shape_of(const StylizeConfig& config, std::int64_t vertices, const GuidanceFootprint& footprint);
 
 /// MiB of one iteration's peak above the process's use before the first
 /// iteration: resident memory and address space.
