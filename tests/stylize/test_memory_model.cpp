@@ -56,7 +56,7 @@ TEST(MemoryModel, PredictsIterationsItWasNotFittedOn) {
   }
 }
 
-TEST(MemoryModel, CapKeepsTheGrowthWithinTheRoom) {
+TEST(MemoryModel, CapKeepsTheIterationWithinTheRoom) {
   RunShape shape{20000, 15, 224, Precision::Float32, 0, 0};
   MemoryRoom room;
   room.resident = 1500;
@@ -70,7 +70,7 @@ TEST(MemoryModel, CapKeepsTheGrowthWithinTheRoom) {
   };
   EXPECT_TRUE(fits(need_at(cap), room));
   EXPECT_FALSE(fits(need_at(cap + cap / 50 + 100), room)) << "the cap is the largest that fits, not a floor";
-  // growth x 1.25 + 128 MiB: 100 MiB of growth needs 253 MiB.
+  // need x 1.25 + 128 MiB: an iteration of 100 MiB needs 253 MiB free.
   EXPECT_TRUE(fits(MemoryNeed{100, 100}, MemoryRoom{253, 253, ""}));
   EXPECT_FALSE(fits(MemoryNeed{100, 100}, MemoryRoom{252, 1e9, ""}));
   EXPECT_FALSE(fits(MemoryNeed{100, 100}, MemoryRoom{1e9, 252, ""}));

@@ -30,12 +30,44 @@ std::string read_all(const std::string& path) {
   return "\n" + s.str();
 }
 
-// The cgroup v2 file's number in MiB; kUnbounded for "max" or no file.
-double cgroup_mib(const std::string& file) {
-  std::ifstream in("/sys/fs/cgroup/" + file);
+// A cgroup file's number in MiB; kUnbounded for "max", v1's "no limit"
+// (2^63 less a page) or no file.
+double cgroup_number_mib(const std::string& path) {
+  std::ifstream in(path);
   std::string value;
   if (!(in >> value) || value == "max") return kUnbounded;
-  return std::strtod(value.c_str(), nullptr) / (1024.0 * 1024.0);
+  const double mib = std::strtod(value.c_str(), nullptr) / (1024.0 * 1024.0);
+  return mib > 1e12 ? kUnbounded : mib;
+}
+
+// The process's cgroup folder below `mount`, from the /proc/self/cgroup line
+// of `controller` ("" for v2's "0::/path", "memory" for v1's), else the
+// mount itself: inside a container the host's path is not mounted there.
+std::string cgroup_folder(const std::string& mount, const std::string& controller) {
+  std::ifstream in("/proc/self/cgroup");
+  for (std::string line; std::getline(in, line);) {
+    const auto first = line.find(':'), second = line.find(':', first + 1);
+    if (first == std::string::npos || second == std::string::npos) continue;
+    if (line.substr(first + 1, second - first - 1) != controller) continue;
+    const std::string folder = mount + line.substr(second + 1);
+    if (std::ifstream(folder + "/cgroup.procs")) return folder;
+  }
+  return mount;
+}
+
+// Room under the cgroup's limit, MiB (kUnbounded without one): v2's
+// memory.max less memory.current, else v1's limit_in_bytes less usage.
+double cgroup_room_mib() {
+  const std::string v2 = cgroup_folder("/sys/fs/cgroup", "");
+  double limit = cgroup_number_mib(v2 + "/memory.max");
+  double used = limit == kUnbounded ? 0 : cgroup_number_mib(v2 + "/memory.current");
+  if (limit == kUnbounded) {
+    const std::string v1 = cgroup_folder("/sys/fs/cgroup/memory", "memory");
+    limit = cgroup_number_mib(v1 + "/memory.limit_in_bytes");
+    used = limit == kUnbounded ? 0 : cgroup_number_mib(v1 + "/memory.usage_in_bytes");
+  }
+  if (limit == kUnbounded) return kUnbounded;
+  return std::max(0.0, limit - std::min(limit, used == kUnbounded ? 0.0 : used));
 }
 
 }  // namespace
@@ -50,13 +82,9 @@ MemoryRoom memory_room() {
   MemoryRoom room;
   const double available = kib_field(read_all("/proc/meminfo"), "MemAvailable");
   room.resident = available > 0 ? available : kUnbounded;
-  const double cgroup_max = cgroup_mib("memory.max");
-  if (cgroup_max != kUnbounded) {
-    const double cgroup_room = std::max(0.0, cgroup_max - std::min(cgroup_max, cgroup_mib("memory.current")));
-    if (cgroup_room < room.resident) {
-      room.resident = cgroup_room;
-      room.resident_limit = "the cgroup's memory.max";
-    }
+  if (const double cgroup_room = cgroup_room_mib(); cgroup_room < room.resident) {
+    room.resident = cgroup_room;
+    room.resident_limit = "the cgroup's memory limit";
   }
   rlimit limit{};
   room.address = kUnbounded;

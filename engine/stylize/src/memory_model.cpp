@@ -162,9 +162,9 @@ MemoryNeed projected_iteration_memory(const RunShape& shape) {
   return {std::max(f.least_resident, on_line.resident), std::max(f.least_address, on_line.address)};
 }
 
-bool fits(const MemoryNeed& growth, const MemoryRoom& room) {
-  return growth.resident * kMemoryMargin + kMemoryReserveMib <= room.resident &&
-         growth.address * kMemoryMargin + kMemoryReserveMib <= room.address;
+bool fits(const MemoryNeed& need, const MemoryRoom& room) {
+  return need.resident * kMemoryMargin + kMemoryReserveMib <= room.resident &&
+         need.address * kMemoryMargin + kMemoryReserveMib <= room.address;
 }
 
 std::int64_t vertices_that_fit(const RunShape& shape, const MemoryRoom& room) {

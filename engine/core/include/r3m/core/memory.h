@@ -15,8 +15,9 @@ struct MemoryUse {
 MemoryUse memory_use();
 
 /// What the process may still take, MiB. Resident memory is bounded by the
-/// system's MemAvailable and the cgroup's memory.max less its use; the
-/// address space by RLIMIT_AS less VmSize. Unbounded reads as a huge value.
+/// system's MemAvailable and the cgroup's limit (v2 memory.max, v1
+/// memory.limit_in_bytes) less its use; the address space by RLIMIT_AS less
+/// VmSize. Unbounded reads as a huge value.
 struct MemoryRoom {
   double resident = 0;
   double address = 0;

@@ -51,14 +51,14 @@ struct MemoryTerms {
 };
 MemoryTerms memory_terms(Precision precision);
 
-/// The margin a projection must fit with: growth x kMemoryMargin plus
-/// kMemoryReserveMib (the model's error, measured within 15 %, and what the
-/// allocator and the remesher hold beside the iteration).
+/// The margin a projection must fit with: need x kMemoryMargin plus
+/// kMemoryReserveMib (the model's error, within 17 % on the rows it was
+/// fitted on, and what the allocator and the remesher hold beside it).
 constexpr double kMemoryMargin = 1.25;
 constexpr double kMemoryReserveMib = 128;
 
-/// Whether `growth` fits in `room` with the margin.
-bool fits(const MemoryNeed& growth, const MemoryRoom& room);
+/// Whether `need` fits in `room` with the margin.
+bool fits(const MemoryNeed& need, const MemoryRoom& room);
 
 /// The largest vertex count a run of `shape` may grow to in `room`: the
 /// whole iteration at that size must fit, as if nothing were held. The
