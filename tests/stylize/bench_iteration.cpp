@@ -12,7 +12,8 @@
 // baseline, by torch::serialize::InputArchive (torch::jit::load, the reader
 // before issue 13). BM_FirstRemeshPassCandle: the stall of a default run's
 // first remesh pass. BM_PassSafety: the pre-pass checkpoint and the pass's
-// undo copy, against the iteration they guard.
+// undo copy, against the iteration they guard; BM_MemoryCheck: the memory
+// model's per-step check and a pass's cap.
 #include <benchmark/benchmark.h>
 #include <torch/serialize/input-archive.h>
 #include <unistd.h>
@@ -25,6 +26,7 @@
 #include "../common/process_counters.h"
 #include "../common/temp_dir.h"
 #include "r3m/clip/clip.h"
+#include "r3m/core/memory.h"
 #include "r3m/core/runtime.h"
 #include "r3m/core/zip_check.h"
 #include "r3m/eval/coarsen.h"
@@ -33,6 +35,7 @@
 #include "r3m/mesh/io.h"
 #include "r3m/mesh/primitives.h"
 #include "r3m/render/views.h"
+#include "r3m/stylize/memory_model.h"
 #include "r3m/stylize/session.h"
 
 namespace {
@@ -137,6 +140,21 @@ void BM_PassSafety(benchmark::State& state) {
   state.counters["share_per_iteration"] = (checkpoint_s + copy_s) / 10.0 / step_s;
 }
 BENCHMARK(BM_PassSafety)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// The memory check every step makes (two projections: the shape now and
+// the one last run) and a pass's cap, against the same run's BM_PassSafety
+// iteration: the model is refitted from its table on each call.
+void BM_MemoryCheck(benchmark::State& state) {
+  const r3m::RunShape shape{67824, 15, 224, r3m::Precision::BFloat16, 460800, 87293952};
+  const r3m::MemoryRoom room = r3m::memory_room();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(r3m::projected_iteration_memory(shape).resident);
+    benchmark::DoNotOptimize(r3m::projected_iteration_memory(shape).resident);
+    if (state.range(0)) benchmark::DoNotOptimize(r3m::vertices_that_fit(shape, room));
+  }
+  state.SetLabel(state.range(0) ? "two projections + cap" : "two projections");
+}
+BENCHMARK(BM_MemoryCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 const std::filesystem::path& checkpoint_file() {
   static const r3m::testing::TempDir dir;
