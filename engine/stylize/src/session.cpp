@@ -356,10 +356,12 @@ RunShape Session::run_shape() const {
 IterationLog Session::step() {
   apply_pending();
   Optimizer& o = *opt_;
-  const RunShape shape = run_shape();
-  if (config_.memory_check && (!o.memory_held || projected_iteration_memory(shape).resident >
-                                                     projected_iteration_memory(*o.memory_held).resident)) {
-    refuse_unless_it_fits();
+  if (config_.memory_check) {
+    const RunShape shape = run_shape();
+    const MemoryNeed need = projected_iteration_memory(shape);
+    if (!o.memory_held || need.resident > projected_iteration_memory(*o.memory_held).resident) {
+      refuse_unless_it_fits(shape, need);
+    }
   }
   try {
     IterationLog log = iterate();
@@ -371,9 +373,7 @@ IterationLog Session::step() {
   }
 }
 
-void Session::refuse_unless_it_fits() const {
-  const RunShape shape = run_shape();
-  const MemoryNeed need = projected_iteration_memory(shape);
+void Session::refuse_unless_it_fits(const RunShape& shape, const MemoryNeed& need) {
   const MemoryRoom room = memory_room();
   if (fits(need, room)) return;
   const bool address_bound = need.address * kMemoryMargin + kMemoryReserveMib > room.address;

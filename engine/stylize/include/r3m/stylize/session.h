@@ -157,7 +157,7 @@ class Session {
   void worker_loop();
   void apply_pending();
   IterationLog iterate();
-  void refuse_unless_it_fits() const;
+  static void refuse_unless_it_fits(const RunShape& shape, const MemoryNeed& need);
   std::string out_of_memory_line(const std::exception& e, const std::string& stage) const;
   RemeshOptions pass_options(IterationLog& log);
   void remesh_pass(IterationLog& log);
