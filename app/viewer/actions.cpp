@@ -190,6 +190,18 @@ void request_start(AppState& state) {
   start_run(state);
 }
 
+bool run_extendable(const AppState& state) {
+  const auto snap = state.run.snapshot();
+  return state.run.phase() == RunPhase::Finished && snap && state.config.iterations > snap->iteration;
+}
+
+void toggle_run(AppState& state) {
+  const RunPhase phase = state.run.phase();
+  if (phase == RunPhase::Running) return state.run.pause();
+  if (phase == RunPhase::Paused || phase == RunPhase::Stopped || run_extendable(state)) return state.run.resume();
+  if (phase == RunPhase::Idle) request_start(state);
+}
+
 void apply_prompt(AppState& state, bool record_undo) {
   const std::string before = state.settings.prompt;
   state.settings.prompt = state.prompt.text;
@@ -375,7 +387,10 @@ bool write_run_folder(AppState& state) {
     return false;
   }
   try {
-    state.written_iteration = state.run.write_outputs(fs::absolute(run_folder(state)));
+    const fs::path folder = fs::absolute(run_folder(state));
+    state.written_iteration = state.run.write_outputs(folder);
+    auto& written = state.folders_written;
+    if (std::find(written.begin(), written.end(), folder) == written.end()) written.push_back(folder);
     state.written_at = std::chrono::steady_clock::now();
     state.banner_error.clear();
     return true;
@@ -444,6 +459,8 @@ void optimizer_view(AppState& state) {
 void shutdown(AppState& state) {
   if (has_unwritten_iterations(state)) write_run_folder(state);
   state.run.reset();
+  // Where the work went, on the terminal that launched the viewer.
+  for (const fs::path& folder : state.folders_written) std::printf("textr3mesh: run written to %s\n", folder.c_str());
   if (!state.options.persist) return;
   try {
     save_settings(state.settings, state.options.settings_dir / "settings.json");

@@ -43,6 +43,11 @@ bool start_needs_confirmation(const RunEstimate& estimate, const MemoryRoom& roo
 /// The Start button: start_run, or (a new run whose pre-Start estimate
 /// needs it) the Run panel's confirmation of that estimate (AppState::confirm_start).
 void request_start(AppState& state);
+/// A finished run continues (Resume) once the iteration budget is raised.
+bool run_extendable(const AppState& state);
+/// The Space key: Start when no run is open, Pause while running, Resume
+/// when paused, stopped or extendable; nothing otherwise.
+void toggle_run(AppState& state);
 /// Drops the run after writing its unwritten iterations (Reset).
 void reset_run(AppState& state);
 /// Applies the Prompt panel to the running session (new guidance).

@@ -103,6 +103,7 @@ struct AppState {
   std::string mesh_path_input;               ///< the Mesh panel's path field
   std::string run_folder;                    ///< where exports go ("" = a new one below output_root)
   std::int64_t written_iteration = -1;       ///< the iteration the run folder holds (-1 = none)
+  std::vector<std::filesystem::path> folders_written;  ///< this session's run folders, in order: printed on exit
   std::chrono::steady_clock::time_point written_at = std::chrono::steady_clock::now();
   std::string pending_open;                  ///< a dropped file, opened next frame
   BrowseFor pending_browse = BrowseFor::Nothing;  ///< a panel asked for the file browser (the viewer draws it)

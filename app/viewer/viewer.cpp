@@ -18,7 +18,8 @@ namespace r3m::viewer {
 namespace {
 
 // The GLFW backend indexes io.KeysDown by GLFW key codes (letters are ASCII).
-constexpr int kKeyEscape = 256, kKeyTab = 258, kKeyF1 = 290, kKeyLeftBracket = '[', kKeyRightBracket = ']';
+constexpr int kKeyEscape = 256, kKeyTab = 258, kKeyF1 = 290, kKeySpace = ' ', kKeyLeftBracket = '[',
+              kKeyRightBracket = ']';
 constexpr float kClickSlop = 3.0f;  // points a press may move and still be a click (a pick), not a drag
 constexpr int kSplitGap = 2;        // framebuffer pixels between the split view's halves
 
@@ -28,12 +29,14 @@ constexpr const char* kShortcuts[][2] = {
     {"right drag, Shift+drag", "pan"},
     {"wheel", "zoom"},
     {"double-click", "recenter on the mesh"},
+    {"Space", "Start, Pause or Resume the run"},
     {"F", "frame the mesh"},
     {"0", "the optimizer's camera"},
     {"1 / 3 / 7", "front / side / top"},
     {"S", "split view: input | output, one camera"},
     {"Ctrl+O", "open a mesh: the file browser (arrows, Enter, Backspace up)"},
     {"Ctrl+Z, Ctrl+Shift+Z or Ctrl+Y", "undo, redo an edit"},
+    {"Ctrl+Q", "quit (the run folder is written first, as on closing the window)"},
     {"Ctrl+Enter in the prompt", "apply the prompt"},
     {"Ctrl+click a slider", "type a value (applied on Enter)"},
     {"Tab", "hide or show the side panels"},
@@ -446,6 +449,7 @@ void Viewer::handle_input(const Viewport& vp) {
     if (ctrl && ImGui::IsKeyPressed('Z')) io.KeyShift ? redo(state_) : undo(state_);
     if (ctrl && ImGui::IsKeyPressed('Y')) redo(state_);
     if (ctrl && ImGui::IsKeyPressed('O')) state_.pending_browse = BrowseFor::Mesh;
+    if (ctrl && ImGui::IsKeyPressed('Q')) state_.quit_requested = true;
     if (!ctrl && ImGui::IsKeyPressed('F')) frame_mesh(state_);
     if (!ctrl && ImGui::IsKeyPressed('0')) optimizer_view(state_);
     const float azim = static_cast<float>(state_.config.center_azim_deg);
@@ -457,6 +461,7 @@ void Viewer::handle_input(const Viewport& vp) {
     if (!ctrl && ImGui::IsKeyPressed(kKeyLeftBracket)) s.left_panel_collapsed = !s.left_panel_collapsed;
     if (!ctrl && ImGui::IsKeyPressed(kKeyRightBracket)) s.right_panel_collapsed = !s.right_panel_collapsed;
     if (!ctrl && ImGui::IsKeyPressed('S')) state_.display.split = !state_.display.split;
+    if (!ctrl && ImGui::IsKeyPressed(kKeySpace, false)) toggle_run(state_);
     if (ImGui::IsKeyPressed(kKeyEscape)) picked_.reset();
     if (ImGui::IsKeyPressed(kKeyF1)) shortcuts_shown_ = !shortcuts_shown_;
   }

@@ -300,6 +300,24 @@ TEST(Actions, AFinishedRunContinuesWhenTheBudgetIsRaised) {
   EXPECT_EQ(state.run.session()->config().iterations, 5);
 }
 
+// The Space key: Start with no run, Pause while running, Resume when paused.
+TEST(Actions, SpaceStartsPausesAndResumes) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  ASSERT_TRUE(start_target_run(state, 100000));
+  state.run.reset();
+  toggle_run(state);  // Start
+  ASSERT_TRUE(poll_until(state, [&] { return state.run.phase() == RunPhase::Running; })) << state.banner_error;
+  toggle_run(state);
+  ASSERT_TRUE(poll_until(state, [&] { return state.run.phase() == RunPhase::Paused; }));
+  const std::int64_t paused_at = state.run.session()->iteration();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_LE(state.run.session()->iteration(), paused_at + 1) << "at most the iteration in flight ends";
+  toggle_run(state);
+  ASSERT_TRUE(poll_until(state, [&] { return state.run.session()->iteration() > paused_at + 2; })) << "resumed";
+  state.run.reset();
+}
+
 // A guidance whose loss is NaN: the Session skips the step; the UI says so.
 class NanGuidance : public Guidance {
  public:
@@ -378,6 +396,10 @@ TEST(Actions, EndingALiveRunWritesItFirstAndWritingKeepsItGoing) {
   ASSERT_EQ(folders.size(), 2u) << "the restarted run got its own folder first";
   const std::filesystem::path second = folders[0] == first ? folders[1] : folders[0];
   EXPECT_GE(log_lines(second), static_cast<std::size_t>(second_live));
+  // Each folder once, in order: what closing the window prints.
+  ASSERT_EQ(state.folders_written.size(), 2u);
+  EXPECT_EQ(state.folders_written[0], std::filesystem::absolute(first));
+  EXPECT_EQ(state.folders_written[1], std::filesystem::absolute(second));
   state.run.reset();
 }
 

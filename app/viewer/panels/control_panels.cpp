@@ -24,11 +24,13 @@ void help_marker(const char* text) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
 }
 
-// A button that is greyed out and inert when `enabled` is false.
-bool button(const char* label, bool enabled, ImVec2 size = ImVec2(0, 0)) {
+// A button that is greyed out and inert when `enabled` is false; hovering
+// it then says `why_disabled`, so a grey button is never a riddle.
+bool button(const char* label, bool enabled, const char* why_disabled) {
   if (!enabled) ImGui::BeginDisabled();
-  const bool pressed = ImGui::Button(label, size);
+  const bool pressed = ImGui::Button(label);
   if (!enabled) ImGui::EndDisabled();
+  if (!enabled && ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", why_disabled);
   return pressed && enabled;
 }
 
@@ -54,7 +56,7 @@ void PromptPanel::Draw(AppState& state) {
   if (ImGui::SmallButton("...##target")) state.pending_browse = BrowseFor::Target;
   help_marker("Inverse-rendering guidance towards another mesh: works without CLIP weights.");
   const bool running = state.run.has_session();
-  if (button(running ? "Apply to run" : "Apply", true) || ctrl_enter) apply_prompt(state);
+  if (ImGui::Button(running ? "Apply to run" : "Apply") || ctrl_enter) apply_prompt(state);
   ImGui::SameLine();
   // One status line beside Apply (no row appears or vanishes under the cursor).
   const ImVec4 amber(1.0f, 0.75f, 0.3f, 1.0f);
@@ -124,7 +126,7 @@ void MeshPanel::Draw(AppState& state) {
     ImGui::TextWrapped("read with findings: %s", state.document->load_report.c_str());
     ImGui::PopStyleColor();
   }
-  if (button("Preview remesh pass", !state.run.has_session())) preview_remesh(state);
+  if (button("Preview remesh pass", !state.run.has_session(), "a run is open: Reset it first")) preview_remesh(state);
   help_marker("Markers where one remesh pass would split, collapse and flip the input.");
 }
 
@@ -240,19 +242,13 @@ void draw_long_run_popup(AppState& state, const RunEstimate& e) {
   ImGui::EndPopup();
 }
 
-// A finished run continues once the iteration budget is raised.
-bool extendable(const AppState& state) {
-  const auto snap = state.run.snapshot();
-  return state.run.phase() == RunPhase::Finished && snap && state.config.iterations > snap->iteration;
-}
-
 }  // namespace
 
 void RunPanel::Draw(AppState& state) {
   const RunPhase phase = state.run.phase();
   const bool idle = phase == RunPhase::Idle || phase == RunPhase::Finished || phase == RunPhase::Stopped;
   const std::optional<RunEstimate> estimate = pre_start_estimate(state);
-  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting)) request_start(state);
+  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting, "the run is starting")) request_start(state);
   if (state.confirm_start) {
     ImGui::OpenPopup("Long run");
     confirming_ = *state.confirm_start;
@@ -262,15 +258,18 @@ void RunPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (phase == RunPhase::Running) {
     if (ImGui::Button("Pause")) state.run.pause();
-  } else if (button("Resume", phase == RunPhase::Paused || phase == RunPhase::Stopped || extendable(state))) {
+  } else if (button("Resume", phase == RunPhase::Paused || phase == RunPhase::Stopped || run_extendable(state),
+                    phase == RunPhase::Finished ? "the run is finished: raise Iterations to go on" : "no paused run")) {
     state.run.resume();
   }
   ImGui::SameLine();
-  if (button("Step", state.run.has_session() && phase != RunPhase::Finished)) state.run.step_once();
+  if (button("Step", state.run.has_session() && phase != RunPhase::Finished,
+             phase == RunPhase::Finished ? "the run is finished" : "no run yet: Start one")) state.run.step_once();
   ImGui::SameLine();
-  if (button("Stop", phase == RunPhase::Running || phase == RunPhase::Paused)) state.run.stop();
+  if (button("Stop", phase == RunPhase::Running || phase == RunPhase::Paused, "no run in progress")) state.run.stop();
   ImGui::SameLine();
-  if (button("Reset", state.run.has_session() && idle)) reset_run(state);
+  if (button("Reset", state.run.has_session() && idle,
+             state.run.has_session() ? "Stop the run first" : "no run to reset")) reset_run(state);
   draw_estimate(state, estimate);
   draw_progress(state);
 }
@@ -281,7 +280,7 @@ namespace {
 void draw_turntable_row(AppState& state, bool has_mesh) {
   TurntableExport& job = state.turntable;
   if (!job.active()) {
-    if (button("Turntable GIF", has_mesh)) export_turntable(state);
+    if (button("Turntable GIF", has_mesh, "open a mesh first")) export_turntable(state);
     help_marker("The shown iteration from 36 azimuths as turntable-itNNNNNN.gif (as render --turntable 36), "
                 "rendered in the background.");
     return;
@@ -301,15 +300,15 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::InputTextWithHint("Folder", "new folder below output root", &state.run_folder);
   ImGui::InputText("Output root", &state.settings.output_root);
   const bool has_mesh = state.document != nullptr;
-  if (button("Save mesh", has_mesh)) export_iteration(state);
+  if (button("Save mesh", has_mesh, "open a mesh first")) export_iteration(state);
   help_marker("The shown iteration as mesh-itNNNNNN.obj, .ply and .glb (glTF 2.0), all from one snapshot; earlier saves stay.");
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) state.pending_screenshot = iteration_path(state, "screenshot", ".png");
   ImGui::SameLine();
-  if (button("Viewport PNG", has_mesh)) state.pending_viewport_png = iteration_path(state, "viewport", ".png");
+  if (button("Viewport PNG", has_mesh, "open a mesh first")) state.pending_viewport_png = iteration_path(state, "viewport", ".png");
   help_marker("The mesh alone, without panels, on a transparent background: viewport-itNNNNNN.png.");
   draw_turntable_row(state, has_mesh);
-  if (button("Write run folder", state.run.has_session())) write_run_folder(state);
+  if (button("Write run folder", state.run.has_session(), "no run yet: Start one")) write_run_folder(state);
   help_marker(
       "Writes meshes, config, log, renders and a checkpoint after the iteration in flight; the run goes on. "
       "Opening a mesh, Restart, Reset and closing the window write it first too.");

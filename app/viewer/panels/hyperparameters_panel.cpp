@@ -13,6 +13,7 @@
 
 #include "actions.h"
 #include "panels/panels.h"
+#include "r3m/core/precision.h"
 #include "r3m/stylize/config.h"
 #include "r3m/stylize/config_fields.h"
 
@@ -101,8 +102,11 @@ void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, c
 void HyperparametersPanel::restart_note(AppState& state, const std::string& current, const std::string& running) {
   ImGui::SameLine();
   if (state.run.has_session() && !running.empty() && running != current) {
-    if (ImGui::SmallButton("Restart to apply")) restart_requested_ = true;  // after the panel: Restart ends this run
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("the live run uses %s; Restart writes it first", running.c_str());
+    if (ImGui::SmallButton("Restart")) restart_requested_ = true;  // after the panel: Restart ends this run
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("takes effect when a run starts: the live run uses %s. Restart writes it, then starts anew",
+                        running.c_str());
+    }
     return;
   }
   ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "restart");
@@ -143,8 +147,14 @@ void HyperparametersPanel::Draw(AppState& state) {
     }
   }
   const std::map<std::string, std::string> values = field_values(state);
-  std::map<std::string, std::string> running;  // the live run's values, for "Restart to apply"
-  if (state.run.has_session()) running = config_values(state.run.session()->config());
+  std::map<std::string, std::string> running;  // the live run's values, for the Restart button
+  if (state.run.has_session()) {
+    running = config_values(state.run.session()->config());
+    // A run records auto precision as what it resolved to: "auto" asks for that, not for a restart.
+    StylizeConfig requested = state.config;
+    requested.precision = effective_precision(requested.precision);
+    if (config_values(requested).at("precision") == running.at("precision")) running["precision"] = values.at("precision");
+  }
   for (auto first = fields_.begin(); first != fields_.end();) {
     const auto last = std::find_if(first, fields_.end(), [&](const ConfigFieldInfo& f) { return f.group != first->group; });
     if (ImGui::TreeNodeEx(first->group.c_str(), first == fields_.begin() ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {

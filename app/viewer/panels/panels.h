@@ -40,7 +40,7 @@ struct DisplayPanel {
 };
 
 /// Every StylizeConfig field, applied live (typed values on Enter or focus
-/// loss); restart-only fields marked, with "Restart to apply" once edited.
+/// loss); restart-only fields marked, with a Restart button once edited away from the run.
 struct HyperparametersPanel {
   void Draw(AppState& state);
   /// Where a field's widget was last drawn (screen points; -1 if never).
