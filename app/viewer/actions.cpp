@@ -156,6 +156,13 @@ void remember_prompt(PromptState& prompt) {
   history.insert(history.begin(), prompt.text);
 }
 
+// What settings.json keeps of the Prompt panel (Start and Apply): also undo's "before".
+void remember_guidance_inputs(AppState& state) {
+  state.settings.prompt = state.prompt.text;
+  state.settings.image_prompt = state.prompt.image;
+  state.settings.target_mesh = state.prompt.target;
+}
+
 }  // namespace
 
 void start_run(AppState& state) {
@@ -174,8 +181,7 @@ void start_run(AppState& state) {
   state.run.start(state.document->input, usable);
   state.prompt.mark_applied();
   remember_prompt(state.prompt);
-  state.settings.prompt = state.prompt.text;
-  state.settings.image_prompt = state.prompt.image;
+  remember_guidance_inputs(state);
 }
 
 bool start_needs_confirmation(const RunEstimate& estimate, const MemoryRoom& room) {
@@ -203,10 +209,11 @@ void toggle_run(AppState& state) {
 }
 
 void apply_prompt(AppState& state, bool record_undo) {
-  const std::string before = state.settings.prompt;
-  state.settings.prompt = state.prompt.text;
-  state.settings.image_prompt = state.prompt.image;
-  if (record_undo) state.undo.record({"prompt", before, state.prompt.text});
+  if (record_undo) {  // an unchanged field records nothing
+    state.undo.record({"prompt", state.settings.prompt, state.prompt.text});
+    state.undo.record({"target_mesh", state.settings.target_mesh, state.prompt.target});
+  }
+  remember_guidance_inputs(state);
   remember_prompt(state.prompt);
   if (!state.run.has_session()) return;
   const UsableGuidance guidance = usable_guidance(state);
@@ -270,8 +277,8 @@ bool edit_field(AppState& state, const std::string& field, const std::string& js
 namespace {
 
 void apply_edit(AppState& state, const std::string& field, const std::string& value) {
-  if (field == "prompt") {
-    state.prompt.text = value;
+  if (field == "prompt" || field == "target_mesh") {
+    (field == "prompt" ? state.prompt.text : state.prompt.target) = value;
     apply_prompt(state, false);
   } else {
     edit_field(state, field, value, false);

@@ -33,6 +33,7 @@ json to_json(const AppSettings& s) {
   return {{"last_mesh", s.last_mesh},
           {"prompt", s.prompt},
           {"image_prompt", s.image_prompt},
+          {"target_mesh", s.target_mesh},
           {"model", s.model},
           {"vocab", s.vocab},
           {"recent_meshes", s.recent_meshes},
@@ -57,6 +58,7 @@ AppSettings from_json(const json& j) {
   read(j, "last_mesh", s.last_mesh);
   read(j, "prompt", s.prompt);
   read(j, "image_prompt", s.image_prompt);
+  read(j, "target_mesh", s.target_mesh);
   read(j, "model", s.model);
   read(j, "vocab", s.vocab);
   read(j, "recent_meshes", s.recent_meshes);

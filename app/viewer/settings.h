@@ -11,6 +11,7 @@ struct AppSettings {
   std::string last_mesh;
   std::string prompt;
   std::string image_prompt;
+  std::string target_mesh;                 ///< the Prompt panel's target, restored on launch while the file exists
   std::string model, vocab;                ///< CLIP files ("" = the fetch-model cache)
   std::vector<std::string> recent_meshes;  ///< newest first, at most kMaxRecent
   int window_x = -1, window_y = -1;        ///< -1 = let the window manager place it

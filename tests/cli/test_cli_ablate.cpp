@@ -125,5 +125,19 @@ TEST(CliAblate, UnevenInputHasADenseAndACoarseHalf) {
   EXPECT_GT(rows[1]["vertices_start"].get<int>(), 3 * rows[0]["vertices_start"].get<int>());
 }
 
+// Its "on" rows say which share of the added vertices went to the coarse half.
+TEST(CliAblate, UnevenRowsCarryTheShareOnTheCoarseHalf) {
+  const auto r = run_cli("ablate '" + std::string(R3M_SHARED_DATA) +
+                         "/meshes/vase.obj' --input uneven --variants subdiv on --json --iters 11 --samples 2000"
+                         " --render-size 32 --n-views 2 --nsf-width 32 --nsf-fourier-features 16");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rows = nlohmann::json::parse(r.out);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["detailed_share"], -1);  // the subdivision adds no vertex by remeshing
+  EXPECT_GT(rows[1]["vertices_end"].get<int>(), rows[1]["vertices_start"].get<int>());  // the pass at iteration 10
+  EXPECT_GT(rows[1]["detailed_share"].get<double>(), 0.0);
+  EXPECT_LE(rows[1]["detailed_share"].get<double>(), 1.0);
+}
+
 }  // namespace
 }  // namespace r3m

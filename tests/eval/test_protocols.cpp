@@ -65,6 +65,11 @@ TEST(AddedShare, CountsOnlyTheVerticesBeyondTheStartOnTheDetailedHalf) {
   const double share = added_share_on_detailed_half(start, make_icosphere(3));
   EXPECT_GT(share, 0.4);
   EXPECT_LT(share, 0.6);
+  // The uneven protocol's coarse half starts at its box centre: a plane further out holds fewer.
+  const double cap = added_share_on_detailed_half(start, make_icosphere(3), 0.25f);
+  EXPECT_GT(cap, 0.05);
+  EXPECT_LT(cap, share - 0.1);
+  EXPECT_EQ(added_share_on_detailed_half(start, make_icosphere(3), 1.f), 0.0);
 }
 
 }  // namespace

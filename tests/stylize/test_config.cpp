@@ -97,7 +97,9 @@ TEST(Config, PartialJsonKeepsDefaults) {
 }
 
 TEST(Config, BadValuesNameTheField) {
-  expect_config_error(R"({"learning_rate": -1})", "learning_rate must be > 0");
+  expect_config_error(R"({"learning_rate": -1})", "learning_rate must be in (0, 1]");
+  expect_config_error(R"({"learning_rate": 1e30})", "learning_rate must be in (0, 1]");
+  expect_config_error(R"({"iterations": 99999999999})", "iterations must be in [0, 1000000]");
   expect_config_error(R"({"n_views": 0})", "n_views");
   expect_config_error(R"({"nsf": {"sigma": 0}})", "nsf.sigma");
   expect_config_error(R"({"iterations": "many"})", "iterations must be an integer");

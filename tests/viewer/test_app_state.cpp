@@ -47,6 +47,7 @@ TEST(Settings, RoundTripAndCorruptFileFallsBackToDefaults) {
   testing::TempDir dir;
   AppSettings s;
   s.prompt = "a vase made of gold";
+  s.target_mesh = "/meshes/horse.obj";
   s.window_width = 1000;
   for (int i = 0; i < 12; ++i) s.remember_mesh("m" + std::to_string(i) + ".obj");
   s.remember_mesh("m5.obj");
@@ -56,6 +57,7 @@ TEST(Settings, RoundTripAndCorruptFileFallsBackToDefaults) {
   save_settings(s, dir / "cfg/settings.json");
   const AppSettings back = load_settings(dir / "cfg/settings.json");
   EXPECT_EQ(back.prompt, s.prompt);
+  EXPECT_EQ(back.target_mesh, s.target_mesh);
   EXPECT_EQ(back.window_width, 1000);
   EXPECT_EQ(back.recent_meshes, s.recent_meshes);
   std::string warning;
@@ -176,6 +178,15 @@ TEST(Actions, EditsApplyValidateAndUndo) {
   redo(state);
   EXPECT_DOUBLE_EQ(state.config.learning_rate, 0.002);
   EXPECT_EQ(field_value(state, "remesh_options.alpha"), "0.5");
+  // A target edit, applied, undoes as one step; the prompt unchanged records none.
+  state.prompt.target = kMeshes + "horse.obj";
+  apply_prompt(state);
+  EXPECT_EQ(state.settings.target_mesh, kMeshes + "horse.obj") << "settings.json keeps it";
+  undo(state);
+  EXPECT_EQ(state.prompt.target, "");
+  EXPECT_EQ(state.prompt.text, "") << "the prompt stays";
+  redo(state);
+  EXPECT_EQ(state.prompt.target, kMeshes + "horse.obj");
 }
 
 TEST(Actions, ExportWritesTheMeshInInputCoordinates) {
@@ -428,6 +439,8 @@ TEST(Actions, StartAndApplyShareOneGuidanceRuleAndTheRunFolderRecordsLiveChanges
     const auto events = state.run.session()->events();
     return !events.empty() && events.back().field == "guidance";
   }));
+  EXPECT_NE(state.run.session()->events().back().value.find("target mesh icosphere3.obj"), std::string::npos)
+      << "the log names the target's file: " << state.run.session()->events().back().value;
   ASSERT_TRUE(write_run_folder(state)) << state.banner_error;
   std::ifstream config_file(std::filesystem::path(state.run_folder) / "config.json");
   const nlohmann::json config = nlohmann::json::parse(config_file);

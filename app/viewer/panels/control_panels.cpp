@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -17,6 +18,17 @@
 namespace r3m::viewer {
 
 namespace {
+
+// The whole path on hover: a narrow field shows only its start.
+void path_tooltip(const std::string& path) {
+  if (!path.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", path.c_str());
+}
+
+// "name   folder": the file name first, where a cut-off label still shows it.
+std::string name_first(const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.filename().string() + "   " + p.parent_path().string();
+}
 
 void help_marker(const char* text) {
   ImGui::SameLine();
@@ -48,10 +60,12 @@ void PromptPanel::Draw(AppState& state) {
   const float path_width = std::max(ImGui::GetContentRegionAvail().x - beside, 60.0f);
   ImGui::SetNextItemWidth(path_width);
   ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
+  path_tooltip(p.image);
   ImGui::SameLine();
   if (ImGui::SmallButton("...##image")) state.pending_browse = BrowseFor::Image;
   ImGui::SetNextItemWidth(path_width);
   ImGui::InputTextWithHint("Target", "target mesh (no CLIP)", &p.target);
+  path_tooltip(p.target);
   ImGui::SameLine();
   if (ImGui::SmallButton("...##target")) state.pending_browse = BrowseFor::Target;
   help_marker("Inverse-rendering guidance towards another mesh: works without CLIP weights.");
@@ -109,9 +123,10 @@ void MeshPanel::Draw(AppState& state) {
   if (state.settings.recent_meshes.empty()) ImGui::EndDisabled();
   if (recent_open) {
     for (const std::string& recent : state.settings.recent_meshes) {
-      if (ImGui::Selectable(recent.c_str())) {
+      if (ImGui::Selectable(name_first(recent).c_str())) {
         state.pending_open = recent;  // not now: open_mesh edits the list being drawn
       }
+      path_tooltip(recent);
     }
     ImGui::TreePop();
   }

@@ -102,14 +102,14 @@ Mesh bumpy_sphere(int level, int bumps, float height, float width) {
   return sphere;
 }
 
-double added_share_on_detailed_half(const Mesh& start, const Mesh& result) {
+double added_share_on_detailed_half(const Mesh& start, const Mesh& result, float from_x) {
   std::unordered_set<VertexId> before;
   for (auto v : start.tri().vertices()) before.insert(start.id(v));
   std::size_t added = 0, detailed = 0;
   for (auto v : result.tri().vertices()) {
     if (before.count(result.id(v))) continue;
     ++added;
-    detailed += on_detailed_half(result.tri().point(v));
+    detailed += result.tri().point(v)[0] > from_x;
   }
   return added > 0 ? static_cast<double>(detailed) / static_cast<double>(added) : 0.0;
 }

@@ -7,7 +7,7 @@
 
 namespace r3m {
 
-TargetMeshGuidance::TargetMeshGuidance(const Mesh& target) {
+TargetMeshGuidance::TargetMeshGuidance(const Mesh& target, std::string name) : name_(std::move(name)) {
   Mesh normalized = target;
   normalize(normalized);
   const MeshTensors t = to_tensors(normalized);

@@ -12,6 +12,7 @@
 #include "r3m/eval/coarsen.h"
 #include "r3m/guidance/target_guidance.h"
 #include "r3m/mesh/io.h"
+#include "r3m/mesh/normalize.h"
 #include "r3m/mesh/primitives.h"
 #include "r3m/stylize/session.h"
 
@@ -73,12 +74,21 @@ struct RunResult {
   double detailed_share = -1;
 };
 
+// Where a protocol's detailed part begins (x beyond it; added_share_on_detailed_half):
+// the bumps' half of the sphere, the uneven input's coarse half; none for kEven.
+std::optional<float> detailed_from_x(AblationProtocol protocol, const Mesh& start) {
+  if (protocol == AblationProtocol::kEven) return std::nullopt;
+  if (protocol != AblationProtocol::kUneven) return 0.f;
+  const BoundingBox box = bounding_box(start);
+  return 0.5f * (box.min[0] + box.max[0]);
+}
+
 // Stylizes `start` towards `detailed` for the config's iterations (towards
 // `first_target` for the first half, when given); returns the stylized mesh
-// in `start`'s coordinates and, for the sphere protocols, the share of the
-// added vertices on the detailed half.
+// in `start`'s coordinates and, given `detailed_from`, the share of the
+// added vertices on the detailed part.
 RunResult stylize_towards(const Mesh& start, const Mesh& detailed, const std::optional<Mesh>& first_target,
-                          StylizeConfig config, bool measure_share) {
+                          StylizeConfig config, std::optional<float> detailed_from) {
   config.prompts.clear();
   config.image_prompt.clear();
   config.target_mesh.clear();
@@ -95,7 +105,7 @@ RunResult stylize_towards(const Mesh& start, const Mesh& detailed, const std::op
     session.step();
   }
   RunResult out{session.stylized_mesh()};
-  if (measure_share) out.detailed_share = added_share_on_detailed_half(before_switch, out.mesh);
+  if (detailed_from) out.detailed_share = added_share_on_detailed_half(before_switch, out.mesh, *detailed_from);
   return out;
 }
 
@@ -104,7 +114,7 @@ bool config_remeshes(AblationVariant v) { return v == AblationVariant::kRemeshOn
 // The row's stylized runs, one per seed, and their mean.
 void run_seeds(const ProtocolMeshes& meshes, const Mesh& start, const Mesh& detailed, const AblationOptions& options,
                AblationRow& row) {
-  const bool sphere = generates_meshes(options.protocol);
+  const std::optional<float> detailed_from = detailed_from_x(options.protocol, start);
   double vertices = 0, share = 0;
   for (int run = 0; run < options.seeds; ++run) {
     const auto start_time = std::chrono::steady_clock::now();
@@ -113,7 +123,7 @@ void run_seeds(const ProtocolMeshes& meshes, const Mesh& start, const Mesh& deta
     config.remesh = config_remeshes(row.variant);
     if (row.budget > 0) config.remesh_options.budget_factor = row.budget;
     config.seed += static_cast<std::uint64_t>(run);
-    const RunResult result = stylize_towards(start, detailed, meshes.first_target, config, sphere);
+    const RunResult result = stylize_towards(start, detailed, meshes.first_target, config, detailed_from);
     row.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
     vertices += static_cast<double>(result.mesh.n_vertices());
     share += result.detailed_share;
@@ -129,7 +139,7 @@ void run_seeds(const ProtocolMeshes& meshes, const Mesh& start, const Mesh& deta
   }
   row.seconds /= options.seeds;
   row.vertices_end = static_cast<std::size_t>(std::lround(vertices / options.seeds));
-  if (sphere && config_remeshes(row.variant)) row.detailed_share = share / options.seeds;
+  if (detailed_from && config_remeshes(row.variant)) row.detailed_share = share / options.seeds;
 }
 
 void validate(const AblationOptions& options) {

@@ -262,8 +262,10 @@ void upgrade_legacy_fields(json& j) {
   j.erase("bf16");
 }
 
+constexpr std::int64_t kMaxIterations = 1000000;
+
 void require(bool ok, const std::string& field, const std::string& rule, double value) {
-  if (!ok) throw ConfigError(field + " must be " + rule + ", got " + std::to_string(value));
+  if (!ok) throw ConfigError(field + " must be " + rule + ", got " + json(value).dump());  // 1e+30, not 31 digits
 }
 
 // Strict readers, one per field type: JSON's own conversions would wrap -1
@@ -366,8 +368,14 @@ void read_field(const std::string& field, const json& j, std::vector<WeightedPro
 }  // namespace
 
 void validate(const StylizeConfig& c) {
-  require(c.iterations >= 0, "iterations", ">= 0", static_cast<double>(c.iterations));
-  require(c.learning_rate > 0, "learning_rate", "> 0", c.learning_rate);
+  // Upper bounds catch typos that would otherwise run without a word: a
+  // rate past 1 throws Adam's steps off the unit box (the tanh-bounded
+  // displacement saturates and the mesh stops deforming), and a million
+  // iterations is days at the fastest settings.
+  require(c.iterations >= 0 && c.iterations <= kMaxIterations, "iterations", "in [0, 1000000]",
+          static_cast<double>(c.iterations));
+  require(c.learning_rate > 0 && c.learning_rate <= 1, "learning_rate", "in (0, 1] (the default is 5e-4)",
+          c.learning_rate);
   require(c.lr_decay > 0 && c.lr_decay <= 1, "lr_decay", "in (0,1]", c.lr_decay);
   require(c.lr_decay_every >= 1, "lr_decay_every", ">= 1", static_cast<double>(c.lr_decay_every));
   require(c.normal_r > 0 && c.normal_r < 1, "normal_r", "in (0,1)", c.normal_r);

@@ -48,7 +48,8 @@ std::unique_ptr<Guidance> make_guidance(const StylizeConfig& config, const clip:
     }
   }
   if (!config.target_mesh.empty()) {
-    combined->add(config.target_weight, std::make_unique<TargetMeshGuidance>(load_mesh(config.target_mesh).mesh));
+    const std::string name = fs::path(config.target_mesh).filename().string();
+    combined->add(config.target_weight, std::make_unique<TargetMeshGuidance>(load_mesh(config.target_mesh).mesh, name));
   }
   if (combined->empty()) throw ConfigError("give a guidance: --prompt TEXT, --image PNG or --target MESH");
   return combined;

@@ -35,10 +35,11 @@ inline bool on_detailed_half(const Vec3& p) { return p[0] > 0.f; }
 Mesh bumpy_sphere(int level, int bumps = 40, float height = 0.08f, float width = 0.12f);
 
 /// The share of `result`'s vertices whose id `start` does not have (added
-/// since, and still there) that lie on the detailed half (on_detailed_half
-/// of their positions): 0 when none were added. By id, so vertices that
-/// replace collapsed ones at a full budget count too.
-double added_share_on_detailed_half(const Mesh& start, const Mesh& result);
+/// since, and still there) that lie on the detailed half, x > `from_x` (0:
+/// on_detailed_half of the bumpy sphere; the box centre: the uneven input's
+/// coarse half): 0 when none were added. By id, so vertices that replace
+/// collapsed ones at a full budget count too.
+double added_share_on_detailed_half(const Mesh& start, const Mesh& result, float from_x = 0.f);
 
 /// Uniform linear 1:4 subdivision: a new vertex at every edge midpoint, each
 /// face split into four. The surface is unchanged; V grows to V + E.

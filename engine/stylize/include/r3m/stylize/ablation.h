@@ -86,7 +86,8 @@ struct AblationRow {
   float budget = 0;  ///< budget_factor of an "on" row (0 for the other variants)
   std::size_t vertices_start = 0, vertices_end = 0;  ///< vertices_end: the mean over the seeds
   /// kDetail: share of the added vertices on the detailed half; kLive: of
-  /// those added after the change. Mean over the seeds; -1 where not measured.
+  /// those added after the change; kUneven: on the coarse half. Mean over
+  /// the seeds; -1 where not measured.
   double detailed_share = -1;
   MeshComparison metrics;                ///< the mean over per_seed (the input row: its own)
   std::vector<MeshComparison> per_seed;  ///< one per run, in seed order (empty for the input row)
