@@ -43,6 +43,9 @@ struct DisplaySettings {
   HeatQuantity quantity = HeatQuantity::Ratio;
   Colormap colormap = Colormap::Viridis;
   bool auto_range = true;  ///< 2nd-98th percentile of the finite values
+  /// Colours by log10 while every value is positive: l, K and Kbar/K span
+  /// decades (Kbar/K 0.37-48 on the horse), and a linear scale shows one colour.
+  bool log_scale = true;
   float range_min = 0.0f, range_max = 2.0f;
   /// Cull the hidden side of closed meshes (DrawOptions::cull_closed): the same
   /// picture; off only to compare frame times.

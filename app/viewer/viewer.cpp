@@ -81,6 +81,12 @@ std::vector<float> heat_values(const Snapshot& snapshot, HeatQuantity quantity) 
   return t.defined() ? floats_of(t) : std::vector<float>{};
 }
 
+bool take_log10(std::vector<float>& values) {
+  if (values.empty() || std::any_of(values.begin(), values.end(), [](float v) { return v <= 0.0f; })) return false;
+  for (float& v : values) v = std::log10(v);
+  return true;
+}
+
 std::pair<float, float> robust_range(const std::vector<float>& values) {
   std::vector<float> finite;
   finite.reserve(values.size());
@@ -212,9 +218,12 @@ void Viewer::sync_gpu() {
     if (snap) update_markers(state_, *snap);
     shown_iteration_ = snap ? snap->iteration : -1;
   }
-  if (snap != uploaded_ || d.base_mesh != uploaded_base_ || d.quantity != uploaded_quantity_) {
+  if (snap != uploaded_ || d.base_mesh != uploaded_base_ || d.quantity != uploaded_quantity_ ||
+      d.log_scale != uploaded_log_scale_) {
     mesh_renderer_.upload_mesh(snap ? geometry_of(*snap, d.base_mesh) : MeshGeometry{});
-    const std::vector<float> heat = snap ? heat_values(*snap, d.quantity) : std::vector<float>{};
+    std::vector<float> heat = snap ? heat_values(*snap, d.quantity) : std::vector<float>{};
+    heat_log_ = d.log_scale && take_log10(heat);
+    uploaded_log_scale_ = d.log_scale;
     mesh_renderer_.upload_scalar(heat);
     std::tie(auto_min_, auto_max_) = robust_range(heat);
     anchors_ = snap && !d.base_mesh ? marker_anchors(*snap) : MarkerAnchors{};
@@ -248,20 +257,32 @@ void Viewer::sync_gpu() {
     mesh_renderer_.upload_markers(markers);
     uploaded_markers_ = key;
   }
-  heat_min_ = d.auto_range ? auto_min_ : d.range_min;
-  heat_max_ = d.auto_range ? auto_max_ : std::max(d.range_max, d.range_min + 1e-6f);
-  display_panel_.shown_min = heat_min_;
-  display_panel_.shown_max = heat_max_;
+  // heat_min_/max_ are on the uploaded scale; the manual range and the legends are values.
+  const auto to_scale = [this](float v) { return heat_log_ ? std::log10(std::max(v, 1e-30f)) : v; };
+  const auto to_value = [this](float s) { return heat_log_ ? std::pow(10.0f, s) : s; };
+  heat_min_ = d.auto_range ? auto_min_ : to_scale(d.range_min);
+  heat_max_ = d.auto_range ? auto_max_ : std::max(to_scale(d.range_max), heat_min_ + 1e-6f);
+  display_panel_.shown_min = to_value(heat_min_);
+  display_panel_.shown_max = to_value(heat_max_);
+  display_panel_.shown_log = heat_log_;
 }
 
 void Viewer::sync_input_gpu() {
   const auto input = state_.document ? state_.document->preview : nullptr;
-  if (input == uploaded_input_ && state_.display.quantity == uploaded_input_quantity_) return;
+  if (input == uploaded_input_ && state_.display.quantity == uploaded_input_quantity_ && heat_log_ == uploaded_input_log_) {
+    return;
+  }
   if (!input_renderer_) input_renderer_ = std::make_unique<MeshRenderer>(gl_);
   input_renderer_->upload_mesh(input ? geometry_of(*input, false) : MeshGeometry{});
-  input_renderer_->upload_scalar(input ? heat_values(*input, state_.display.quantity) : std::vector<float>{});
+  std::vector<float> heat = input ? heat_values(*input, state_.display.quantity) : std::vector<float>{};
+  // The output's scale, so one colour means one value on both sides.
+  if (heat_log_) {
+    for (float& v : heat) v = std::log10(std::max(v, 1e-30f));
+  }
+  input_renderer_->upload_scalar(heat);
   uploaded_input_ = input;
   uploaded_input_quantity_ = state_.display.quantity;
+  uploaded_input_log_ = heat_log_;
 }
 
 // A pick on the output follows its vertex into each new snapshot by stable id.
@@ -522,7 +543,8 @@ void Viewer::draw_overlay(const Viewport& vp) {
   }
   if (state_.display.surface == Surface::Heatmap) {
     ImGui::TextUnformatted(kHeatQuantityNames[static_cast<int>(state_.display.quantity)]);
-    draw_colormap_legend(state_.display.colormap, heat_min_, heat_max_, ImVec2(std::min(width - 16, 320.0f), 10));
+    draw_colormap_legend(state_.display.colormap, display_panel_.shown_min, display_panel_.shown_max,
+                         ImVec2(std::min(width - 16, 320.0f), 10), heat_log_);
   }
   overlay_bottom_ = ImGui::GetWindowPos().y + ImGui::GetWindowHeight();
   ImGui::End();

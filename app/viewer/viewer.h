@@ -25,6 +25,9 @@ namespace r3m::viewer {
 
 /// The per-vertex scalar of a snapshot that the heatmap shows.
 std::vector<float> heat_values(const Snapshot& snapshot, HeatQuantity quantity);
+/// log10 of each value when all of them are positive (NaN aside), else none:
+/// the heatmap's log scale. Returns whether it took the logs.
+bool take_log10(std::vector<float>& values);
 /// The 2nd and 98th percentile of the finite values (a robust auto range).
 std::pair<float, float> robust_range(const std::vector<float>& values);
 /// Where markers sit: the shown (stylized) position of each vertex id. A
@@ -141,6 +144,7 @@ class Viewer {
   std::shared_ptr<const Document> uploaded_ghost_;  // held, so a new document never shares its address
   std::shared_ptr<const Snapshot> uploaded_input_;  // what input_renderer_ holds
   HeatQuantity uploaded_input_quantity_ = HeatQuantity::Ratio;
+  bool uploaded_input_log_ = false;
   std::vector<Viewport> viewports_;
   std::map<std::string, ImVec2> sections_;  // section headers' positions, for section_position()
   std::optional<PickResult> picked_;
@@ -148,6 +152,8 @@ class Viewer {
   float overlay_bottom_ = 0.0f;  // where the status overlay ends (points): the split labels go below it
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;
+  bool uploaded_log_scale_ = true;  // DisplaySettings::log_scale of the upload
+  bool heat_log_ = false;           // the uploaded scalars are log10 values
   // What the uploaded markers were built from.
   using MarkerKey = std::tuple<std::int64_t, std::size_t, const Snapshot*, bool, bool, bool, bool, int, bool, int>;
   MarkerKey uploaded_markers_{};

@@ -78,6 +78,21 @@ TEST(Heatmap, RobustRangeIgnoresInfinityAndOutliers) {
   EXPECT_EQ(robust_range({}).second, 1.0f);
 }
 
+// Kbar/K spans decades: the log scale spreads them; a value <= 0 keeps the linear one.
+TEST(Heatmap, LogScaleOnlyWhenEveryValueIsPositive) {
+  std::vector<float> ratio = {0.37f, 1.0f, 10.0f, std::numeric_limits<float>::infinity(), std::nanf("")};
+  ASSERT_TRUE(take_log10(ratio));
+  EXPECT_NEAR(ratio[0], std::log10(0.37f), 1e-6f);
+  EXPECT_EQ(ratio[1], 0.0f);
+  EXPECT_NEAR(ratio[2], 1.0f, 1e-6f);
+  EXPECT_TRUE(std::isinf(ratio[3]));
+  std::vector<float> signed_values = {-1.0f, 2.0f};
+  EXPECT_FALSE(take_log10(signed_values));
+  EXPECT_EQ(signed_values[1], 2.0f) << "left as it was";
+  std::vector<float> none;
+  EXPECT_FALSE(take_log10(none));
+}
+
 TEST(Markers, NewestPassOpaqueOlderFadedAndTogglesFilter) {
   MarkerHistory history;
   for (int64_t it = 10; it <= 40; it += 10) {

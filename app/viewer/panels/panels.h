@@ -33,8 +33,9 @@ struct RunPanel {
 /// Surface, base mesh, wireframe, ghost, heatmap settings and legend, markers.
 struct DisplayPanel {
   void Draw(AppState& state);
-  /// The latest heatmap range actually used (auto or manual), for the legend.
+  /// The latest heatmap range actually used (auto or manual, in values), for the legend.
   float shown_min = 0.0f, shown_max = 1.0f;
+  bool shown_log = false;  ///< the colours follow log10 (DisplaySettings::log_scale and all values positive)
   /// Markers drawn after thinning, of how many.
   std::size_t shown_markers = 0, total_markers = 0;
 };
@@ -95,7 +96,8 @@ struct LogPanel {
   bool show_info_ = true;
 };
 
-/// Draws a colormap bar of the given size at the cursor with min/max labels.
-void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size);
+/// Draws a colormap bar of the given size at the cursor with min/max labels
+/// (values; `log`: the colours between them follow log10, and it says so).
+void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size, bool log);
 
 }  // namespace r3m::viewer

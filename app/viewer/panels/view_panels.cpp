@@ -10,7 +10,7 @@
 
 namespace r3m::viewer {
 
-void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size) {
+void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size, bool log) {
   const ColormapTable& table = colormap_table(map);
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const ImVec2 origin = ImGui::GetCursorScreenPos();
@@ -23,6 +23,10 @@ void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size) {
   }
   ImGui::Dummy(size);
   ImGui::Text("%.3g", min);
+  if (log) {
+    ImGui::SameLine(std::max(0.0f, 0.5f * (size.x - ImGui::CalcTextSize("log").x)));
+    ImGui::TextDisabled("log");
+  }
   char right[32];
   std::snprintf(right, sizeof right, "%.3g", max);
   ImGui::SameLine(std::max(0.0f, size.x - ImGui::CalcTextSize(right).x));
@@ -53,8 +57,11 @@ void DisplayPanel::Draw(AppState& state) {
     ImGui::Combo("Colormap", &map, names, 3);
     d.colormap = static_cast<Colormap>(map);
     ImGui::Checkbox("Auto range", &d.auto_range);
+    ImGui::SameLine();
+    ImGui::Checkbox("Log scale", &d.log_scale);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("colours by log10 while every value is positive");
     if (!d.auto_range) ImGui::DragFloatRange2("Range", &d.range_min, &d.range_max, 0.01f);
-    draw_colormap_legend(d.colormap, shown_min, shown_max, ImVec2(ImGui::GetContentRegionAvail().x, 12));
+    draw_colormap_legend(d.colormap, shown_min, shown_max, ImVec2(ImGui::GetContentRegionAvail().x, 12), shown_log);
   }
   ImGui::Checkbox("Markers", &d.markers);
   if (d.markers) {
