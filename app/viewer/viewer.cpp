@@ -490,10 +490,13 @@ void Viewer::handle_input(const Viewport& vp) {
   // A click (released where it was pressed) picks, as in Polyscope; a drag orbits.
   if (ImGui::IsMouseReleased(0) && io.MouseDragMaxDistanceSqr[0] <= kClickSlop * kClickSlop) pick_at(io.MousePos);
   const float scale = scale_;
-  const bool pan = ImGui::IsMouseDragging(1, 0.0f) || (ImGui::IsMouseDragging(0, 0.0f) && io.KeyShift);
+  // The press's own frame moves nothing: a pointer that jumps and presses at
+  // once (xdotool, remote desktops, tablets) brings the whole jump as its delta.
+  const auto held = [](int button) { return ImGui::IsMouseDown(button) && !ImGui::IsMouseClicked(button); };
+  const bool pan = held(1) || (held(0) && io.KeyShift);
   if (pan) {
     state_.camera.pan(io.MouseDelta.x, io.MouseDelta.y, static_cast<float>(vp.height) / std::max(scale, 1e-3f));
-  } else if (ImGui::IsMouseDragging(0, 0.0f)) {
+  } else if (held(0)) {
     state_.camera.orbit(io.MouseDelta.x, io.MouseDelta.y);
   }
   if (io.MouseWheel != 0.0f) state_.camera.zoom(io.MouseWheel);

@@ -223,6 +223,9 @@ TEST_F(FrameLoop, ViewportInputOrbitsZoomsFramesAndUndoesWhilePanelsKeepTheMouse
   frame_at(150, 300, true);
   frame_at(150, 300, false);
   EXPECT_NEAR(state_.camera.azimuth - azimuth, 50 * 0.008f, 1e-4f) << "the panel keeps the mouse";
+  frame_at(700, 500, true);  // the pointer jumps and presses in one frame, then releases: a pick, no orbit
+  frame_at(700, 500, false);
+  EXPECT_NEAR(state_.camera.azimuth - azimuth, 50 * 0.008f, 1e-4f) << "a jump is not a drag";
   io.MouseWheel = 1.0f;
   frame_at(500, 320, false);
   io.MouseWheel = 0.0f;
