@@ -98,9 +98,9 @@ bad("obj_binary.obj", "v 0 0 0\n\0\0\x01garbage", "binary data")
 bad("obj_unknown_directive.obj", "vx 1 2 3\n" + TETRA, "unknown OBJ directive", "accept")
 bad("obj_face_two_corners.obj", TETRA + "f 1 2\n", "fewer than 3 corners", "accept")
 bad("obj_lone_cr.obj", TETRA.replace("\n", "\r"), "lone CR", "accept")
-bad("obj_lone_cr_nan.obj", ("v 0 0 nan\n" + TETRA[8:]).replace("\n", "\r"), "lone CR", "not finite")
-bad("obj_lone_cr_index.obj", (TRI_V + "f 1 2 4294967299\n").replace("\n", "\r"), "lone CR", "only 4 vertices")
-bad("obj_letter.obj", "Dear user,\nthis is not a mesh.\n", "unknown OBJ directive", "not an OBJ mesh")
+bad("obj_lone_cr_nan.obj", ("v 0 0 nan\n" + TETRA[8:]).replace("\n", "\r"), "not finite", "not finite")  # the lenient read fails too: its error, no offer
+bad("obj_lone_cr_index.obj", (TRI_V + "f 1 2 4294967299\n").replace("\n", "\r"), "only 4 vertices", "only 4 vertices")
+bad("obj_letter.obj", "Dear user,\nthis is not a mesh.\n", "not an OBJ mesh", "not an OBJ mesh")
 
 # --- PLY: header grammar (issues 17, 18) ---
 bad("ply_no_end_header.ply", "ply\nformat ascii 1.0\n", "end_header")

@@ -81,6 +81,33 @@ TEST(MeshCorpus, LenientAcceptsOnlyRecoverableDefectsAndSaysSo) {
   }
 }
 
+// The strict read offers the lenient one (RecoverableDefectError) only where
+// the lenient read accepts the file: a text file named .obj does not get it.
+TEST(MeshCorpus, OnlyFilesTheLenientReadAcceptsAreCalledRecoverable) {
+  for (const auto& e : malformed_meshes()) {
+    const fs::path path = kData / "mesh_malformed" / e.file;
+    bool recoverable = false;
+    try {
+      load_mesh(path, LoadOptions{false});
+    } catch (const RecoverableDefectError&) {
+      recoverable = true;
+    } catch (const InputError&) {
+    }
+    if (recoverable) {
+      EXPECT_EQ(e.lenient, "accept") << e.file << " is called recoverable, but the lenient read fails";
+    }
+  }
+  testing::TempDir dir;
+  try {
+    load_mesh(dir.write("notes.obj", "hello world\nthis is text\n"), LoadOptions{false});
+    ADD_FAILURE() << "a text file was read as a mesh";
+  } catch (const RecoverableDefectError& e) {
+    ADD_FAILURE() << "offers a lenient read that fails: " << e.what();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not an OBJ mesh"), std::string::npos) << e.what();
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Independent counts of the well-formed files
 // ---------------------------------------------------------------------------

@@ -70,7 +70,17 @@ MeshSoup read_mesh_soup(const fs::path& path, const LoadOptions& options) {
 }
 
 BuiltMesh load_mesh(const fs::path& path, const LoadOptions& options) {
-  return build_mesh(read_mesh_soup(path, options), mesh_io::printable(path.string()));
+  try {
+    return build_mesh(read_mesh_soup(path, options), mesh_io::printable(path.string()));
+  } catch (const RecoverableDefectError&) {
+    if (options.lenient) throw;
+    // The lenient read is offered only where it works (a text file named
+    // .obj fails that way too): otherwise its own error is the one to show.
+    LoadOptions lenient = options;
+    lenient.lenient = true;
+    load_mesh(path, lenient);
+    throw;
+  }
 }
 
 void silence_openmesh_streams() {
