@@ -1,5 +1,6 @@
 #include "data_dir.h"
 
+#include <cstdlib>
 #include <system_error>
 
 #include "r3m/core/errors.h"
@@ -23,13 +24,23 @@ bool is_inside(const fs::path& path, const fs::path& folder) {
 
 fs::path data_dir() {
   std::error_code ec;
+  if (const char* chosen = std::getenv(kDataDirVariable); chosen && *chosen) {
+    if (!fs::is_regular_file(fs::path(chosen) / "default_config.json", ec)) {
+      throw FileNotFoundError(std::string("data folder '") + chosen + "' (" + kDataDirVariable +
+                              ") has no default_config.json; point it at a copy of the source tree's assets/");
+    }
+    return chosen;
+  }
   const fs::path exe = fs::canonical("/proc/self/exe", ec);
   const fs::path build = fs::weakly_canonical(R3M_BUILD_DIR, ec);
   if (exe.empty() || is_inside(exe, build)) return R3M_ASSETS_DIR;
   const fs::path installed = (exe.parent_path().parent_path() / "share" / "textr3mesh").lexically_normal();
-  if (!fs::is_regular_file(installed / "default_config.json", ec))
+  if (!fs::is_regular_file(installed / "default_config.json", ec)) {
     throw FileNotFoundError("data folder '" + installed.string() +
-                            "' is missing or incomplete (no default_config.json); reinstall textr3mesh");
+                            "' (beside the binary's bin/) has no default_config.json: install textr3mesh with "
+                            "its share/textr3mesh, or set " + kDataDirVariable +
+                            " to a copy of the source tree's assets/ (--config FILE and a mesh need none)");
+  }
   return installed;
 }
 

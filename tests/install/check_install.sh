@@ -6,7 +6,8 @@
 # files are under PACKAGE_ROOT/usr. Then, from a folder far from the source
 # tree: the layout is there, both --version agree, the installed CLI reads
 # an installed mesh, the installed viewer renders its default mesh and
-# config offscreen (OSMesa), a missing data folder and an unwritable prefix
+# config offscreen (OSMesa), a missing data folder (one line naming it and
+# TEXTR3MESH_DATA_DIR, which then works) and an unwritable prefix
 # are one line and exit 2. Prints what failed and exits 1 on the first failure.
 set -uo pipefail
 build=$(realpath "$1")
@@ -58,7 +59,16 @@ rc=$?
 mv "$prefix/share/textr3mesh.away" "$prefix/share/textr3mesh"
 [ $rc -eq 2 ] || fail "missing data folder: exit $rc, want 2"
 [ "$(wc -l < missing.err)" -eq 1 ] || fail "missing data folder: $(wc -l < missing.err) lines on stderr"
-grep -q "data folder" missing.err || fail "missing data folder: '$(cat missing.err)'"
+grep -q "data folder '$prefix/share/textr3mesh'" missing.err || fail "missing data folder: '$(cat missing.err)'"
+grep -q "TEXTR3MESH_DATA_DIR" missing.err || fail "missing data folder: no way out named: '$(cat missing.err)'"
+# A copied binary finds its data through the variable.
+cp -r "$prefix/share/textr3mesh" "$work/data-copy"
+mv "$prefix/share/textr3mesh" "$prefix/share/textr3mesh.away"
+TEXTR3MESH_DATA_DIR="$work/data-copy" "$prefix/bin/textr3mesh" --screenshot copy.png --frames 2 \
+  --settings-dir "$work/settings" > copy.log 2>&1
+rc=$?
+mv "$prefix/share/textr3mesh.away" "$prefix/share/textr3mesh"
+[ $rc -eq 0 ] || fail "TEXTR3MESH_DATA_DIR: exit $rc: $(tail -2 copy.log)"
 
 if [ $# -lt 2 ]; then
   touch "$work/a-file"
