@@ -1,5 +1,9 @@
 #include "actions.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <ATen/ATen.h>
 
 #include <algorithm>
@@ -7,6 +11,7 @@
 #include <cstdio>
 #include <ctime>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -398,6 +403,7 @@ bool write_run_folder(AppState& state) {
     state.written_iteration = state.run.write_outputs(folder);
     auto& written = state.folders_written;
     if (std::find(written.begin(), written.end(), folder) == written.end()) written.push_back(folder);
+    state.written_notice = true;
     state.written_at = std::chrono::steady_clock::now();
     state.banner_error.clear();
     return true;
@@ -405,6 +411,19 @@ bool write_run_folder(AppState& state) {
     report_error(state, std::string("the run folder was not written: ") + e.what());
     return false;
   }
+}
+
+bool written_notice_shown(const AppState& state, std::chrono::steady_clock::time_point now) {
+  return state.written_notice && now - state.written_at < kNoticeSeconds;
+}
+
+bool open_folder(const fs::path& folder) {
+  const std::string path = folder.string();
+  char* argv[] = {const_cast<char*>("xdg-open"), const_cast<char*>(path.c_str()), nullptr};
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, "xdg-open", nullptr, nullptr, argv, environ) != 0) return false;
+  std::thread([pid] { waitpid(pid, nullptr, 0); }).detach();  // reaped off the frame loop
+  return true;
 }
 
 bool has_unwritten_iterations(const AppState& state) {

@@ -507,6 +507,17 @@ void Viewer::handle_input(const Viewport& vp) {
   }
 }
 
+// Where the last write of the run folder went (also in the Log): the full path and two actions.
+void Viewer::draw_written_notice() {
+  const std::string folder = std::filesystem::absolute(state_.run_folder).string();
+  ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.55f, 0.9f, 0.55f, 1.0f));
+  ImGui::TextWrapped("run written to %s (iteration %lld)", folder.c_str(), static_cast<long long>(state_.written_iteration));
+  ImGui::PopStyleColor();
+  if (ImGui::SmallButton("Open folder") && !open_folder(folder)) state_.log.warning("xdg-open did not start: " + folder);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Copy path")) ImGui::SetClipboardText(folder.c_str());
+}
+
 void Viewer::draw_overlay(const Viewport& vp) {
   const ImGuiIO& io = ImGui::GetIO();
   const float scale = scale_;
@@ -527,6 +538,8 @@ void Viewer::draw_overlay(const Viewport& vp) {
               static_cast<long long>(snap ? snap->iteration : 0), mesh_renderer_.vertex_count(), fps);
   if (state_.run.phase() == RunPhase::Starting) ImGui::TextUnformatted("loading CLIP and building the style field...");
   if (state_.closing) ImGui::TextUnformatted("closing: finishing the iteration, then writing the run's outputs...");
+  drawn_notice_ = written_notice_shown(state_);
+  if (drawn_notice_) draw_written_notice();
   if (!state_.banner_error.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
     ImGui::TextWrapped("%s", state_.banner_error.c_str());
@@ -576,7 +589,7 @@ bool Viewer::needs_frame(bool input) {
                        state_.quit_requested;
   const bool moved = state_.run.job_ready() || state_.run.phase() != drawn_phase_ ||
                      state_.current_snapshot() != uploaded_ || state_.log.version() != drawn_log_version_ ||
-                     state_.banner_error != drawn_banner_;
+                     state_.banner_error != drawn_banner_ || written_notice_shown(state_) != drawn_notice_;
   if (pending || moved) settle_frames_ = kSettleFrames;
   // A turntable's progress bar moves while it renders.
   return pending || moved || state_.download.active() || state_.turntable.active() || autosave_due(state_);

@@ -111,6 +111,7 @@ class Viewer {
   Viewport viewport_rect(int fb_width, int fb_height) const;
   void handle_input(const Viewport& viewport);
   void draw_overlay(const Viewport& viewport);
+  void draw_written_notice();
   void layout_viewports(const Viewport& viewport);
   void sync_input_gpu();
   void follow_picked(const Snapshot& snapshot);
@@ -164,6 +165,7 @@ class Viewer {
   RunPhase drawn_phase_ = RunPhase::Idle;
   std::size_t drawn_log_version_ = 0;
   std::string drawn_banner_;
+  bool drawn_notice_ = false;  // the last frame showed the written notice
   float scale_ = 1.0f;  // framebuffer pixels per ImGui point
   float left_shown_ = 0.0f, right_shown_ = 0.0f;  // what the side columns took this frame (points)
   bool panels_shown_ = true, shortcuts_shown_ = false;

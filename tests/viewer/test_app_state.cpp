@@ -385,8 +385,11 @@ TEST(Actions, EndingALiveRunWritesItFirstAndWritingKeepsItGoing) {
   ASSERT_TRUE(start_target_run(state, 100000)) << state.banner_error;
   ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) >= 2; }));
 
+  EXPECT_FALSE(written_notice_shown(state));
   ASSERT_TRUE(write_run_folder(state)) << state.banner_error;
   const std::filesystem::path first = state.run_folder;
+  EXPECT_TRUE(written_notice_shown(state)) << "the viewport says where it went";
+  EXPECT_FALSE(written_notice_shown(state, std::chrono::steady_clock::now() + kNoticeSeconds));
   EXPECT_EQ(log_lines(first), static_cast<std::size_t>(state.written_iteration));
   EXPECT_EQ(state.run.phase(), RunPhase::Running);
   ASSERT_TRUE(poll_until(state, [&] { return iteration_of(state) > state.written_iteration + 1; }))

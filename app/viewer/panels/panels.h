@@ -93,6 +93,7 @@ struct LogPanel {
  private:
   std::size_t seen_version_ = 0;
   float height_ = 220.0f;
+  float drag_start_height_ = 220.0f;  ///< height_ when the resize bar was grabbed
   bool show_info_ = true;
 };
 

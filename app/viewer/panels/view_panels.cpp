@@ -268,11 +268,17 @@ void LogPanel::Draw(AppState& state) {
   ImGui::TextDisabled("drag the bar below to resize");
   // A splitter: the log keeps the height the user gives it.
   ImGui::InvisibleButton("##logsize", ImVec2(-1, 6));
-  if (ImGui::IsItemActive()) height_ = std::clamp(height_ - ImGui::GetIO().MouseDelta.y, 60.0f, 2000.0f);
+  // From where the drag began, not per-frame deltas: a pointer that jumps
+  // (xdotool, remote desktops) moves and releases within one frame.
+  if (ImGui::IsItemActivated()) drag_start_height_ = height_;
+  if (ImGui::IsItemActive() || ImGui::IsItemDeactivated()) {
+    height_ = std::clamp(drag_start_height_ - ImGui::GetMouseDragDelta(0, 0.0f).y, 60.0f, 2000.0f);
+  }
   if (ImGui::IsItemHovered() || ImGui::IsItemActive()) ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeNS);
   ImGui::GetWindowDrawList()->AddRectFilled(ImGui::GetItemRectMin(), ImGui::GetItemRectMax(),
                                             ImGui::GetColorU32(ImGuiCol_Separator));
-  ImGui::BeginChild("##log", ImVec2(0, height_), true, ImGuiWindowFlags_HorizontalScrollbar);
+  ImGui::BeginChild("##log", ImVec2(0, height_), true);
+  ImGui::PushTextWrapPos(0.0f);  // wrapped at the panel's edge: a run folder's path is read whole
   for (const LogLine& line : state.log.lines()) {
     if (line.level == LogLevel::Info && !show_info_) continue;
     const ImVec4 color = line.level == LogLevel::Error     ? ImVec4(1.0f, 0.4f, 0.35f, 1)
@@ -280,6 +286,7 @@ void LogPanel::Draw(AppState& state) {
                                                            : ImGui::GetStyleColorVec4(ImGuiCol_Text);
     ImGui::TextColored(color, "%s", line.text.c_str());
   }
+  ImGui::PopTextWrapPos();
   const std::size_t version = state.log.version();
   if (version != seen_version_) ImGui::SetScrollHereY(1.0f);  // follow new lines
   seen_version_ = version;
