@@ -32,7 +32,9 @@ function(r3m_add_test_suite name)
   target_link_libraries(${name} PRIVATE r3m::engine GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE R3M_SHARED_DATA="${R3M_SHARED_DATA}"
                                              R3M_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS "${name}")
+  # Run folders at the viewer's default output root stay in the build tree, not in $HOME.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS "${name}"
+                       ENVIRONMENT "XDG_DATA_HOME=${PROJECT_BINARY_DIR}/tests/xdg-data")
 endfunction()
 
 function(r3m_add_benchmark name)

@@ -403,7 +403,7 @@ bool write_run_folder(AppState& state) {
     state.written_iteration = state.run.write_outputs(folder);
     auto& written = state.folders_written;
     if (std::find(written.begin(), written.end(), folder) == written.end()) written.push_back(folder);
-    state.written_notice = true;
+    state.last_written = AppState::WrittenRun{folder, state.written_iteration};
     state.written_at = std::chrono::steady_clock::now();
     state.banner_error.clear();
     return true;
@@ -414,7 +414,7 @@ bool write_run_folder(AppState& state) {
 }
 
 bool written_notice_shown(const AppState& state, std::chrono::steady_clock::time_point now) {
-  return state.written_notice && now - state.written_at < kNoticeSeconds;
+  return state.last_written && now - state.written_at < kNoticeSeconds;
 }
 
 bool open_folder(const fs::path& folder) {

@@ -108,7 +108,13 @@ struct AppState {
   std::int64_t written_iteration = -1;       ///< the iteration the run folder holds (-1 = none)
   std::vector<std::filesystem::path> folders_written;  ///< this session's run folders, in order: printed on exit
   std::chrono::steady_clock::time_point written_at = std::chrono::steady_clock::now();
-  bool written_notice = false;  ///< the viewport says where the last write went, until written_at + kNoticeSeconds
+  /// The last write of a run folder, kept when the run is forgotten: the
+  /// viewport says where it went until written_at + kNoticeSeconds.
+  struct WrittenRun {
+    std::filesystem::path folder;
+    std::int64_t iteration = -1;
+  };
+  std::optional<WrittenRun> last_written;
   std::string pending_open;                  ///< a dropped file, opened next frame
   BrowseFor pending_browse = BrowseFor::Nothing;  ///< a panel asked for the file browser (the viewer draws it)
   std::filesystem::path pending_screenshot;  ///< written after the next frame

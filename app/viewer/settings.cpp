@@ -27,6 +27,12 @@ fs::path default_settings_dir() {
   return fs::current_path() / ".textr3mesh";
 }
 
+fs::path default_output_root() {
+  if (const char* xdg = std::getenv("XDG_DATA_HOME"); xdg && *xdg) return fs::path(xdg) / "textr3mesh" / "runs";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".local/share/textr3mesh/runs";
+  return fs::current_path() / "runs";
+}
+
 namespace {
 
 json to_json(const AppSettings& s) {
@@ -63,6 +69,9 @@ AppSettings from_json(const json& j) {
   read(j, "vocab", s.vocab);
   read(j, "recent_meshes", s.recent_meshes);
   read(j, "output_root", s.output_root);
+  // "runs" was the default every earlier settings.json stored, not a choice:
+  // it now means the default root ("./runs" keeps the current directory).
+  if (s.output_root == "runs" || s.output_root.empty()) s.output_root = default_output_root().string();
   read(j, "autosave_minutes", s.autosave_minutes);
   read(j, "lenient_read", s.lenient_read);
   if (j.contains("panels")) {

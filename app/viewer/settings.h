@@ -7,6 +7,11 @@
 
 namespace r3m::viewer {
 
+/// Where run folders go unless the user chose otherwise:
+/// $XDG_DATA_HOME/textr3mesh/runs, else ~/.local/share/textr3mesh/runs (not
+/// the current directory, where they used to pile up unseen).
+std::filesystem::path default_output_root();
+
 struct AppSettings {
   std::string last_mesh;
   std::string prompt;
@@ -16,7 +21,7 @@ struct AppSettings {
   std::vector<std::string> recent_meshes;  ///< newest first, at most kMaxRecent
   int window_x = -1, window_y = -1;        ///< -1 = let the window manager place it
   int window_width = 1280, window_height = 800;
-  std::string output_root = "runs";  ///< run folders go below it
+  std::string output_root = default_output_root().string();  ///< run folders go below it
   int autosave_minutes = 10;         ///< a live run's folder is rewritten this often (0 = never)
   bool lenient_read = false;         ///< accept recoverable file defects, listing each (docs/mesh.md)
   /// The side columns (ImGui points; 0 = sized from the window) and whether each is collapsed to its rail.

@@ -509,9 +509,10 @@ void Viewer::handle_input(const Viewport& vp) {
 
 // Where the last write of the run folder went (also in the Log): the full path and two actions.
 void Viewer::draw_written_notice() {
-  const std::string folder = std::filesystem::absolute(state_.run_folder).string();
+  const std::string folder = state_.last_written->folder.string();
   ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.55f, 0.9f, 0.55f, 1.0f));
-  ImGui::TextWrapped("run written to %s (iteration %lld)", folder.c_str(), static_cast<long long>(state_.written_iteration));
+  ImGui::TextWrapped("run written to %s (iteration %lld)", folder.c_str(),
+                     static_cast<long long>(state_.last_written->iteration));
   ImGui::PopStyleColor();
   if (ImGui::SmallButton("Open folder") && !open_folder(folder)) state_.log.warning("xdg-open did not start: " + folder);
   ImGui::SameLine();

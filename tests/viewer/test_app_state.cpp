@@ -60,6 +60,12 @@ TEST(Settings, RoundTripAndCorruptFileFallsBackToDefaults) {
   EXPECT_EQ(back.target_mesh, s.target_mesh);
   EXPECT_EQ(back.window_width, 1000);
   EXPECT_EQ(back.recent_meshes, s.recent_meshes);
+  EXPECT_EQ(back.output_root, default_output_root().string());
+  EXPECT_NE(default_output_root().string().find("textr3mesh/runs"), std::string::npos) << "XDG, not ./runs";
+  EXPECT_EQ(load_settings(dir.write("old.json", R"({"output_root": "runs"})")).output_root,
+            default_output_root().string())
+      << "an earlier default is no choice";
+  EXPECT_EQ(load_settings(dir.write("chose.json", R"({"output_root": "./runs"})")).output_root, "./runs");
   std::string warning;
   const AppSettings fallback = load_settings(dir.write("bad.json", "{not json"), &warning);
   EXPECT_NE(warning.find("unreadable"), std::string::npos) << warning;
