@@ -467,11 +467,13 @@ void update_markers(AppState& state, const Snapshot& snapshot) {
 void frame_mesh(AppState& state) {
   // The bounding sphere of the shown mesh's box (snapshots live in the unit box).
   const auto snap = state.current_snapshot();
-  if (!snap || snap->vertices.size(0) == 0) return state.camera.frame(glm::vec3(0.0f), 0.5f * std::sqrt(3.0f));
+  if (!snap || snap->vertices.size(0) == 0) {
+    return state.camera.frame(glm::vec3(0.0f), 0.5f * std::sqrt(3.0f), state.view_aspect);
+  }
   const at::Tensor lo = std::get<0>(snap->vertices.min(0)), hi = std::get<0>(snap->vertices.max(0));
   const glm::vec3 min(lo[0].item<float>(), lo[1].item<float>(), lo[2].item<float>());
   const glm::vec3 max(hi[0].item<float>(), hi[1].item<float>(), hi[2].item<float>());
-  state.camera.frame(0.5f * (min + max), 0.5f * glm::length(max - min));
+  state.camera.frame(0.5f * (min + max), 0.5f * glm::length(max - min), state.view_aspect);
 }
 
 void optimizer_view(AppState& state) {

@@ -98,6 +98,7 @@ struct AppState {
   PromptState prompt;
   DisplaySettings display;
   OrbitCamera camera;
+  float view_aspect = 1.0f;  ///< width / height of the viewport the camera draws (one half in split view)
   MarkerHistory markers;
   UndoStack undo;
   std::optional<RunEstimate> estimate;        ///< the Run panel's latest pre-Start estimate, kept through the run

@@ -41,10 +41,12 @@ void OrbitCamera::pan(float dx_pixels, float dy_pixels, float viewport_height) {
 
 void OrbitCamera::zoom(float steps) { distance = std::clamp(distance * std::pow(0.9f, steps), 0.05f, 50.0f); }
 
-void OrbitCamera::frame(const glm::vec3& center, float radius) {
+void OrbitCamera::frame(const glm::vec3& center, float radius, float aspect) {
   target = center;
-  // The sphere's silhouette fits the vertical field of view with 10 % margin.
-  distance = std::max(radius, 1e-3f) * 1.1f / std::sin(glm::radians(fov_y_deg) / 2);
+  // The sphere's silhouette fits the narrower field of view with 10 % margin.
+  const float half_y = glm::radians(fov_y_deg) / 2;
+  const float half_x = std::atan(std::tan(half_y) * std::max(aspect, 1e-3f));
+  distance = std::max(radius, 1e-3f) * 1.1f / std::sin(std::min(half_x, half_y));
 }
 
 void OrbitCamera::look_from(float azimuth_deg, float elevation_deg) {

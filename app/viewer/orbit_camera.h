@@ -26,7 +26,9 @@ struct OrbitCamera {
   /// Wheel: each step moves 10 % closer (positive) or farther.
   void zoom(float steps);
   /// Fits a sphere (center, radius) into the view, keeping the direction.
-  void frame(const glm::vec3& center, float radius);
+  /// Fits the sphere in a viewport of this width / height: the narrower of
+  /// the two fields of view decides (a split view's halves are tall).
+  void frame(const glm::vec3& center, float radius, float aspect = 1.0f);
   /// Looks from a direction (degrees), keeping target and distance.
   void look_from(float azimuth_deg, float elevation_deg);
 };

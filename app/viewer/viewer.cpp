@@ -615,6 +615,7 @@ void Viewer::frame(int fb_width, int fb_height) {
   const Viewport vp = viewport_rect(fb_width, fb_height);
   fb_height_ = fb_height;
   layout_viewports(vp);
+  state_.view_aspect = aspect(viewports_.size() - 1);  // F frames the mesh in what one side shows
   handle_input(vp);
   draw_overlay(vp);
   draw_pick_panel(vp);

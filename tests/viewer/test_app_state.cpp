@@ -519,6 +519,15 @@ TEST(Camera, OptimizerViewMatchesTheEngineEyeConvention) {
   camera.frame(glm::vec3(0), 1.0f);
   const glm::vec4 edge = camera.view_projection(1.0f) * glm::vec4(0, 1.0f, 0, 1);
   EXPECT_LT(std::abs(edge.y / edge.w), 1.0f) << "a framed sphere stays inside the view";
+  // A split view's half is tall (aspect 0.5): the horizontal field of view decides.
+  const float tall = 0.5f;
+  const auto side = [&](const OrbitCamera& c) {
+    const glm::vec4 p = c.view_projection(tall) * glm::vec4(c.target + glm::normalize(glm::cross(c.eye() - c.target, glm::vec3(0, 1, 0))), 1);
+    return std::abs(p.x / p.w);
+  };
+  EXPECT_GT(side(camera), 1.0f) << "framed for a square view, a tall one crops the sides";
+  camera.frame(glm::vec3(0), 1.0f, tall);
+  EXPECT_LT(side(camera), 1.0f) << "framed for the tall view, it fits";
 }
 
 TEST(Actions, StartAsksFirstPastAnHourOrTheFreeMemory) {

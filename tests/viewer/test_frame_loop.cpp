@@ -214,6 +214,7 @@ TEST_F(FrameLoop, ViewportInputOrbitsZoomsFramesAndUndoesWhilePanelsKeepTheMouse
     viewer.frame(kWidth, kHeight);
   };
   frame_at(500, 320, false);
+  frame_mesh(state_);  // framed for this viewport's shape, now that a frame has laid it out
   const float azimuth = state_.camera.azimuth, framed = state_.camera.distance;
   frame_at(500, 320, true);
   frame_at(550, 320, true);  // 50 px right in the viewport
