@@ -38,7 +38,8 @@ fs::path data_dir() {
   if (!fs::is_regular_file(installed / "default_config.json", ec)) {
     throw FileNotFoundError("data folder '" + installed.string() +
                             "' (beside the binary's bin/) has no default_config.json: install textr3mesh with "
-                            "its share/textr3mesh, or set " + kDataDirVariable +
+                            "its share/textr3mesh, or set " +
+                            kDataDirVariable +
                             " to a copy of the source tree's assets/ (--config FILE and a mesh need none)");
   }
   return installed;

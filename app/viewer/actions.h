@@ -90,7 +90,8 @@ std::filesystem::path iteration_path(AppState& state, const std::string& stem, c
 bool write_run_folder(AppState& state);
 /// How long the viewport shows where a write went (with Open folder, Copy path).
 constexpr std::chrono::seconds kNoticeSeconds{8};
-bool written_notice_shown(const AppState& state, std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
+bool written_notice_shown(const AppState& state,
+                          std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
 /// Opens `folder` in the desktop's file manager (xdg-open, detached); false when it cannot start.
 bool open_folder(const std::filesystem::path& folder);
 /// Whether the run has iterations its folder does not hold yet.

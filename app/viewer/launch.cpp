@@ -76,8 +76,8 @@ void prepare_state(AppState& state, const LaunchOptions& o) {
   state.prompt.image = first_set({o.image, state.config.image_prompt});
   // The last session's target too (a relaunch keeps it), while its file is there.
   const std::string& remembered = state.settings.target_mesh;
-  state.prompt.target = first_set({o.target, state.config.target_mesh,
-                                   !remembered.empty() && fs::is_regular_file(remembered) ? remembered : ""});
+  state.prompt.target = first_set(
+      {o.target, state.config.target_mesh, !remembered.empty() && fs::is_regular_file(remembered) ? remembered : ""});
   state.settings.target_mesh = state.prompt.target;
   state.settings.model = first_set({o.model, state.config.model, state.settings.model});
   state.settings.vocab = first_set({o.vocab, state.config.vocab, state.settings.vocab});

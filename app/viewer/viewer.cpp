@@ -269,7 +269,8 @@ void Viewer::sync_gpu() {
 
 void Viewer::sync_input_gpu() {
   const auto input = state_.document ? state_.document->preview : nullptr;
-  if (input == uploaded_input_ && state_.display.quantity == uploaded_input_quantity_ && heat_log_ == uploaded_input_log_) {
+  if (input == uploaded_input_ && state_.display.quantity == uploaded_input_quantity_ &&
+      heat_log_ == uploaded_input_log_) {
     return;
   }
   if (!input_renderer_) input_renderer_ = std::make_unique<MeshRenderer>(gl_);
@@ -514,7 +515,8 @@ void Viewer::draw_written_notice() {
   ImGui::TextWrapped("run written to %s (iteration %lld)", folder.c_str(),
                      static_cast<long long>(state_.last_written->iteration));
   ImGui::PopStyleColor();
-  if (ImGui::SmallButton("Open folder") && !open_folder(folder)) state_.log.warning("xdg-open did not start: " + folder);
+  if (ImGui::SmallButton("Open folder") && !open_folder(folder))
+    state_.log.warning("xdg-open did not start: " + folder);
   ImGui::SameLine();
   if (ImGui::SmallButton("Copy path")) ImGui::SetClipboardText(folder.c_str());
 }

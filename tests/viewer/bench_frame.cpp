@@ -130,6 +130,49 @@ BENCHMARK(BM_FrameEveryVertexMarked)
     ->Args({2, 2, 1, 1})->Args({1, 1, 1, 1})->Args({3, 1, 1, 0})->Args({3, 1, 1, 1})
     ->ArgNames({"mesh", "thinned", "orbit", "cull"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Orbiting the horse subdivided 1:4 (87k vertices, 175k faces, markers
+// thinned) while a run of it goes on (arg 1: target-mesh guidance at the
+// defaults, the worker on every core) or without one (0, the same run's
+// baseline). Issue 35 asks >= 15 fps during a run on llvmpipe; a frame never
+// waits on the worker (snapshots are handed over, not locked while drawn).
+void BM_OrbitDuringARun(benchmark::State& bench) {
+  OffscreenContext context{kWidth, kHeight};
+  AppState state{AppOptions{"/nonexistent", false, false}};
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;
+  io.DisplaySize = ImVec2(kWidth, kHeight);
+  io.DeltaTime = 1.0f / 60.0f;
+  if (!open_mesh(state, bench_mesh(2))) throw Error(state.banner_error);
+  state.settings.output_root = (std::filesystem::temp_directory_path() / "r3m-bench-runs").string();
+  {
+    Viewer viewer(context.gl(), state);
+    if (bench.range(0) != 0) {
+      state.prompt.text.clear();
+      state.prompt.target = std::string(R3M_SOURCE_DIR) + "/assets/meshes/cube.obj";
+      start_run(state);
+      while (state.run.phase() == RunPhase::Starting) {
+        if (const std::string e = state.run.poll(); !e.empty()) throw Error(e);
+        viewer.frame(kWidth, kHeight);
+      }
+      if (state.run.phase() != RunPhase::Running) throw Error("the run did not start: " + state.banner_error);
+    }
+    viewer.frame(kWidth, kHeight);
+    for (auto _ : bench) {
+      state.camera.orbit(4.0f, 0.0f);
+      viewer.frame(kWidth, kHeight);
+      context.gl().Finish();
+    }
+    bench.counters["vertices"] = static_cast<double>(state.document->stats.vertices);
+    bench.counters["iterations"] = state.run.has_session() ? static_cast<double>(state.run.snapshot()->iteration) : 0;
+    bench.counters["fps"] = benchmark::Counter(static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
+    state.run.reset();  // nothing written: the bench keeps no run folder
+  }
+  ImGui::DestroyContext();
+}
+BENCHMARK(BM_OrbitDuringARun)->Arg(0)->Arg(1)->ArgName("run")->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->MinTime(10.0);
+
 // A click's pick (issue 16 item 12: a CPU ray cast, no GL readback) through
 // the center of the view, on suzanne subdivided 1:4 four times (248k faces).
 void BM_PickSubdividedSuzanne(benchmark::State& bench) {

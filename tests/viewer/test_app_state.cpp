@@ -522,7 +522,8 @@ TEST(Camera, OptimizerViewMatchesTheEngineEyeConvention) {
   // A split view's half is tall (aspect 0.5): the horizontal field of view decides.
   const float tall = 0.5f;
   const auto side = [&](const OrbitCamera& c) {
-    const glm::vec4 p = c.view_projection(tall) * glm::vec4(c.target + glm::normalize(glm::cross(c.eye() - c.target, glm::vec3(0, 1, 0))), 1);
+    const glm::vec4 p = c.view_projection(tall) *
+                        glm::vec4(c.target + glm::normalize(glm::cross(c.eye() - c.target, glm::vec3(0, 1, 0))), 1);
     return std::abs(p.x / p.w);
   };
   EXPECT_GT(side(camera), 1.0f) << "framed for a square view, a tall one crops the sides";

@@ -263,7 +263,8 @@ void RunPanel::Draw(AppState& state) {
   const RunPhase phase = state.run.phase();
   const bool idle = phase == RunPhase::Idle || phase == RunPhase::Finished || phase == RunPhase::Stopped;
   const std::optional<RunEstimate> estimate = pre_start_estimate(state);
-  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting, "the run is starting")) request_start(state);
+  if (button(phase == RunPhase::Idle ? "Start" : "Restart", phase != RunPhase::Starting, "the run is starting"))
+    request_start(state);
   if (state.confirm_start) {
     ImGui::OpenPopup("Long run");
     confirming_ = *state.confirm_start;
@@ -279,12 +280,14 @@ void RunPanel::Draw(AppState& state) {
   }
   ImGui::SameLine();
   if (button("Step", state.run.has_session() && phase != RunPhase::Finished,
-             phase == RunPhase::Finished ? "the run is finished" : "no run yet: Start one")) state.run.step_once();
+             phase == RunPhase::Finished ? "the run is finished" : "no run yet: Start one"))
+    state.run.step_once();
   ImGui::SameLine();
   if (button("Stop", phase == RunPhase::Running || phase == RunPhase::Paused, "no run in progress")) state.run.stop();
   ImGui::SameLine();
   if (button("Reset", state.run.has_session() && idle,
-             state.run.has_session() ? "Stop the run first" : "no run to reset")) reset_run(state);
+             state.run.has_session() ? "Stop the run first" : "no run to reset"))
+    reset_run(state);
   draw_estimate(state, estimate);
   draw_progress(state);
 }
@@ -320,7 +323,8 @@ void ExportPanel::Draw(AppState& state) {
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) state.pending_screenshot = iteration_path(state, "screenshot", ".png");
   ImGui::SameLine();
-  if (button("Viewport PNG", has_mesh, "open a mesh first")) state.pending_viewport_png = iteration_path(state, "viewport", ".png");
+  if (button("Viewport PNG", has_mesh, "open a mesh first"))
+    state.pending_viewport_png = iteration_path(state, "viewport", ".png");
   help_marker("The mesh alone, without panels, on a transparent background: viewport-itNNNNNN.png.");
   draw_turntable_row(state, has_mesh);
   if (button("Write run folder", state.run.has_session(), "no run yet: Start one")) write_run_folder(state);

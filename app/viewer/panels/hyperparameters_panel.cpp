@@ -153,7 +153,8 @@ void HyperparametersPanel::Draw(AppState& state) {
     // A run records auto precision as what it resolved to: "auto" asks for that, not for a restart.
     StylizeConfig requested = state.config;
     requested.precision = effective_precision(requested.precision);
-    if (config_values(requested).at("precision") == running.at("precision")) running["precision"] = values.at("precision");
+    if (config_values(requested).at("precision") == running.at("precision"))
+      running["precision"] = values.at("precision");
   }
   for (auto first = fields_.begin(); first != fields_.end();) {
     const auto last = std::find_if(first, fields_.end(), [&](const ConfigFieldInfo& f) { return f.group != first->group; });
