@@ -402,7 +402,9 @@ bool write_run_folder(AppState& state) {
     const fs::path folder = fs::absolute(run_folder(state));
     state.written_iteration = state.run.write_outputs(folder);
     auto& written = state.folders_written;
-    if (std::find(written.begin(), written.end(), folder) == written.end()) written.push_back(folder);
+    written.erase(std::remove(written.begin(), written.end(), folder), written.end());
+    written.push_back(folder);  // the newest last
+    prune_checkpoints(state);
     state.last_written = AppState::WrittenRun{folder, state.written_iteration};
     state.written_at = std::chrono::steady_clock::now();
     state.banner_error.clear();
@@ -411,6 +413,20 @@ bool write_run_folder(AppState& state) {
     report_error(state, std::string("the run folder was not written: ") + e.what());
     return false;
   }
+}
+
+std::vector<fs::path> prune_checkpoints(AppState& state) {
+  std::vector<fs::path> pruned;
+  const auto& written = state.folders_written;
+  for (std::size_t i = 0; i + kCheckpointsKept < written.size(); ++i) {
+    std::error_code ec;
+    if (fs::remove(written[i] / "checkpoint.pt", ec)) pruned.push_back(written[i]);
+  }
+  if (!pruned.empty()) {
+    state.log.info("removed the checkpoints of " + std::to_string(pruned.size()) + " earlier run folder(s) of this "
+                   "session; the newest " + std::to_string(kCheckpointsKept) + " keep theirs");
+  }
+  return pruned;
 }
 
 bool written_notice_shown(const AppState& state, std::chrono::steady_clock::time_point now) {

@@ -88,6 +88,12 @@ std::filesystem::path iteration_path(AppState& state, const std::string& stem, c
 /// Writes the run's outputs and checkpoint into run_folder(); the run goes
 /// on (this blocks for the iteration in flight).
 bool write_run_folder(AppState& state);
+/// A session keeps the checkpoints (8 MB each at the defaults) of its newest
+/// run folders only: each write removes checkpoint.pt from the folders the
+/// session wrote before these, whose runs it has moved on from (meshes,
+/// config, log and renders stay). Returns the folders pruned.
+constexpr std::size_t kCheckpointsKept = 3;
+std::vector<std::filesystem::path> prune_checkpoints(AppState& state);
 /// How long the viewport shows where a write went (with Open folder, Copy path).
 constexpr std::chrono::seconds kNoticeSeconds{8};
 bool written_notice_shown(const AppState& state,

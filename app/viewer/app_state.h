@@ -107,7 +107,7 @@ struct AppState {
   std::string mesh_path_input;               ///< the Mesh panel's path field
   std::string run_folder;                    ///< where exports go ("" = a new one below output_root)
   std::int64_t written_iteration = -1;       ///< the iteration the run folder holds (-1 = none)
-  std::vector<std::filesystem::path> folders_written;  ///< this session's run folders, in order: printed on exit
+  std::vector<std::filesystem::path> folders_written;  ///< this session's run folders, latest write last: printed on exit
   std::chrono::steady_clock::time_point written_at = std::chrono::steady_clock::now();
   /// The last write of a run folder, kept when the run is forgotten: the
   /// viewport says where it went until written_at + kNoticeSeconds.

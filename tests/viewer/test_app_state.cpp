@@ -438,6 +438,27 @@ TEST(Actions, EndingALiveRunWritesItFirstAndWritingKeepsItGoing) {
   state.run.reset();
 }
 
+// Run folders pile up (8 MB checkpoints): the session's older ones lose only their checkpoint.
+TEST(Actions, OnlyTheNewestRunFoldersOfASessionKeepTheirCheckpoints) {
+  testing::TempDir dir;
+  AppState state(test_options(dir));
+  for (int i = 0; i < 5; ++i) {
+    const std::filesystem::path folder = dir.path() / ("run" + std::to_string(i));
+    std::filesystem::create_directories(folder);
+    dir.write("run" + std::to_string(i) + "/checkpoint.pt", "x");
+    dir.write("run" + std::to_string(i) + "/mesh.obj", "x");
+    state.folders_written.push_back(folder);
+  }
+  const std::vector<std::filesystem::path> pruned = prune_checkpoints(state);
+  ASSERT_EQ(pruned.size(), 5 - kCheckpointsKept);
+  for (int i = 0; i < 5; ++i) {
+    const std::filesystem::path folder = state.folders_written[i];
+    EXPECT_EQ(std::filesystem::exists(folder / "checkpoint.pt"), i >= 5 - static_cast<int>(kCheckpointsKept)) << i;
+    EXPECT_TRUE(std::filesystem::exists(folder / "mesh.obj")) << "only the checkpoint goes: " << i;
+  }
+  EXPECT_TRUE(prune_checkpoints(state).empty()) << "nothing left to prune";
+}
+
 // Offline (no CLIP weights) with a prompt and a target: Start and Apply
 // follow one rule (the target guides, the prompt is ignored and the panel
 // says so); the run folder's config.json names the guidance in force at the
