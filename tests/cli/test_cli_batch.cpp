@@ -284,7 +284,7 @@ TEST(CliBatch, BadUsageExits2WithOneLineBeforeAnyWork) {
       {"'" + (dir / "empty.jsonl").string() + "' --out '" + out + "'", "holds no job"},
       {"'" + manifest + "' --out /proc/r3m-no-such/out", "is not writable"},
       {"'" + manifest + "' --out '" + out + "' --index 3", "--index 3 is out of range"},
-      {"'" + manifest + "' --out '" + out + "' --learning-rate -1", "learning_rate must be > 0"},
+      {"'" + manifest + "' --out '" + out + "' --learning-rate -1", "learning_rate must be in (0, 1]"},
   };
   for (const auto& [args, part] : cases) {
     const auto r = batch(args);

@@ -58,7 +58,8 @@ TEST(BadInput, BinaryGarbagePly) {
 
 TEST(BadInput, TextThatIsNotObj) {
   TempDir dir;
-  expect_load_error<ParseError>(dir.write("letter.obj", "Dear user,\nthis is not a mesh.\n"), "unknown OBJ directive");
+  // Not "unknown OBJ directive ... --lenient": the lenient read fails too, so its error is the one given.
+  expect_load_error<ParseError>(dir.write("letter.obj", "Dear user,\nthis is not a mesh.\n"), "not an OBJ mesh");
 }
 
 TEST(BadInput, TruncatedBinaryPly) {
