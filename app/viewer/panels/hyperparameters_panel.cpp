@@ -151,10 +151,8 @@ void HyperparametersPanel::Draw(AppState& state) {
   if (state.run.has_session()) {
     running = config_values(state.run.session()->config());
     // A run records auto precision as what it resolved to: "auto" asks for that, not for a restart.
-    StylizeConfig requested = state.config;
-    requested.precision = effective_precision(requested.precision);
-    if (config_values(requested).at("precision") == running.at("precision"))
-      running["precision"] = values.at("precision");
+    const std::string resolved = json(precision_name(effective_precision(state.config.precision))).dump();
+    if (resolved == running.at("precision")) running["precision"] = values.at("precision");
   }
   for (auto first = fields_.begin(); first != fields_.end();) {
     const auto last = std::find_if(first, fields_.end(), [&](const ConfigFieldInfo& f) { return f.group != first->group; });
