@@ -216,6 +216,7 @@ void toggle_run(AppState& state) {
 void apply_prompt(AppState& state, bool record_undo) {
   if (record_undo) {  // an unchanged field records nothing
     state.undo.record({"prompt", state.settings.prompt, state.prompt.text});
+    state.undo.record({"image_prompt", state.settings.image_prompt, state.prompt.image});
     state.undo.record({"target_mesh", state.settings.target_mesh, state.prompt.target});
   }
   remember_guidance_inputs(state);
@@ -281,9 +282,17 @@ bool edit_field(AppState& state, const std::string& field, const std::string& js
 
 namespace {
 
+// The Prompt panel's inputs that undo knows, by the name its edits carry.
+std::string* prompt_input(PromptState& prompt, const std::string& field) {
+  if (field == "prompt") return &prompt.text;
+  if (field == "image_prompt") return &prompt.image;
+  if (field == "target_mesh") return &prompt.target;
+  return nullptr;
+}
+
 void apply_edit(AppState& state, const std::string& field, const std::string& value) {
-  if (field == "prompt" || field == "target_mesh") {
-    (field == "prompt" ? state.prompt.text : state.prompt.target) = value;
+  if (std::string* input = prompt_input(state.prompt, field)) {
+    *input = value;
     apply_prompt(state, false);
   } else {
     edit_field(state, field, value, false);

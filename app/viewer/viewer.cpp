@@ -519,6 +519,8 @@ void Viewer::draw_written_notice() {
     state_.log.warning("xdg-open did not start: " + folder);
   ImGui::SameLine();
   if (ImGui::SmallButton("Copy path")) ImGui::SetClipboardText(folder.c_str());
+  copy_path_at_ = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
+                         0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
 }
 
 void Viewer::draw_overlay(const Viewport& vp) {
@@ -542,6 +544,7 @@ void Viewer::draw_overlay(const Viewport& vp) {
   if (state_.run.phase() == RunPhase::Starting) ImGui::TextUnformatted("loading CLIP and building the style field...");
   if (state_.closing) ImGui::TextUnformatted("closing: finishing the iteration, then writing the run's outputs...");
   drawn_notice_ = written_notice_shown(state_);
+  copy_path_at_ = ImVec2(-1, -1);
   if (drawn_notice_) draw_written_notice();
   if (!state_.banner_error.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));

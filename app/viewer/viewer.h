@@ -89,6 +89,8 @@ class Viewer {
   /// Where a panel section's header sat in the last frame that drew it (top
   /// left, window points), by name ("Display", "Export"); (-1, -1) if never.
   ImVec2 section_position(const std::string& name) const;
+  /// The centre of the run-written notice's Copy path button in the last frame ((-1, -1): no notice).
+  ImVec2 copy_path_button() const { return copy_path_at_; }
   /// What a click does: picks at a window point (ImGui points) in the last frame's viewports.
   void pick_at(ImVec2 point);
 
@@ -150,6 +152,7 @@ class Viewer {
   std::map<std::string, ImVec2> sections_;  // section headers' positions, for section_position()
   std::optional<PickResult> picked_;
   int fb_height_ = 1;
+  ImVec2 copy_path_at_{-1, -1};
   float overlay_bottom_ = 0.0f;  // where the status overlay ends (points): the split labels go below it
   bool uploaded_base_ = false;
   HeatQuantity uploaded_quantity_ = HeatQuantity::Ratio;

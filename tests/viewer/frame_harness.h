@@ -14,8 +14,35 @@ struct ImGuiScope {
     io.DeltaTime = 1.0f / 60.0f;
   }
   ~ImGuiScope() { ImGui::DestroyContext(); }
+  /// For panels drawn without a renderer: ImGui needs the font atlas built.
+  static void build_fonts() {
+    unsigned char* pixels = nullptr;
+    int w = 0, h = 0;
+    ImGui::GetIO().Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
+  }
   ImGuiScope(const ImGuiScope&) = delete;
   ImGuiScope& operator=(const ImGuiScope&) = delete;
 };
+
+/// A left click at `at` as the backend reports it: down for one frame, then up.
+template <typename Frame>
+void click(ImVec2 at, Frame frame) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = at;
+  io.MouseDown[0] = true;
+  frame();
+  io.MouseDown[0] = false;
+  frame();
+}
+
+/// A key tapped for one frame (io.KeysDown holds GLFW codes, as the backend writes them).
+template <typename Frame>
+void tap(int key, Frame frame) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeysDown[key] = true;
+  frame();
+  io.KeysDown[key] = false;
+  frame();
+}
 
 }  // namespace r3m::viewer

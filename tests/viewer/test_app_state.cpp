@@ -208,6 +208,15 @@ TEST(Actions, EditsApplyValidateAndUndo) {
   EXPECT_EQ(state.prompt.text, "") << "the prompt stays";
   redo(state);
   EXPECT_EQ(state.prompt.target, kMeshes + "horse.obj");
+  // The image prompt too, one step, the target untouched.
+  state.prompt.image = std::string("cat.png");
+  apply_prompt(state);
+  undo(state);
+  EXPECT_EQ(state.prompt.image, "");
+  EXPECT_EQ(state.settings.image_prompt, "") << "what settings.json keeps follows the undo";
+  EXPECT_EQ(state.prompt.target, kMeshes + "horse.obj");
+  redo(state);
+  EXPECT_EQ(state.prompt.image, std::string("cat.png"));
 }
 
 TEST(Actions, ExportWritesTheMeshInInputCoordinates) {

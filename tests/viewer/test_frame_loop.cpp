@@ -4,6 +4,7 @@
 // modes change the pixels, and the run folder is written.
 #include <gtest/gtest.h>
 #include <imgui.h>
+#include <imgui_internal.h>  // the active field's text (InputTextState)
 #include <stb_image.h>
 
 #include <ATen/ATen.h>
@@ -22,6 +23,7 @@
 #include "actions.h"
 #include "frame_harness.h"
 #include "gl/offscreen_context.h"
+#include "panels/panels.h"
 #include "r3m/render/image_io.h"
 #include "viewer.h"
 
@@ -124,6 +126,18 @@ class FrameLoop : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return true;
+  }
+
+  // R3M_SCREENSHOT_DIR=$PWD/docs keeps the last frame drawn as docs/NAME.
+  void keep_screenshot(const std::string& name) {
+    const char* dir = std::getenv("R3M_SCREENSHOT_DIR");
+    if (!dir) return;
+    const auto rgb = context_.read_rgb();
+    const at::Tensor image = at::from_blob(const_cast<std::uint8_t*>(rgb.data()), {kHeight, kWidth, 3}, at::kByte)
+                                 .permute({2, 0, 1})
+                                 .to(at::kFloat)
+                                 .div(255);
+    write_png(std::filesystem::path(dir) / name, image);
   }
 
   testing::TempDir dir_;
@@ -246,6 +260,21 @@ TEST_F(FrameLoop, ViewportInputOrbitsZoomsFramesAndUndoesWhilePanelsKeepTheMouse
   EXPECT_NEAR(state_.camera.distance, 2.5f, 1e-5f) << "0: the optimizer's camera";
   press('Z', true);
   EXPECT_DOUBLE_EQ(state_.config.radius, 1.5) << "Ctrl+Z undoes the edit";
+  state_.prompt.target = kData + "/meshes/horse.obj";
+  apply_prompt(state_);
+  press('Z', true);
+  EXPECT_EQ(state_.prompt.target, "") << "Ctrl+Z undoes the target";
+  press(' ', false);
+  EXPECT_NE(state_.run.phase(), RunPhase::Idle) << "Space starts " << state_.banner_error;
+  ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.phase() == RunPhase::Running; })) << state_.banner_error;
+  press(' ', false);
+  EXPECT_EQ(state_.run.phase(), RunPhase::Paused) << "Space pauses";
+  press(' ', false);
+  EXPECT_EQ(state_.run.phase(), RunPhase::Running) << "and resumes";
+  EXPECT_FALSE(state_.quit_requested);
+  press('Q', true);
+  EXPECT_TRUE(state_.quit_requested) << "Ctrl+Q quits as closing does (window.cpp's loop)";
+  state_.run.stop();
 }
 
 // The window's policy (window.cpp): a frame only when needs_frame says so.
@@ -357,6 +386,104 @@ TEST_F(FrameLoop, TypedValuesApplyOnEnterNotPerKeystroke) {
   EXPECT_EQ(state_.config.image_weight, before) << "one undo step for the typed value";
 }
 
+// The text of the field being edited (ImGui's copy while it is active).
+std::string active_field_text() {
+  const ImGuiInputTextState& edit = ImGui::GetCurrentContext()->InputTextState;
+  return ImGui::GetActiveID() == edit.ID && edit.TextA.Data ? std::string(edit.TextA.Data) : std::string();
+}
+
+// A path field shows the file name first until clicked; the click edits the
+// whole path (selected, as a URL bar does), and Enter shows the name again.
+TEST(PathField, ShowsTheNameFirstAndEditsTheWholePath) {
+  EXPECT_EQ(name_first("/home/user/meshes/deep/folder/horse.obj"), "horse.obj   /home/user/meshes/deep/folder");
+  ImGuiScope imgui(800, 200);
+  ImGuiScope::build_fonts();
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeyMap[ImGuiKey_Enter] = 13;
+  std::string path = "/home/user/meshes/deep/folder/horse.obj";
+  bool entered = false;
+  ImVec2 field;
+  ImGuiID shown = 0;  // the name-first field's id (ImGui keeps no copy of a read-only field's text)
+  auto frame = [&] {
+    ImGui::NewFrame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImVec2(300, 100));
+    ImGui::Begin("paths");
+    shown = ImGui::GetID("Mesh##shown");
+    entered = path_input("Mesh", "mesh path", path, ImGuiInputTextFlags_EnterReturnsTrue) || entered;
+    field = ImVec2(ImGui::GetItemRectMin().x + 20, 0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+    ImGui::End();
+    ImGui::Render();
+  };
+  auto press = [&] {
+    io.MousePos = field;
+    io.MouseDown[0] = true;
+    frame();
+  };
+  frame();
+  press();
+  EXPECT_EQ(ImGui::GetActiveID(), shown) << "the click lands on the name-first field";
+  io.MouseDown[0] = false;
+  for (int i = 0; i < 3; ++i) frame();
+  EXPECT_EQ(active_field_text(), path) << "then the editable field has the focus and the whole path";
+  for (const char c : std::string("/m/cow.obj")) {
+    io.AddInputCharacter(static_cast<unsigned int>(c));
+    frame();
+  }
+  EXPECT_EQ(path, "/m/cow.obj") << "typing replaced the selected path";
+  EXPECT_FALSE(entered);
+  tap(13, frame);
+  EXPECT_TRUE(entered);
+  EXPECT_EQ(ImGui::GetActiveID(), 0u);
+  press();
+  EXPECT_EQ(ImGui::GetActiveID(), shown) << "after Enter the name is shown first again";
+}
+
+// A valid value outside the slider's range asks first; Apply applies it as
+// one undo step, Cancel leaves the config; outside the hard range it is
+// refused with one line and no question.
+TEST_F(FrameLoop, AnUnusualValueAsksBeforeItApplies) {
+  ImGuiScope::build_fonts();
+  ImGuiIO& io = ImGui::GetIO();
+  io.KeyMap[ImGuiKey_Enter] = 13;
+  HyperparametersPanel panel;
+  auto frame = [&] {
+    ImGui::NewFrame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImVec2(700, 600));
+    ImGui::Begin("hyperparameters");
+    panel.Draw(state_);
+    ImGui::End();
+    ImGui::Render();
+  };
+  auto type_into = [&](const std::string& field, const std::string& text) {
+    io.KeyCtrl = true;  // ctrl+click types into a slider
+    click(panel.widget_center(field), frame);
+    io.KeyCtrl = false;
+    for (const char c : text) {
+      io.AddInputCharacter(static_cast<unsigned int>(c));
+      frame();
+    }
+    tap(13, frame);
+  };
+  frame();
+  const double before = state_.config.image_weight;
+  type_into("image_weight", "25");  // usual 0 .. 10, valid from 0 up
+  ASSERT_TRUE(panel.asking());
+  EXPECT_EQ(panel.asking()->field, "image_weight");
+  EXPECT_EQ(state_.config.image_weight, before) << "nothing applies before the answer";
+  frame();
+  click(panel.widget_center("##apply unusual"), frame);
+  EXPECT_FALSE(panel.asking());
+  EXPECT_DOUBLE_EQ(state_.config.image_weight, 25);
+  undo(state_);
+  EXPECT_EQ(state_.config.image_weight, before) << "one step";
+  type_into("image_weight", "-1");  // past the hard bound
+  EXPECT_FALSE(panel.asking()) << "an invalid value is not offered";
+  EXPECT_NE(state_.banner_error.find("image_weight must be >= 0"), std::string::npos) << state_.banner_error;
+  EXPECT_EQ(state_.config.image_weight, before);
+}
+
 TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck) {
   ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
   Viewer viewer(context_.gl(), state_);
@@ -407,6 +534,19 @@ TEST_F(FrameLoop, FramesKeepComingWhileTheSessionRunsAndWhileAnIterationIsStuck)
   EXPECT_EQ(state_.run.phase(), RunPhase::Running) << "writing the folder does not end the run";
   const std::int64_t written = state_.written_iteration;
   ASSERT_TRUE(draw_until(viewer, [&] { return state_.run.session()->iteration() > written; }));
+
+  // The viewport says where it went; Copy path puts the folder on the clipboard.
+  viewer.frame(kWidth, kHeight);
+  ASSERT_GT(viewer.copy_path_button().x, 0) << "the notice is shown";
+  keep_screenshot("viewer-run-written.png");
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = viewer.copy_path_button();
+  io.MouseDown[0] = true;
+  viewer.frame(kWidth, kHeight);
+  io.MouseDown[0] = false;
+  viewer.frame(kWidth, kHeight);
+  EXPECT_EQ(std::string(ImGui::GetClipboardText()), folder.string());
+  EXPECT_TRUE(logged(state_.log, folder.string())) << "and the Log has the whole path";
 }
 
 }  // namespace
@@ -494,14 +634,7 @@ TEST_F(FrameLoop, PreStartEstimateIsMeasuredAndALongRunAsksFirst) {
   viewer.frame(kWidth, kHeight);
   EXPECT_TRUE(ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId));
   EXPECT_FALSE(state_.run.has_session()) << "nothing started yet";
-  if (const char* dir = std::getenv("R3M_SCREENSHOT_DIR")) {
-    const auto rgb = context_.read_rgb();
-    const at::Tensor image = at::from_blob(const_cast<std::uint8_t*>(rgb.data()), {kHeight, kWidth, 3}, at::kByte)
-                                 .permute({2, 0, 1})
-                                 .to(at::kFloat)
-                                 .div(255);
-    write_png(std::filesystem::path(dir) / "viewer-long-run.png", image);
-  }
+  keep_screenshot("viewer-long-run.png");
 }
 
 }  // namespace

@@ -24,11 +24,38 @@ void path_tooltip(const std::string& path) {
   if (!path.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", path.c_str());
 }
 
-// "name   folder": the file name first, where a cut-off label still shows it.
+}  // namespace
+
 std::string name_first(const std::string& path) {
   const std::filesystem::path p(path);
   return p.filename().string() + "   " + p.parent_path().string();
 }
+
+bool path_input(const char* label, const char* hint, std::string& path, ImGuiInputTextFlags flags) {
+  // ImGui cannot right-align an input, and the start of a long path is the
+  // least telling part: until clicked, the field shows "name   folder".
+  enum Mode { kShown, kFocusNext, kEditing };
+  ImGuiStorage& storage = *ImGui::GetStateStorage();
+  const ImGuiID mode_id = ImGui::GetID(label);
+  const int mode = storage.GetInt(mode_id, kShown);
+  if (mode == kShown && !path.empty()) {
+    std::string shown = name_first(path);
+    ImGui::InputText((std::string(label) + "##shown").c_str(), &shown, ImGuiInputTextFlags_ReadOnly);
+    path_tooltip(path);
+    if (ImGui::IsItemActivated()) storage.SetInt(mode_id, kFocusNext);
+    return false;
+  }
+  if (mode == kFocusNext) {
+    ImGui::SetKeyboardFocusHere();  // the click meant the editable field: it takes the focus
+    storage.SetInt(mode_id, kEditing);
+  }
+  const bool entered = ImGui::InputTextWithHint(label, hint, &path, flags);
+  path_tooltip(path);
+  if (ImGui::IsItemDeactivated()) storage.SetInt(mode_id, kShown);
+  return entered;
+}
+
+namespace {
 
 void help_marker(const char* text) {
   ImGui::SameLine();
@@ -59,13 +86,11 @@ void PromptPanel::Draw(AppState& state) {
   const float beside = ImGui::CalcTextSize("Target...(?)").x + 2 * style.FramePadding.x + 3 * style.ItemSpacing.x;
   const float path_width = std::max(ImGui::GetContentRegionAvail().x - beside, 60.0f);
   ImGui::SetNextItemWidth(path_width);
-  ImGui::InputTextWithHint("Image", "image prompt (PNG/JPEG)", &p.image);
-  path_tooltip(p.image);
+  path_input("Image", "image prompt (PNG/JPEG)", p.image);
   ImGui::SameLine();
   if (ImGui::SmallButton("...##image")) state.pending_browse = BrowseFor::Image;
   ImGui::SetNextItemWidth(path_width);
-  ImGui::InputTextWithHint("Target", "target mesh (no CLIP)", &p.target);
-  path_tooltip(p.target);
+  path_input("Target", "target mesh (no CLIP)", p.target);
   ImGui::SameLine();
   if (ImGui::SmallButton("...##target")) state.pending_browse = BrowseFor::Target;
   help_marker("Inverse-rendering guidance towards another mesh: works without CLIP weights.");
@@ -106,8 +131,8 @@ void MeshPanel::Draw(AppState& state) {
   const ImGuiStyle& style = ImGui::GetStyle();
   const float buttons = ImGui::CalcTextSize("OpenBrowse...").x + 4 * style.FramePadding.x + 2 * style.ItemSpacing.x;
   ImGui::SetNextItemWidth(std::max(ImGui::GetContentRegionAvail().x - buttons, 60.0f));
-  const bool enter = ImGui::InputTextWithHint("##path", "mesh path (.obj .ply .off .stl)", &state.mesh_path_input,
-                                             ImGuiInputTextFlags_EnterReturnsTrue);
+  const bool enter = path_input("##path", "mesh path (.obj .ply .off .stl)", state.mesh_path_input,
+                                ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if (ImGui::Button("Open") || enter) open_mesh(state, state.mesh_path_input);
   ImGui::SameLine();
@@ -132,7 +157,8 @@ void MeshPanel::Draw(AppState& state) {
   }
   if (!state.document) return;
   const MeshStats& s = state.document->stats;
-  ImGui::Text("%s", state.document->path.c_str());
+  ImGui::TextUnformatted(name_first(state.document->path).c_str());
+  path_tooltip(state.document->path);
   ImGui::Text("%zu vertices, %zu faces, %zu components", s.vertices, s.faces, s.components);
   ImGui::Text("%s, genus %ld, %zu boundary loops", s.manifold ? "manifold" : "non-manifold", s.genus, s.boundary_loops);
   ImGui::Text("edge length %.4f .. %.4f (unit box)", s.edge_length.min, s.edge_length.max);
@@ -315,8 +341,8 @@ void draw_turntable_row(AppState& state, bool has_mesh) {
 }  // namespace
 
 void ExportPanel::Draw(AppState& state) {
-  ImGui::InputTextWithHint("Folder", "new folder below output root", &state.run_folder);
-  ImGui::InputText("Output root", &state.settings.output_root);
+  path_input("Folder", "new folder below output root", state.run_folder);
+  path_input("Output root", "", state.settings.output_root);
   const bool has_mesh = state.document != nullptr;
   if (button("Save mesh", has_mesh, "open a mesh first")) export_iteration(state);
   help_marker("The shown iteration as mesh-itNNNNNN.obj, .ply and .glb (glTF 2.0), all from one snapshot; earlier saves stay.");
@@ -336,6 +362,9 @@ void ExportPanel::Draw(AppState& state) {
     state.settings.autosave_minutes = std::clamp(state.settings.autosave_minutes, 0, 24 * 60);
   help_marker("A live run's folder is rewritten this often; 0 turns autosave off.");
   if (state.written_iteration >= 0) ImGui::TextDisabled("folder holds iteration %lld", static_cast<long long>(state.written_iteration));
+  ImGui::TextDisabled("checkpoints: this session's newest %zu run folders", kCheckpointsKept);
+  help_marker("Each write removes checkpoint.pt (the state Resume needs) from the older run folders this session "
+              "wrote; their meshes, config, log and renders stay. Folders of other sessions are never touched.");
 }
 
 }  // namespace r3m::viewer

@@ -48,7 +48,54 @@ bool number_widget(const char* label, const ConfigFieldInfo& info, json& value) 
   return changed;
 }
 
+// A valid number outside the range users explore: the one kind of edit that asks first.
+bool outside_usual_range(const ConfigFieldInfo& info, const json& value) {
+  if (!info.range || !value.is_number()) return false;
+  const double v = value.get<double>();
+  return v < info.range->min || v > info.range->max;
+}
+
+bool valid_edit(const StylizeConfig& config, const std::string& field, const std::string& value) {
+  StylizeConfig trial = config;
+  try {
+    set_config_field(trial, field, value);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+void HyperparametersPanel::apply_or_ask(AppState& state, const ConfigFieldInfo& info, const json& value,
+                                        bool record_undo) {
+  const std::string text = value.dump();
+  if (outside_usual_range(info, value) && valid_edit(state.config, info.name, text)) {
+    asking_ = UnusualEdit{info.name, text, *info.range};
+    return;
+  }
+  edit_field(state, info.name, text, record_undo);  // an invalid value is refused with one line
+}
+
+void HyperparametersPanel::draw_unusual_popup(AppState& state) {
+  constexpr const char* kTitle = "Unusual value";
+  if (asking_ && !ImGui::IsPopupOpen(kTitle)) ImGui::OpenPopup(kTitle);
+  if (!ImGui::BeginPopupModal(kTitle, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("%s = %s is outside its usual range, %.4g .. %.4g.", asking_->field.c_str(), asking_->value.c_str(),
+              asking_->range.min, asking_->range.max);
+  ImGui::TextUnformatted("It is valid, but runs are tuned inside that range. Apply it?");
+  const bool apply = ImGui::Button("Apply");
+  centers_["##apply unusual"] = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
+                                      0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+  ImGui::SameLine();
+  const bool cancel = ImGui::Button("Cancel");
+  if (apply) edit_field(state, asking_->field, asking_->value, true);
+  if (apply || cancel) {
+    asking_.reset();
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
 
 void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, const std::string& current,
                                  const std::string& running) {
@@ -87,10 +134,10 @@ void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, c
     typed_[name] = value.dump();
   } else if (changed) {
     typed_.erase(name);
-    edit_field(state, name, value.dump(), instant);
+    apply_or_ask(state, info, value, instant);
   }
   if (const auto typed = typed_.find(name); typed != typed_.end() && !ImGui::IsItemActive()) {
-    edit_field(state, name, typed->second, false);
+    apply_or_ask(state, info, json::parse(typed->second), false);
     typed_.erase(typed);
   }
   if (!instant && ImGui::IsItemDeactivatedAfterEdit()) state.undo.record({name, before_, field_value(state, name)});
@@ -168,6 +215,7 @@ void HyperparametersPanel::Draw(AppState& state) {
     }
     first = last;
   }
+  draw_unusual_popup(state);
   if (std::exchange(restart_requested_, false)) start_run(state);
 }
 

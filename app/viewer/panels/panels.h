@@ -3,10 +3,12 @@
 /// They read state, draw widgets and call actions.h; none owns run state.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <imgui.h>
+#include <nlohmann/json_fwd.hpp>
 
 #include "app_state.h"
 #include "gl/imgui_renderer.h"
@@ -44,10 +46,20 @@ struct DisplayPanel {
 /// loss); restart-only fields marked, with a Restart button once edited away from the run.
 struct HyperparametersPanel {
   void Draw(AppState& state);
-  /// Where a field's widget was last drawn (screen points; -1 if never).
+  /// Where a field's widget was last drawn (screen points; -1 if never);
+  /// "##apply unusual" is the Apply button of the unusual-value question.
   ImVec2 widget_center(const std::string& field) const;
+  /// A valid value outside the field's usual range (FieldRange), typed and
+  /// waiting for the user's Apply or Cancel.
+  struct UnusualEdit {
+    std::string field, value;  ///< name and JSON value
+    FieldRange range;          ///< the usual range it is outside of
+  };
+  const std::optional<UnusualEdit>& asking() const { return asking_; }
 
  private:
+  void apply_or_ask(AppState& state, const ConfigFieldInfo& info, const nlohmann::json& value, bool record_undo);
+  void draw_unusual_popup(AppState& state);
   void field(AppState& state, const ConfigFieldInfo& info, const std::string& current, const std::string& running);
   void restart_note(AppState& state, const std::string& current, const std::string& running);
   // One button per preset (apply_preset): each field it changes is an edit, as if typed.
@@ -57,6 +69,7 @@ struct HyperparametersPanel {
   std::map<std::string, std::string> typed_;  // text typed into a field, applied when it loses focus
   std::map<std::string, ImVec2> centers_;
   bool restart_requested_ = false;
+  std::optional<UnusualEdit> asking_;
 };
 
 /// Loss per term, E_a and vertex count over the iterations.
@@ -96,6 +109,14 @@ struct LogPanel {
   float drag_start_height_ = 220.0f;  ///< height_ when the resize bar was grabbed
   bool show_info_ = true;
 };
+
+/// "name   folder": a path with its file name first, which a cut-off field still shows.
+std::string name_first(const std::string& path);
+
+/// A path field: shows name_first(path) until clicked, then the editable
+/// path; the full path on hover. Returns what InputText returns (with
+/// ImGuiInputTextFlags_EnterReturnsTrue: Enter).
+bool path_input(const char* label, const char* hint, std::string& path, ImGuiInputTextFlags flags = 0);
 
 /// Draws a colormap bar of the given size at the cursor with min/max labels
 /// (values; `log`: the colours between them follow log10, and it says so).
