@@ -439,6 +439,40 @@ TEST(PathField, ShowsTheNameFirstAndEditsTheWholePath) {
   EXPECT_EQ(ImGui::GetActiveID(), shown) << "after Enter the name is shown first again";
 }
 
+// The Log's resize bar follows a drag from where it began, also when the
+// pointer jumps and releases within one frame (xdotool, remote desktops).
+TEST(LogResizeBar, FollowsADragThroughIo) {
+  ImGuiScope imgui(600, 900);
+  ImGuiScope::build_fonts();
+  ImGuiIO& io = ImGui::GetIO();
+  testing::TempDir dir;
+  AppState state(AppOptions{dir.path(), false, false});
+  LogPanel panel;
+  auto frame = [&] {
+    ImGui::NewFrame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImVec2(500, 880));
+    ImGui::Begin("log");
+    panel.Draw(state);
+    ImGui::End();
+    ImGui::Render();
+  };
+  frame();
+  const float before = panel.height();
+  const ImVec2 bar = panel.resize_bar();
+  io.MousePos = bar;
+  io.MouseDown[0] = true;
+  frame();
+  io.MousePos = ImVec2(bar.x, bar.y - 100);  // up: a taller log
+  frame();
+  EXPECT_FLOAT_EQ(panel.height(), before + 100);
+  io.MousePos = ImVec2(bar.x, bar.y + 40);  // the jump and the release in one frame
+  io.MouseDown[0] = false;
+  frame();
+  frame();
+  EXPECT_FLOAT_EQ(panel.height(), before - 40);
+}
+
 // A valid value outside the slider's range asks first; Apply applies it as
 // one undo step, Cancel leaves the config; outside the hard range it is
 // refused with one line and no question.

@@ -102,8 +102,12 @@ struct ExportPanel {
 /// in the plots); its height is the user's, warnings and errors can be shown alone.
 struct LogPanel {
   void Draw(AppState& state);
+  float height() const { return height_; }
+  /// Where the resize bar was last drawn (window points).
+  ImVec2 resize_bar() const { return bar_center_; }
 
  private:
+  ImVec2 bar_center_{-1, -1};
   std::size_t seen_version_ = 0;
   float height_ = 220.0f;
   float drag_start_height_ = 220.0f;  ///< height_ when the resize bar was grabbed
