@@ -4,6 +4,7 @@ list(APPEND R3M_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/session.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/checkpoint_reader.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/outputs.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/run_log.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/guidance_factory.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/ablation.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/batch.cpp

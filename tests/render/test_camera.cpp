@@ -89,9 +89,9 @@ TEST(Views, FrontViewSpreadFollowsStd) {
 TEST(Views, PaperSetsHaveTheirRadiiAndColors) {
   FrontViewOptions o;
   o.n_views = 200;
-  const ViewSet full = sample_view_set(ViewSetKind::Full, o, 3);
-  const ViewSet local = sample_view_set(ViewSetKind::Local, o, 3);
-  const ViewSet displ = sample_view_set(ViewSetKind::Displ, o, 3);
+  const ViewSet full = sample_view_set(RenderSetKind::Full, o, 3);
+  const ViewSet local = sample_view_set(RenderSetKind::Local, o, 3);
+  const ViewSet displ = sample_view_set(RenderSetKind::Displ, o, 3);
   EXPECT_TRUE(at::all(full.radius == 1.5f).item<bool>());
   EXPECT_GE(local.radius.min().item<float>(), 1.0f);
   EXPECT_LE(local.radius.max().item<float>(), 1.5f);
@@ -102,6 +102,10 @@ TEST(Views, PaperSetsHaveTheirRadiiAndColors) {
   EXPECT_FALSE(local.grey);
   EXPECT_TRUE(displ.grey);
   EXPECT_THROW(sample_front_views(FrontViewOptions{0}, 1), ConfigError);
+  // The names log.jsonl and the plots use, in the loss weights' order.
+  EXPECT_STREQ(render_set_name(kRenderSetKinds[0]), "full");
+  EXPECT_STREQ(render_set_name(kRenderSetKinds[1]), "local");
+  EXPECT_STREQ(render_set_name(kRenderSetKinds[2]), "displ");
 }
 
 // to_clip_space is one kernel (forward and backward) instead of a broadcast

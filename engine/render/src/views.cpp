@@ -51,9 +51,18 @@ ViewSet sample_front_views(const FrontViewOptions& o, std::uint64_t seed) {
   return {to_tensor(azim), to_tensor(elev), to_tensor(radius), false};
 }
 
-ViewSet sample_view_set(ViewSetKind kind, const FrontViewOptions& o, std::uint64_t seed, double local_min_radius) {
+const char* render_set_name(RenderSetKind kind) {
+  switch (kind) {
+    case RenderSetKind::Full: return "full";
+    case RenderSetKind::Local: return "local";
+    case RenderSetKind::Displ: return "displ";
+  }
+  return "full";  // unreachable: every enumerator is handled
+}
+
+ViewSet sample_view_set(RenderSetKind kind, const FrontViewOptions& o, std::uint64_t seed, double local_min_radius) {
   ViewSet set = sample_front_views(o, seed);
-  if (kind == ViewSetKind::Full) return set;
+  if (kind == RenderSetKind::Full) return set;
   if (!(local_min_radius > 0.0 && local_min_radius <= o.radius))
     throw ConfigError("local view radius range must satisfy 0 < min <= radius, got min " +
                       std::to_string(local_min_radius) + ", radius " + std::to_string(o.radius));
@@ -61,7 +70,7 @@ ViewSet sample_view_set(ViewSetKind kind, const FrontViewOptions& o, std::uint64
   std::vector<float> radius(o.n_views);
   for (auto& r : radius) r = static_cast<float>(local_min_radius + (o.radius - local_min_radius) * rng.uniform());
   set.radius = to_tensor(radius);
-  set.grey = kind == ViewSetKind::Displ;
+  set.grey = kind == RenderSetKind::Displ;
   return set;
 }
 

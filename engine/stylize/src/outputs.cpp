@@ -6,8 +6,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <set>
-#include <sstream>
 
 #include "r3m/core/atomic_file.h"
 #include "r3m/mesh/io.h"
@@ -17,82 +15,6 @@
 #include "r3m/render/views.h"
 
 namespace r3m {
-
-namespace {
-
-std::string event_line(const RunEvent& e) {
-  nlohmann::json value = e.value;
-  if (e.field != "guidance") value = nlohmann::json::parse(e.value, nullptr, /*allow_exceptions=*/false);
-  return nlohmann::json{{"event", e.field}, {"after_iteration", e.after_iteration}, {"value", value}}.dump() + "\n";
-}
-
-}  // namespace
-
-std::string log_jsonl(const IterationHistory& history, const std::vector<RunEvent>& events) {
-  std::string out;
-  auto event = events.begin();
-  auto events_until = [&](int64_t iteration) {
-    for (; event != events.end() && event->after_iteration <= iteration; ++event) out += event_line(*event);
-  };
-  events_until(0);
-  for (const IterationLog& log : history) {
-    nlohmann::json j = {{"iteration", log.iteration}, {"loss", log.loss},       {"lambda", log.lambda},
-                        {"lr", log.learning_rate},    {"vertices", log.vertices}, {"faces", log.faces},
-                        {"skipped", log.skipped},     {"seconds", log.seconds}};
-    for (const auto& [name, value] : log.terms) j[name] = value;
-    if (std::isfinite(log.score)) j["mes"] = log.score;
-    if (!log.notice.empty()) j["notice"] = log.notice;
-    out += j.dump() + "\n";
-    events_until(log.iteration);
-  }
-  for (; event != events.end(); ++event) out += event_line(*event);
-  return out;
-}
-
-namespace {
-
-IterationLog iteration_of(const nlohmann::json& j) {
-  static const std::set<std::string> fixed = {"iteration", "loss", "lambda", "lr", "vertices", "faces", "skipped",
-                                              "seconds",   "mes",    "notice"};
-  IterationLog log;
-  log.iteration = j.at("iteration");
-  log.loss = j.at("loss");
-  log.lambda = j.at("lambda");
-  log.learning_rate = j.at("lr");
-  log.vertices = j.at("vertices");
-  log.faces = j.at("faces");
-  log.skipped = j.at("skipped");
-  log.seconds = j.at("seconds").get<std::map<std::string, double>>();
-  if (j.contains("mes")) log.score = j.at("mes");
-  if (j.contains("notice")) log.notice = j.at("notice");
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
-  }
-  return log;
-}
-
-RunEvent event_of(const nlohmann::json& j) {
-  RunEvent e{j.at("after_iteration").get<int64_t>(), j.at("event").get<std::string>(), ""};
-  const auto& value = j.at("value");
-  e.value = e.field == "guidance" && value.is_string() ? value.get<std::string>() : value.dump();
-  return e;
-}
-
-}  // namespace
-
-ParsedLog parse_log_jsonl(const std::string& text) {
-  ParsedLog out;
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    const auto j = nlohmann::json::parse(line);
-    if (j.contains("event")) {
-      out.events.push_back(event_of(j));
-    } else {
-      out.iterations.push_back(iteration_of(j));
-    }
-  }
-  return out;
-}
 
 void write_view_grid(const Snapshot& snapshot, const StylizeConfig& config, const std::filesystem::path& path) {
   at::NoGradGuard no_grad;

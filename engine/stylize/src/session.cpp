@@ -24,7 +24,7 @@
 #include "r3m/remesh/sizing.h"
 #include "r3m/render/views.h"
 #include "r3m/stylize/memory_model.h"
-#include "r3m/stylize/outputs.h"
+#include "r3m/stylize/run_log.h"
 #include "checkpoint_reader.h"
 
 namespace r3m {
@@ -418,20 +418,16 @@ IterationLog Session::iterate() {
 
   at::Tensor total = at::zeros({});
   at::Tensor full_views;
-  const std::pair<ViewSetKind, RenderSetKind> sets[] = {{ViewSetKind::Full, RenderSetKind::Full},
-                                                        {ViewSetKind::Local, RenderSetKind::Local},
-                                                        {ViewSetKind::Displ, RenderSetKind::Displ}};
-  const double weights[] = {c.weight_full, c.weight_local, c.weight_displ};
-  const char* names[] = {"full", "local", "displ"};
+  const double weights[] = {c.weight_full, c.weight_local, c.weight_displ};  // in kRenderSetKinds order
   std::vector<RenderSet> render_sets;
   std::vector<int> set_index;
   auto tr = Clock::now();
   o.stage = "rendering";
   for (int s = 0; s < 3; ++s) {
     if (weights[s] == 0) continue;
-    const ViewSet views = sample_view_set(sets[s].first, front, mix_seed(c.seed, log.iteration, s), c.local_min_radius);
     RenderSet set;
-    set.kind = sets[s].second;
+    set.kind = kRenderSetKinds[s];
+    const ViewSet views = sample_view_set(set.kind, front, mix_seed(c.seed, log.iteration, s), c.local_min_radius);
     set.cameras = orbit_cameras(views.radius, views.elev, views.azim);
     set.render = options;
     set.vertices = stylized;
@@ -452,7 +448,7 @@ IterationLog Session::iterate() {
   const std::vector<at::Tensor> terms = o.guidance->losses(render_sets);  // one CLIP batch for all sets
   const double guidance_seconds = seconds_since(tg);
   for (size_t k = 0; k < terms.size(); ++k) {
-    log.terms[names[set_index[k]]] = terms[k].item<double>();
+    log.terms[render_set_name(kRenderSetKinds[set_index[k]])] = terms[k].item<double>();
     total = total + weights[set_index[k]] * terms[k];
   }
   log.seconds["render"] = render_seconds;

@@ -13,11 +13,9 @@
 
 #include "r3m/render/camera.h"
 #include "r3m/render/renderer.h"
+#include "r3m/render/views.h"
 
 namespace r3m {
-
-/// The paper's three render sets (section 3.2).
-enum class RenderSetKind { Full, Local, Displ };
 
 /// One render set of the stylized mesh M^S, as a guidance sees it.
 struct RenderSet {

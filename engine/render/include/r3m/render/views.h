@@ -29,17 +29,24 @@ struct FrontViewOptions {
 /// ConfigError for n_views < 1, std <= 0 or radius <= 0.
 ViewSet sample_front_views(const FrontViewOptions& options, std::uint64_t seed);
 
-/// The paper's view sets.
-enum class ViewSetKind {
+/// The paper's three render sets (section 3.2): the views each is sampled
+/// from, and the loss term it gives (one enum from sampling to log.jsonl).
+enum class RenderSetKind {
   Full,   ///< radius 1.5 (FrontViewOptions::radius)
   Local,  ///< radius ~ U(local_min_radius, radius) per view
   Displ,  ///< radii as Local, grey colors (geometry only)
 };
 
+/// Every kind, in the order of their loss weights (weight_full, _local, _displ).
+constexpr RenderSetKind kRenderSetKinds[] = {RenderSetKind::Full, RenderSetKind::Local, RenderSetKind::Displ};
+
+/// "full", "local", "displ": the loss term's name in IterationLog and log.jsonl.
+const char* render_set_name(RenderSetKind kind);
+
 /// Samples one of the paper's sets from the front-view sampler (angles as
 /// sample_front_views with the same seed); Local and Displ draw radii in
 /// [local_min_radius, options.radius] from a second stream of the seed.
-ViewSet sample_view_set(ViewSetKind kind, const FrontViewOptions& options, std::uint64_t seed,
+ViewSet sample_view_set(RenderSetKind kind, const FrontViewOptions& options, std::uint64_t seed,
                         double local_min_radius = 1.0);
 
 }  // namespace r3m

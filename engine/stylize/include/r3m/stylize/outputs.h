@@ -7,20 +7,10 @@
 #include <functional>
 #include <string>
 
+#include "r3m/stylize/run_log.h"
 #include "r3m/stylize/session.h"
 
 namespace r3m {
-
-/// One JSON object per line, one line per iteration; each event as a line
-/// {"event": field, "after_iteration": n, "value": ...} after iteration n.
-std::string log_jsonl(const IterationHistory& history, const std::vector<RunEvent>& events = {});
-
-/// What log_jsonl wrote, parsed: its iteration lines and its event lines.
-struct ParsedLog {
-  std::vector<IterationLog> iterations;
-  std::vector<RunEvent> events;
-};
-ParsedLog parse_log_jsonl(const std::string& text);
 
 /// Renders the stylized mesh of `snapshot` from `n_views` front views (seeded)
 /// and tiles them into one [3, size, n_views * size] image, written as PNG.
