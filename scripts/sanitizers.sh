@@ -65,9 +65,9 @@ address() {
 
 thread() {
   configure build-tsan thread
-  cmake --build build-tsan -j"$parallel" --target r3m_tests_stylize r3m_viewer_app_tests
+  cmake --build build-tsan -j"$parallel" --target r3m_stylize_tests r3m_viewer_app_tests
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" \
-    run_executables "$TSAN_ONLY" build-tsan/tests/stylize/r3m_tests_stylize build-tsan/tests/viewer/r3m_viewer_app_tests
+    run_executables "$TSAN_ONLY" build-tsan/tests/stylize/r3m_stylize_tests build-tsan/tests/viewer/r3m_viewer_app_tests
 }
 
 [ $# -gt 0 ] || set -- address thread

@@ -1,4 +1,4 @@
-r3m_add_test_suite(r3m_tests_clip
+r3m_add_test_suite(r3m_clip_tests
   test_tokenizer.cpp
   test_golden.cpp
   test_formats.cpp
@@ -9,7 +9,7 @@ r3m_add_test_suite(r3m_tests_clip
   test_fetch.cpp
   test_hparams.cpp
   format_writers.cpp)
-target_link_libraries(r3m_tests_clip PRIVATE PkgConfig::STB)
+target_link_libraries(r3m_clip_tests PRIVATE PkgConfig::STB)
 r3m_add_benchmark(r3m_bench_clip bench_clip.cpp)
 r3m_add_benchmark(r3m_bench_weights bench_weights.cpp format_writers.cpp)
 # test_formats.cpp compares with torch::jit::load and walks its Module

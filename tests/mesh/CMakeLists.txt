@@ -1,4 +1,4 @@
-r3m_add_test_suite(r3m_tests_mesh
+r3m_add_test_suite(r3m_mesh_tests
   test_shared_meshes.cpp
   test_bad_inputs.cpp
   test_repairs.cpp
@@ -8,8 +8,8 @@ r3m_add_test_suite(r3m_tests_mesh
   test_mesh_corpus.cpp
   test_gltf.cpp
   test_texture_bake.cpp)
-if(TARGET r3m_tests_mesh)
-  target_link_libraries(r3m_tests_mesh PRIVATE TinyGLTF::TinyGLTF)  # the .glb tests read back with tinygltf too
+if(TARGET r3m_mesh_tests)
+  target_link_libraries(r3m_mesh_tests PRIVATE TinyGLTF::TinyGLTF)  # the .glb tests read back with tinygltf too
 endif()
 r3m_add_benchmark(r3m_bench_mesh bench_mesh.cpp)
 if(TARGET r3m_bench_mesh)

@@ -1,2 +1,2 @@
-r3m_add_test_suite(r3m_tests_nsf test_style_field.cpp)
+r3m_add_test_suite(r3m_nsf_tests test_style_field.cpp)
 r3m_add_benchmark(r3m_bench_nsf bench_style_field.cpp)

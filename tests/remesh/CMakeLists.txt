@@ -1,5 +1,5 @@
 # Remesh module: density field, E_a, split / collapse / flip passes.
-r3m_add_test_suite(r3m_test_remesh
+r3m_add_test_suite(r3m_remesh_tests
   test_density.cpp
   test_density_energy.cpp
   test_remesh_ops.cpp

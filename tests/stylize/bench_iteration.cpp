@@ -13,7 +13,8 @@
 // before issue 13). BM_FirstRemeshPassCandle: the stall of a default run's
 // first remesh pass. BM_PassSafety: the pre-pass checkpoint and the pass's
 // undo copy, against the iteration they guard; BM_MemoryCheck: the memory
-// model's per-step check and a pass's cap.
+// model's per-step check and a pass's cap. BM_RunPhasesClipCandle: the
+// iteration before the first pass, the pass's and the one after, pinned.
 #include <benchmark/benchmark.h>
 #include <torch/serialize/input-archive.h>
 #include <unistd.h>
@@ -233,6 +234,62 @@ BENCHMARK(BM_IterationClipCandle)
     ->Args({0, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// A run's three phases with the budget pinned (the whole budget in the
+// first pass, red-green, as issue 36 measures per-vertex cost): the
+// iterations before the first remesh pass (2-9, at the candle's 16,960
+// vertices), the pass's iteration (10), and the iterations after it (11-13,
+// at about 67k). Each with its FLOP floor and x_floor, and the projected
+// time of a whole default-length run (1500 iterations) from the three.
+// range(0): 0 fp32, 1 bf16. One benchmark iteration is one such run.
+void BM_RunPhasesClipCandle(benchmark::State& state) {
+  r3m::tune_allocator();
+  r3m::set_compute_threads(0);
+  const r3m::Precision precision = state.range(0) ? r3m::Precision::BFloat16 : r3m::Precision::Float32;
+  r3m::clip::ClipOptions options;
+  options.precision = precision;
+  const r3m::clip::Clip model(r3m::clip::Tokenizer::load(kData + "/clip/bpe_simple_vocab_16e6.txt.gz"),
+                              r3m::clip::ClipModel::from_state_dict(r3m::testing::vit_b32_weights(), options));
+  r3m::StylizeConfig c;
+  c.precision = precision;
+  c.remesh_options.budget_factor = 3.95f;
+  c.remesh_options.growth_per_pass = 4;
+  c.remesh_options.red_green = true;
+  const r3m::Mesh candle = r3m::load_mesh(kData + "/meshes/candle.obj").mesh;
+  double before = 0, pass = 0, after = 0, before_v = 0, after_v = 0;
+  for (auto _ : state) {
+    r3m::Session session(candle, c, r3m::ClipGuidance::from_text(model, "a candle made of colorful crochet"));
+    session.set_snapshot_fields(false);
+    session.step();  // iteration 1 faults the heap in
+    auto timed = [&] {
+      const auto start = std::chrono::steady_clock::now();
+      session.step();
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    before_v = static_cast<double>(session.snapshot()->ids.size(0));
+    for (int i = 2; i < c.remesh_every; ++i) before += timed() / (c.remesh_every - 2);
+    pass += timed();
+    after_v = static_cast<double>(session.snapshot()->ids.size(0));
+    for (int i = 0; i < 3; ++i) after += timed() / 3;
+  }
+  const auto runs = static_cast<double>(state.iterations());
+  before /= runs, pass /= runs, after /= runs;
+  const auto& h = model.model().hparams();
+  const double floor_before = flop_floor_seconds(h, c, static_cast<std::size_t>(before_v), precision);
+  const double floor_after = flop_floor_seconds(h, c, static_cast<std::size_t>(after_v), precision);
+  state.counters["before_ms"] = 1e3 * before;
+  state.counters["before_x_floor"] = before / floor_before;
+  state.counters["pass_ms"] = 1e3 * pass;
+  state.counters["pass_x_after"] = pass / after;
+  state.counters["after_ms"] = 1e3 * after;
+  state.counters["after_x_floor"] = after / floor_after;
+  state.counters["after_x_before"] = after / before;
+  state.counters["vertices_after"] = after_v;
+  const double first_pass = static_cast<double>(c.remesh_every);
+  state.counters["run_1500_s"] = (first_pass - 1) * before + pass + (1500 - first_pass) * after;
+  state.SetLabel(state.range(0) ? "bf16" : "fp32");
+}
+BENCHMARK(BM_RunPhasesClipCandle)->Arg(1)->Arg(0)->Unit(benchmark::kSecond)->Iterations(1);
 
 // MiB resident now.
 double resident_mib() {

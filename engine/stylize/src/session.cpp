@@ -393,89 +393,127 @@ std::string Session::out_of_memory_line(const std::exception& e, const std::stri
          ": lower remesh_options.budget_factor, n_views or render_size";
 }
 
+// What one iteration's stages hand each other.
+struct Session::IterationWork {
+  IterationLog log;
+  StageCuts cuts;        // where the staged backward cuts the graph
+  at::Tensor stylized;   // [n,3] M^S's vertices (cut from the style field)
+  at::Tensor colors;     // [n,3] its colors (cut)
+  at::Tensor total;      // the loss so far
+  at::Tensor full_views; // the full set's renders, for the snapshot
+};
+
 IterationLog Session::iterate() {
+  IterationWork w;
+  w.log.iteration = opt_->iteration + 1;
+  style_field_stage(w);
+  guidance_stage(w);
+  density_stage(w);
+  w.log.loss = w.total.item<double>();
+  backward_stage(w);
+  remesh_stage(w);
+  score_stage(w);
+  Optimizer& o = *opt_;
+  ++o.iteration;
+  w.log.vertices = o.base.n_vertices();
+  w.log.faces = o.base.n_faces();
+  o.history.push_back(w.log);
+  publish(&w.log, w.full_views);
+  return w.log;
+}
+
+// M^S: the NSF's colors and displacements at the base vertices.
+void Session::style_field_stage(IterationWork& w) {
   Optimizer& o = *opt_;
   const StylizeConfig& c = config_;
-  IterationLog log;
-  log.iteration = o.iteration + 1;
-  const MeshTensors& mesh = o.tensors;
-
-  auto t0 = Clock::now();
+  const auto t0 = Clock::now();
   o.stage = "the style field";
-  log.lambda = normal_weight(log.iteration, c.normal_r);
+  w.log.lambda = normal_weight(w.log.iteration, c.normal_r);
   const Stylized styled =
-      stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), mesh.vertices, o.normals, log.lambda);
-  StageCuts cuts;
-  cuts.vertices = styled.vertices;
-  cuts.colors = styled.colors;
-  const at::Tensor stylized = cuts.vertices_cut = cut(styled.vertices);
-  const at::Tensor colors = cuts.colors_cut = cut(styled.colors);
-  log.seconds["nsf"] = seconds_since(t0);
+      stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), o.tensors.vertices, o.normals, w.log.lambda);
+  w.cuts.vertices = styled.vertices;
+  w.cuts.colors = styled.colors;
+  w.stylized = w.cuts.vertices_cut = cut(styled.vertices);
+  w.colors = w.cuts.colors_cut = cut(styled.colors);
+  w.log.seconds["nsf"] = seconds_since(t0);
+}
 
+// The render sets with a weight, rendered, then scored by the guidance in one batch.
+void Session::guidance_stage(IterationWork& w) {
+  Optimizer& o = *opt_;
+  const StylizeConfig& c = config_;
   const FrontViewOptions front = front_view_options(c);
   const RenderOptions options = render_options(c);
-  const at::Tensor grey = at::full_like(styled.colors, 0.5);
-
-  at::Tensor total = at::zeros({});
-  at::Tensor full_views;
+  const at::Tensor grey = at::full_like(w.cuts.colors, 0.5);
+  w.total = at::zeros({});
   const double weights[] = {c.weight_full, c.weight_local, c.weight_displ};  // in kRenderSetKinds order
   std::vector<RenderSet> render_sets;
   std::vector<int> set_index;
-  auto tr = Clock::now();
+  const auto tr = Clock::now();
   o.stage = "rendering";
   for (int s = 0; s < 3; ++s) {
     if (weights[s] == 0) continue;
     RenderSet set;
     set.kind = kRenderSetKinds[s];
-    const ViewSet views = sample_view_set(set.kind, front, mix_seed(c.seed, log.iteration, s), c.local_min_radius);
+    const ViewSet views = sample_view_set(set.kind, front, mix_seed(c.seed, w.log.iteration, s), c.local_min_radius);
     set.cameras = orbit_cameras(views.radius, views.elev, views.azim);
     set.render = options;
-    set.vertices = stylized;
-    set.faces = mesh.faces;
+    set.vertices = w.stylized;
+    set.faces = o.tensors.faces;
     set.topology = o.topology;
-    set.seed = mix_seed(c.seed, log.iteration, s + 3);
-    cuts.renders.push_back(
-        render(stylized, mesh.faces, views.grey ? grey : colors, set.cameras, options, o.topology).image);
-    set.images = cut(cuts.renders.back());
-    cuts.render_cuts.push_back(set.images);
-    if (s == 0) full_views = set.images.detach();
+    set.seed = mix_seed(c.seed, w.log.iteration, s + 3);
+    w.cuts.renders.push_back(
+        render(w.stylized, o.tensors.faces, views.grey ? grey : w.colors, set.cameras, options, o.topology).image);
+    set.images = cut(w.cuts.renders.back());
+    w.cuts.render_cuts.push_back(set.images);
+    if (s == 0) w.full_views = set.images.detach();
     render_sets.push_back(std::move(set));
     set_index.push_back(s);
   }
   const double render_seconds = seconds_since(tr);
-  auto tg = Clock::now();
+  const auto tg = Clock::now();
   o.stage = "the guidance";
   const std::vector<at::Tensor> terms = o.guidance->losses(render_sets);  // one CLIP batch for all sets
   const double guidance_seconds = seconds_since(tg);
   for (size_t k = 0; k < terms.size(); ++k) {
-    log.terms[render_set_name(kRenderSetKinds[set_index[k]])] = terms[k].item<double>();
-    total = total + weights[set_index[k]] * terms[k];
+    w.log.terms[render_set_name(kRenderSetKinds[set_index[k]])] = terms[k].item<double>();
+    w.total = w.total + weights[set_index[k]] * terms[k];
   }
-  log.seconds["render"] = render_seconds;
-  log.seconds["guidance"] = guidance_seconds;
+  w.log.seconds["render"] = render_seconds;
+  w.log.seconds["guidance"] = guidance_seconds;
+}
 
-  t0 = Clock::now();
-  // Paper 3.3: the prior and the energy every n_iter iterations, against
-  // the prior of n_iter iterations ago; the pull is along the surface only.
-  if (c.density_weight > 0 && o.remesh.has_prior && log.iteration % c.prior_every == 0) {
-    const at::Tensor along_surface = tangential_only(stylized, vertex_normals(stylized.detach(), mesh.faces));
+// Paper 3.3: the prior and the energy every n_iter iterations, against
+// the prior of n_iter iterations ago; the pull is along the surface only.
+void Session::density_stage(IterationWork& w) {
+  Optimizer& o = *opt_;
+  const StylizeConfig& c = config_;
+  const auto t0 = Clock::now();
+  if (c.density_weight > 0 && o.remesh.has_prior && w.log.iteration % c.prior_every == 0) {
+    const at::Tensor along_surface = tangential_only(w.stylized, vertex_normals(w.stylized.detach(), o.tensors.faces));
     const at::Tensor energy = adaptive_density_energy(along_surface, edge_rows(o.base),
-                                                      match_targets(mesh.ids, o.remesh.prior),
+                                                      match_targets(o.tensors.ids, o.remesh.prior),
                                                       static_cast<float>(c.density_weight), c.density_paper_norm);
-    log.terms["density"] = energy.item<double>();
-    total = total + energy;
+    w.log.terms["density"] = energy.item<double>();
+    w.total = w.total + energy;
   }
-  log.seconds["density"] = seconds_since(t0);
-  log.loss = total.item<double>();
+  w.log.seconds["density"] = seconds_since(t0);
+}
 
-  t0 = Clock::now();
+// The staged backward (its gradient on M^S is the push the sizing reads),
+// then Adam at the scheduled learning rate; a non-finite step is skipped.
+void Session::backward_stage(IterationWork& w) {
+  Optimizer& o = *opt_;
+  const StylizeConfig& c = config_;
+  IterationLog& log = w.log;
+  const auto t0 = Clock::now();
   o.stage = "the backward pass";
   o.adam.zero_grad();
   bool finite = std::isfinite(log.loss);
-  if (finite && total.requires_grad()) {
-    const at::Tensor pushed = staged_backward(total, cuts, log.seconds);
+  if (finite && w.total.requires_grad()) {
+    const at::Tensor pushed = staged_backward(w.total, w.cuts, log.seconds);
     if (c.remesh && pushed.defined() && at::isfinite(pushed).all().item<bool>()) {
-      o.remesh.observe(mesh.ids, pushed, c.remesh_options.sizing.activity_decay);
+      o.remesh.observe(o.tensors.ids, pushed, c.remesh_options.sizing.activity_decay);
     }
     for (const auto& p : o.nsf.parameters()) {
       if (p.grad().defined() && !at::isfinite(p.grad()).all().item<bool>()) finite = false;
@@ -494,30 +532,31 @@ IterationLog Session::iterate() {
   if (finite) o.adam.step();
   log.seconds["adam"] = seconds_since(t_adam);
   log.seconds["backward"] = seconds_since(t0);
+  o.stylized = w.stylized.detach();
+  o.colors = w.cuts.colors.detach();
+}
 
-  o.stylized = stylized.detach();
-  o.colors = styled.colors.detach();
-  t0 = Clock::now();
+// The density prior's refresh, and every remesh_every iterations a pass.
+void Session::remesh_stage(IterationWork& w) {
+  Optimizer& o = *opt_;
+  const StylizeConfig& c = config_;
+  const auto t0 = Clock::now();
   o.stage = "the density prior";
-  if (log.iteration == 1 || log.iteration % c.prior_every == 0) {
+  if (w.log.iteration == 1 || w.log.iteration % c.prior_every == 0) {
     o.remesh.refresh_prior(o.base, o.stylized, c.remesh_options.density);
   }
-  if (c.remesh && log.iteration % c.remesh_every == 0) remesh_pass(log);
-  log.seconds["remesh"] = seconds_since(t0);
-  if (o.scorer && scores_at(c, log.iteration)) {
-    o.stage = "scoring";
-    t0 = Clock::now();
-    torch::NoGradGuard no_grad;
-    log.score = o.scorer(o.stylized, o.tensors.faces, o.colors);
-    log.seconds["score"] = seconds_since(t0);
-  }
+  if (c.remesh && w.log.iteration % c.remesh_every == 0) remesh_pass(w.log);
+  w.log.seconds["remesh"] = seconds_since(t0);
+}
 
-  ++o.iteration;
-  log.vertices = o.base.n_vertices();
-  log.faces = o.base.n_faces();
-  o.history.push_back(log);
-  publish(&log, full_views);
-  return log;
+void Session::score_stage(IterationWork& w) {
+  Optimizer& o = *opt_;
+  if (!o.scorer || !scores_at(config_, w.log.iteration)) return;
+  o.stage = "scoring";
+  const auto t0 = Clock::now();
+  torch::NoGradGuard no_grad;
+  w.log.score = o.scorer(o.stylized, o.tensors.faces, o.colors);
+  w.log.seconds["score"] = seconds_since(t0);
 }
 
 // The pass's vertex budget, capped so that the next iteration fits in the

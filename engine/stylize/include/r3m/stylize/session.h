@@ -156,7 +156,15 @@ class Session {
   Session() = default;  // for resume()
   void worker_loop();
   void apply_pending();
+  // One iteration, in its stages (each times itself into IterationLog::seconds).
+  struct IterationWork;
   IterationLog iterate();
+  void style_field_stage(IterationWork& w);
+  void guidance_stage(IterationWork& w);
+  void density_stage(IterationWork& w);
+  void backward_stage(IterationWork& w);
+  void remesh_stage(IterationWork& w);
+  void score_stage(IterationWork& w);
   static void refuse_unless_it_fits(const RunShape& shape, const MemoryNeed& need);
   std::string out_of_memory_line(const std::exception& e, const std::string& stage) const;
   RemeshOptions pass_options(IterationLog& log);
