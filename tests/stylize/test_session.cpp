@@ -190,6 +190,8 @@ TEST(Session, WorkerPausesResumesAndStopsWithoutBlockingReaders) {
   EXPECT_FALSE(snap->running);
   EXPECT_GE(snap->iteration, before_step + 3);
   EXPECT_DOUBLE_EQ(session.config().learning_rate, 0.001) << "applied at the next iteration";
+  EXPECT_EQ(session.config().nsf.sigma, small_config(1000).nsf.sigma)
+      << "a restart-only edit is not in force, so config() does not report it";
   EXPECT_EQ(snap->vertices.size(0), snap->colors.size(0));
 }
 
@@ -269,6 +271,25 @@ TEST(Session, CheckpointAndResumeEqualAnUninterruptedRun) {
   EXPECT_EQ(a->history.back().loss, b->history.back().loss);
   EXPECT_GT(a->vertices.size(0), 8) << "the run remeshed, so ids and topology were restored too";
   EXPECT_THROW(Session::resume(dir.write("junk.pt", "not a checkpoint"), guidance()), InputError);
+}
+
+// A restart-only edit made during a run (the viewer's nsf.width) is not in
+// force, so the checkpoint records the style field the run has: it resumes.
+TEST(Session, ACheckpointAfterARestartOnlyEditResumes) {
+  StylizeConfig c = small_config(10);
+  auto guidance = [] { return std::make_unique<TargetMeshGuidance>(make_icosphere(2)); };
+  testing::TempDir dir;
+  {
+    Session session(make_icosphere(1), c, guidance());
+    session.step();
+    EXPECT_TRUE(session.set_field("nsf.width", "32"));
+    session.step();
+    EXPECT_EQ(session.config().nsf.width, c.nsf.width);
+    session.save_checkpoint(dir.path() / "checkpoint.pt");
+  }
+  const auto resumed = Session::resume(dir.path() / "checkpoint.pt", guidance());
+  EXPECT_EQ(resumed->iteration(), 2);
+  EXPECT_EQ(resumed->step().iteration, 3);
 }
 
 // The session keeps the NSF's encoding once every frequency is on (here from

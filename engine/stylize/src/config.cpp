@@ -617,6 +617,13 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
   return field_needs_restart(field);
 }
 
+bool field_applies_live(const std::string& field) {
+  if (!field_needs_restart(field)) return true;
+  static const std::vector<ConfigFieldInfo> fields = config_fields();
+  return std::any_of(fields.begin(), fields.end(),
+                     [&](const ConfigFieldInfo& f) { return f.name == field && f.guidance_input; });
+}
+
 bool field_needs_restart(const std::string& field) {
   static const char* const restart_fields[] = {"nsf.", "symmetry", "seed", "model", "vocab", "precision", "threads",
                                                "image_prompt", "target_mesh", "score_model",

@@ -791,6 +791,10 @@ void Session::set_guidance(std::unique_ptr<Guidance> guidance) {
 void Session::apply_pending() {
   std::lock_guard<std::mutex> lock(control_mutex_);
   for (const auto& [field, value] : pending_fields_) {
+    // What shapes what the session built (the style field, the seed, the
+    // creases) waits for a new run, so config(), config.json and the
+    // checkpoint say what is in force.
+    if (!field_applies_live(field)) continue;
     set_config_field(config_, field, value);
     events_.push_back({opt_->iteration, field, value});
   }

@@ -112,4 +112,9 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
 /// Whether a field only takes effect after a restart (what set_config_field returns).
 bool field_needs_restart(const std::string& field);
 
+/// Whether a live session applies an edit of `field`: every field that does
+/// not need a restart, and the guidance inputs (prompts, image_prompt,
+/// target_mesh, model, vocab), which arrive with Session::set_guidance.
+bool field_applies_live(const std::string& field);
+
 }  // namespace r3m
