@@ -122,6 +122,10 @@ TEST(CheckpointFaults, MistypedAndMissingKeysAreRefused) {
   const std::string msg = refusal(path);
   EXPECT_NE(msg.find("checkpoint"), std::string::npos) << msg;
 
+  spit(path, original);
+  edit(path, [](torch::jit::Module& m) { m.setattr("format", at::tensor({2}, at::kLong)); });
+  EXPECT_REFUSED(path, "is format 2 and this build reads format 1 (another version of textr3mesh wrote it)");
+
   torch::serialize::OutputArchive partial;
   partial.write("format", at::tensor({1}, at::kLong));
   partial.write("config", c10::IValue(config_to_json(tiny_config())));

@@ -35,6 +35,11 @@ CheckpointReader::CheckpointReader(const fs::path& path) : path_(path) {
   } catch (const ModelError& e) {
     throw InputError(std::string(e.what()) + "; start the run again without --resume");
   }
+  const std::int64_t format = tensor(checkpoint_key::kFormat, at::kLong, {1}).item<std::int64_t>();
+  if (format != kCheckpointFormat) {
+    fail("is format " + std::to_string(format) + " and this build reads format " +
+         std::to_string(kCheckpointFormat) + " (another version of textr3mesh wrote it)");
+  }
 }
 
 void CheckpointReader::fail(const std::string& what) const {
@@ -80,7 +85,7 @@ const clip::ScriptModule& CheckpointReader::module(const clip::ScriptModule& in,
 
 StylizeConfig CheckpointReader::config() const {
   try {
-    return config_from_json(text("config"));
+    return config_from_json(text(checkpoint_key::kConfig));
   } catch (const ConfigError& e) {
     fail(std::string("holds an invalid config (") + e.what() + ")");
   }
@@ -136,7 +141,7 @@ std::unique_ptr<AdamParamState> param_state(const CheckpointReader& reader, cons
 }  // namespace
 
 void restore_adam(const CheckpointReader& reader, torch::optim::Adam& adam) {
-  const clip::ScriptModule& saved = reader.module(reader.root(), "adam", "adam");
+  const clip::ScriptModule& saved = reader.module(reader.root(), checkpoint_key::kAdam, checkpoint_key::kAdam);
   if (reader.text(saved, "pytorch_version", "adam.pytorch_version") != "1.5.0")
     reader.fail("has an optimizer state in a layout other than libtorch's (pytorch_version 1.5.0)");
   const clip::ScriptModule& states = reader.module(saved, "state", "adam.state");

@@ -834,6 +834,8 @@ at::Tensor ids_tensor(const std::vector<VertexId>& ids) {
 
 using detail::CheckpointReader;
 using detail::shape_text;
+namespace checkpoint_key = detail::checkpoint_key;
+using detail::kCheckpointFormat;
 
 void require_finite(CheckpointReader& reader, const at::Tensor& t, const std::string& key) {
   if (!at::isfinite(t).all().item<bool>()) reader.fail("has NaN or infinite values in '" + key + "'");
@@ -849,11 +851,11 @@ void require_mesh_ids(CheckpointReader& reader, const at::Tensor& ids, const Mes
 // The mesh of a checkpoint passes the checks a loaded mesh does before
 // OpenMesh sees it (which asserts on a repeated corner).
 Mesh restore_mesh(CheckpointReader& reader) {
-  const at::Tensor vertices = reader.tensor("mesh.vertices", at::kFloat, {-1, 3});
+  const at::Tensor vertices = reader.tensor(checkpoint_key::kMeshVertices, at::kFloat, {-1, 3});
   const int64_t n = vertices.size(0);
-  const at::Tensor faces = reader.tensor("mesh.faces", at::kLong, {-1, 3});
-  const at::Tensor ids = reader.tensor("mesh.ids", at::kLong, {n});
-  const int64_t next_id = reader.tensor("mesh.next_id", at::kLong, {1}).item<int64_t>();
+  const at::Tensor faces = reader.tensor(checkpoint_key::kMeshFaces, at::kLong, {-1, 3});
+  const at::Tensor ids = reader.tensor(checkpoint_key::kMeshIds, at::kLong, {n});
+  const int64_t next_id = reader.tensor(checkpoint_key::kMeshNextId, at::kLong, {1}).item<int64_t>();
   if (n == 0 || faces.size(0) == 0) reader.fail("holds an empty mesh");
   require_finite(reader, vertices, "mesh.vertices");
   const int64_t* f = faces.data_ptr<int64_t>();
@@ -897,36 +899,36 @@ void check_history(CheckpointReader& reader, const IterationHistory& history, in
 void Session::save_checkpoint(const std::filesystem::path& path) const {
   const Optimizer& o = *opt_;
   torch::serialize::OutputArchive archive;
-  archive.write("format", at::tensor({1}, at::kLong));
-  archive.write("config", c10::IValue(config_to_json(config_)));
-  archive.write("history", c10::IValue(log_jsonl(o.history, events())));  // a resumed run keeps its events
-  archive.write("transform", at::tensor({transform_.center[0], transform_.center[1], transform_.center[2],
+  archive.write(checkpoint_key::kFormat, at::tensor({kCheckpointFormat}, at::kLong));
+  archive.write(checkpoint_key::kConfig, c10::IValue(config_to_json(config_)));
+  archive.write(checkpoint_key::kHistory, c10::IValue(log_jsonl(o.history, events())));  // a resumed run keeps its events
+  archive.write(checkpoint_key::kTransform, at::tensor({transform_.center[0], transform_.center[1], transform_.center[2],
                                          transform_.scale}));
   const MeshTensors m = to_tensors(o.base);
-  archive.write("mesh.vertices", m.vertices);
-  archive.write("mesh.faces", m.faces);
-  archive.write("mesh.ids", m.ids);
-  archive.write("mesh.next_id", at::tensor({static_cast<int64_t>(o.base.next_id())}, at::kLong));
-  for (const auto& [name, tensor] : o.nsf.named_state()) archive.write("nsf." + name, tensor, !tensor.requires_grad());
+  archive.write(checkpoint_key::kMeshVertices, m.vertices);
+  archive.write(checkpoint_key::kMeshFaces, m.faces);
+  archive.write(checkpoint_key::kMeshIds, m.ids);
+  archive.write(checkpoint_key::kMeshNextId, at::tensor({static_cast<int64_t>(o.base.next_id())}, at::kLong));
+  for (const auto& [name, tensor] : o.nsf.named_state()) archive.write(checkpoint_key::kNsfPrefix + name, tensor, !tensor.requires_grad());
   torch::serialize::OutputArchive adam;
   o.adam.save(adam);
-  archive.write("adam", adam);
+  archive.write(checkpoint_key::kAdam, adam);
   const RemeshState& r = o.remesh;
-  archive.write("prior.ids", ids_tensor(r.prior.ids));
-  archive.write("prior.lengths", at::tensor(r.prior.lengths, at::kFloat));
+  archive.write(checkpoint_key::kPriorIds, ids_tensor(r.prior.ids));
+  archive.write(checkpoint_key::kPriorLengths, at::tensor(r.prior.lengths, at::kFloat));
   std::vector<int64_t> crease_ids;
   for (const auto& [a, b] : r.creases)
     crease_ids.insert(crease_ids.end(), {static_cast<int64_t>(a), static_cast<int64_t>(b)});
-  archive.write("creases", at::tensor(crease_ids, at::kLong).view({-1, 2}));
-  archive.write("spacing.ids", ids_tensor(r.spacing.ids));
-  archive.write("spacing.lengths", at::tensor(r.spacing.lengths, at::kFloat));
+  archive.write(checkpoint_key::kCreases, at::tensor(crease_ids, at::kLong).view({-1, 2}));
+  archive.write(checkpoint_key::kSpacingIds, ids_tensor(r.spacing.ids));
+  archive.write(checkpoint_key::kSpacingLengths, at::tensor(r.spacing.lengths, at::kFloat));
   if (r.push.ids.defined()) {
-    archive.write("push.ids", r.push.ids);
-    archive.write("push.first", r.push.first);
-    archive.write("push.second", r.push.second);
+    archive.write(checkpoint_key::kPushIds, r.push.ids);
+    archive.write(checkpoint_key::kPushFirst, r.push.first);
+    archive.write(checkpoint_key::kPushSecond, r.push.second);
   }
-  archive.write("remesh.first_added_id", at::tensor({static_cast<int64_t>(r.first_added_id)}, at::kLong));
-  archive.write("state", at::tensor({static_cast<double>(o.iteration), o.lr_scale, r.has_prior ? 1.0 : 0.0,
+  archive.write(checkpoint_key::kFirstAddedId, at::tensor({static_cast<int64_t>(r.first_added_id)}, at::kLong));
+  archive.write(checkpoint_key::kState, at::tensor({static_cast<double>(o.iteration), o.lr_scale, r.has_prior ? 1.0 : 0.0,
                                      static_cast<double>(r.input_vertices), static_cast<double>(r.input_edges)},
                                     at::kDouble));
   // Serialized in memory first: libtorch's zip writer throws from its
@@ -946,8 +948,8 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   CheckpointReader reader(path);
   std::unique_ptr<Session> session(new Session());
   session->config_ = reader.config();
-  const std::string history = reader.text("history");
-  const at::Tensor transform = reader.tensor("transform", at::kFloat, {4});
+  const std::string history = reader.text(checkpoint_key::kHistory);
+  const at::Tensor transform = reader.tensor(checkpoint_key::kTransform, at::kFloat, {4});
   require_finite(reader, transform, "transform");
   session->transform_.center = Vec3(transform[0].item<float>(), transform[1].item<float>(), transform[2].item<float>());
   session->transform_.scale = transform[3].item<float>();
@@ -957,7 +959,7 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   try {
     torch::NoGradGuard no_grad;
     for (auto& [name, tensor] : o.nsf.named_state()) {
-      const at::Tensor saved = reader.tensor("nsf." + name, tensor.scalar_type(), tensor.sizes().vec());
+      const at::Tensor saved = reader.tensor(checkpoint_key::kNsfPrefix + name, tensor.scalar_type(), tensor.sizes().vec());
       require_finite(reader, saved, "nsf." + name);
       tensor.copy_(saved);
     }
@@ -970,10 +972,10 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   } catch (const std::exception& e) {
     reader.fail("has a style field or optimizer state that cannot be restored (" + first_line(e.what()) + ")");
   }
-  const at::Tensor prior_ids = reader.tensor("prior.ids", at::kLong, {-1});
-  const at::Tensor prior_lengths = reader.tensor("prior.lengths", at::kFloat, {prior_ids.numel()});
+  const at::Tensor prior_ids = reader.tensor(checkpoint_key::kPriorIds, at::kLong, {-1});
+  const at::Tensor prior_lengths = reader.tensor(checkpoint_key::kPriorLengths, at::kFloat, {prior_ids.numel()});
   // 3 values before the vertex budget existed, 4 since (the input's vertex count).
-  const at::Tensor state = reader.tensor("state", at::kDouble, {-1});
+  const at::Tensor state = reader.tensor(checkpoint_key::kState, at::kDouble, {-1});
   if (state.numel() < 3 || state.numel() > 5) reader.fail("has a 'state' record of " + shape_text(state));
   require_finite(reader, state, "state");
   RemeshState& r = o.remesh;
@@ -999,8 +1001,8 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   }
   // Checkpoints before creases: the restored mesh's (its splits' coplanar
   // halves may add some the uninterrupted run would not have).
-  if (reader.root().find("creases")) {
-    const at::Tensor creases = reader.tensor("creases", at::kLong, {-1, 2}).contiguous();
+  if (reader.root().find(checkpoint_key::kCreases)) {
+    const at::Tensor creases = reader.tensor(checkpoint_key::kCreases, at::kLong, {-1, 2}).contiguous();
     const int64_t* id = creases.data_ptr<int64_t>();
     r.creases.clear();
     require_mesh_ids(reader, creases, o.base, "creases");
@@ -1009,9 +1011,9 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     }
   }
   // Checkpoints before input-relative sizing: the restored mesh's spacing.
-  if (reader.root().find("spacing.ids")) {
-    const at::Tensor ids = reader.tensor("spacing.ids", at::kLong, {-1});
-    const at::Tensor lengths = reader.tensor("spacing.lengths", at::kFloat, {ids.numel()});
+  if (reader.root().find(checkpoint_key::kSpacingIds)) {
+    const at::Tensor ids = reader.tensor(checkpoint_key::kSpacingIds, at::kLong, {-1});
+    const at::Tensor lengths = reader.tensor(checkpoint_key::kSpacingLengths, at::kFloat, {ids.numel()});
     require_mesh_ids(reader, ids, o.base, "spacing.ids");
     require_finite(reader, lengths, "spacing.lengths");
     if (lengths.numel() > 0 && lengths.min().item<float>() < 0)
@@ -1020,18 +1022,18 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
     r.spacing.lengths.assign(lengths.data_ptr<float>(), lengths.data_ptr<float>() + lengths.numel());
   }
   // Checkpoints before run-added collapses: every restored vertex counts as the input's.
-  if (reader.root().find("remesh.first_added_id")) {
-    const int64_t first = reader.tensor("remesh.first_added_id", at::kLong, {1}).item<int64_t>();
+  if (reader.root().find(checkpoint_key::kFirstAddedId)) {
+    const int64_t first = reader.tensor(checkpoint_key::kFirstAddedId, at::kLong, {1}).item<int64_t>();
     if (first < 0 || static_cast<std::size_t>(first) > o.base.next_id()) {
       reader.fail("has a 'remesh.first_added_id' outside [0, next_id]");
     }
     r.first_added_id = static_cast<VertexId>(first);
   }
   // Checkpoints before the sizing's activity: the push starts afresh.
-  if (reader.root().find("push.ids")) {
-    const at::Tensor ids = reader.tensor("push.ids", at::kLong, {-1});
-    const at::Tensor first = reader.tensor("push.first", at::kFloat, {ids.numel(), 3});
-    const at::Tensor second = reader.tensor("push.second", at::kFloat, {ids.numel()});
+  if (reader.root().find(checkpoint_key::kPushIds)) {
+    const at::Tensor ids = reader.tensor(checkpoint_key::kPushIds, at::kLong, {-1});
+    const at::Tensor first = reader.tensor(checkpoint_key::kPushFirst, at::kFloat, {ids.numel(), 3});
+    const at::Tensor second = reader.tensor(checkpoint_key::kPushSecond, at::kFloat, {ids.numel()});
     require_finite(reader, first, "push.first");
     require_finite(reader, second, "push.second");
     if (second.numel() > 0 && second.min().item<float>() < 0) reader.fail("has negative moments in 'push.second'");
