@@ -363,8 +363,9 @@ void ExportPanel::Draw(AppState& state) {
   help_marker("A live run's folder is rewritten this often; 0 turns autosave off.");
   if (state.written_iteration >= 0) ImGui::TextDisabled("folder holds iteration %lld", static_cast<long long>(state.written_iteration));
   ImGui::TextDisabled("checkpoints: this session's newest %zu run folders", kCheckpointsKept);
-  help_marker("Each write removes checkpoint.pt (the state Resume needs) from the older run folders this session "
-              "wrote; their meshes, config, log and renders stay. Folders of other sessions are never touched.");
+  help_marker(
+      "Each write removes checkpoint.pt (the state Resume needs) from the older run folders this session "
+      "wrote; their meshes, config, log and renders stay. Folders of other sessions are never touched.");
 }
 
 }  // namespace r3m::viewer

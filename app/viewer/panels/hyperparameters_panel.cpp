@@ -86,7 +86,7 @@ void HyperparametersPanel::draw_unusual_popup(AppState& state) {
   ImGui::TextUnformatted("It is valid, but runs are tuned inside that range. Apply it?");
   const bool apply = ImGui::Button("Apply");
   centers_["##apply unusual"] = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
-                                      0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+                                       0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
   ImGui::SameLine();
   const bool cancel = ImGui::Button("Cancel");
   if (apply) edit_field(state, asking_->field, asking_->value, true);

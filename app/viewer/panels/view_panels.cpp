@@ -210,7 +210,8 @@ void PlotsPanel::Draw(AppState& state) {
   const IterationHistory& h = snap ? snap->history : none;
   const PlotMarks marks = marks_of(state.run.has_session() ? state.run.session()->events() : std::vector<RunEvent>{});
   plot("loss", series(h, ""), &marks);
-  for (const RenderSetKind kind : kRenderSetKinds) plot(render_set_name(kind), series(h, render_set_name(kind)), &marks);
+  for (const RenderSetKind kind : kRenderSetKinds)
+    plot(render_set_name(kind), series(h, render_set_name(kind)), &marks);
   plot("E_a", series(h, "density"), &marks);
   plot("vertices", series(h, "vertices"), &marks);
   plot("seconds", series(h, "seconds"), &marks);

@@ -52,12 +52,8 @@ ViewSet sample_front_views(const FrontViewOptions& o, std::uint64_t seed) {
 }
 
 const char* render_set_name(RenderSetKind kind) {
-  switch (kind) {
-    case RenderSetKind::Full: return "full";
-    case RenderSetKind::Local: return "local";
-    case RenderSetKind::Displ: return "displ";
-  }
-  return "full";  // unreachable: every enumerator is handled
+  constexpr const char* names[] = {"full", "local", "displ"};  // in enumerator order
+  return names[static_cast<int>(kind)];
 }
 
 ViewSet sample_view_set(RenderSetKind kind, const FrontViewOptions& o, std::uint64_t seed, double local_min_radius) {

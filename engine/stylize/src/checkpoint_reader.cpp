@@ -37,8 +37,8 @@ CheckpointReader::CheckpointReader(const fs::path& path) : path_(path) {
   }
   const std::int64_t format = tensor(checkpoint_key::kFormat, at::kLong, {1}).item<std::int64_t>();
   if (format != kCheckpointFormat) {
-    fail("is format " + std::to_string(format) + " and this build reads format " +
-         std::to_string(kCheckpointFormat) + " (another version of textr3mesh wrote it)");
+    fail("is format " + std::to_string(format) + " and this build reads format " + std::to_string(kCheckpointFormat) +
+         " (another version of textr3mesh wrote it)");
   }
 }
 

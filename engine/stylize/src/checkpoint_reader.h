@@ -26,26 +26,26 @@ inline constexpr std::int64_t kCheckpointFormat = 1;
 /// (Session::save_checkpoint) and the reader share. Records added since
 /// format 1 began (creases, spacing, push, first_added_id) are optional.
 namespace checkpoint_key {
-inline constexpr char kFormat[] = "format"; ///< [1] int64: kCheckpointFormat
-inline constexpr char kConfig[] = "config"; ///< config.json's text
-inline constexpr char kHistory[] = "history"; ///< log.jsonl's text (iterations and events)
-inline constexpr char kTransform[] = "transform"; ///< [4] float: the input's centre and scale
-inline constexpr char kMeshVertices[] = "mesh.vertices"; ///< [n,3] float: the base mesh M
-inline constexpr char kMeshFaces[] = "mesh.faces"; ///< [m,3] int64
-inline constexpr char kMeshIds[] = "mesh.ids"; ///< [n] int64 stable vertex ids
-inline constexpr char kMeshNextId[] = "mesh.next_id"; ///< [1] int64
-inline constexpr char kAdam[] = "adam"; ///< torch::optim::Adam::save's records
-inline constexpr char kPriorIds[] = "prior.ids"; ///< [k] int64: the density prior's edges
-inline constexpr char kPriorLengths[] = "prior.lengths"; ///< [k] float
-inline constexpr char kCreases[] = "creases"; ///< [c,2] int64 vertex id pairs
-inline constexpr char kSpacingIds[] = "spacing.ids"; ///< [s] int64: the input's spacing
-inline constexpr char kSpacingLengths[] = "spacing.lengths"; ///< [s] float
-inline constexpr char kPushIds[] = "push.ids"; ///< [p] int64: the push's running moments
-inline constexpr char kPushFirst[] = "push.first"; ///< [p,3] float
-inline constexpr char kPushSecond[] = "push.second"; ///< [p] float
-inline constexpr char kFirstAddedId[] = "remesh.first_added_id"; ///< [1] int64: the first id a remesh pass added
-inline constexpr char kState[] = "state"; ///< [5] double: iteration, lr scale, has prior, input vertices, input edges
-inline constexpr char kNsfPrefix[] = "nsf.";                  ///< + each style-field tensor's name
+inline constexpr char kFormat[] = "format";                       ///< [1] int64: kCheckpointFormat
+inline constexpr char kConfig[] = "config";                       ///< config.json's text
+inline constexpr char kHistory[] = "history";                     ///< log.jsonl's text (iterations and events)
+inline constexpr char kTransform[] = "transform";                 ///< [4] float: the input's centre and scale
+inline constexpr char kMeshVertices[] = "mesh.vertices";          ///< [n,3] float: the base mesh M
+inline constexpr char kMeshFaces[] = "mesh.faces";                ///< [m,3] int64
+inline constexpr char kMeshIds[] = "mesh.ids";                    ///< [n] int64 stable vertex ids
+inline constexpr char kMeshNextId[] = "mesh.next_id";             ///< [1] int64
+inline constexpr char kAdam[] = "adam";                           ///< torch::optim::Adam::save's records
+inline constexpr char kPriorIds[] = "prior.ids";                  ///< [k] int64: the density prior's edges
+inline constexpr char kPriorLengths[] = "prior.lengths";          ///< [k] float
+inline constexpr char kCreases[] = "creases";                     ///< [c,2] int64 vertex id pairs
+inline constexpr char kSpacingIds[] = "spacing.ids";              ///< [s] int64: the input's spacing
+inline constexpr char kSpacingLengths[] = "spacing.lengths";      ///< [s] float
+inline constexpr char kPushIds[] = "push.ids";                    ///< [p] int64: the push's running moments
+inline constexpr char kPushFirst[] = "push.first";                ///< [p,3] float
+inline constexpr char kPushSecond[] = "push.second";              ///< [p] float
+inline constexpr char kFirstAddedId[] = "remesh.first_added_id";  ///< [1] int64: the first id a remesh pass added
+inline constexpr char kState[] = "state";  ///< [5] double: iteration, lr scale, has prior, input vertices, input edges
+inline constexpr char kNsfPrefix[] = "nsf.";  ///< + each style-field tensor's name
 }  // namespace checkpoint_key
 
 /// "Float [2,3]": a tensor's dtype and shape for messages.

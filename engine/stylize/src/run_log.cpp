@@ -26,7 +26,7 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
   };
   events_until(0);
   for (const IterationLog& log : history) {
-    nlohmann::json j = {{"iteration", log.iteration}, {"loss", log.loss},       {"lambda", log.lambda},
+    nlohmann::json j = {{"iteration", log.iteration}, {"loss", log.loss},         {"lambda", log.lambda},
                         {"lr", log.learning_rate},    {"vertices", log.vertices}, {"faces", log.faces},
                         {"skipped", log.skipped},     {"seconds", log.seconds}};
     for (const auto& [name, value] : log.terms) j[name] = value;
@@ -42,8 +42,8 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
 namespace {
 
 IterationLog iteration_of(const nlohmann::json& j) {
-  static const std::set<std::string> fixed = {"iteration", "loss", "lambda", "lr", "vertices", "faces", "skipped",
-                                              "seconds",   "mes",    "notice"};
+  static const std::set<std::string> fixed = {"iteration", "loss",    "lambda",  "lr",  "vertices",
+                                              "faces",     "skipped", "seconds", "mes", "notice"};
   IterationLog log;
   log.iteration = j.at("iteration");
   log.loss = j.at("loss");

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "checkpoint_reader.h"
 #include "r3m/core/angles.h"
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
@@ -25,7 +26,6 @@
 #include "r3m/render/views.h"
 #include "r3m/stylize/memory_model.h"
 #include "r3m/stylize/run_log.h"
-#include "checkpoint_reader.h"
 
 namespace r3m {
 
@@ -396,11 +396,11 @@ std::string Session::out_of_memory_line(const std::exception& e, const std::stri
 // What one iteration's stages hand each other.
 struct Session::IterationWork {
   IterationLog log;
-  StageCuts cuts;        // where the staged backward cuts the graph
-  at::Tensor stylized;   // [n,3] M^S's vertices (cut from the style field)
-  at::Tensor colors;     // [n,3] its colors (cut)
-  at::Tensor total;      // the loss so far
-  at::Tensor full_views; // the full set's renders, for the snapshot
+  StageCuts cuts;         // where the staged backward cuts the graph
+  at::Tensor stylized;    // [n,3] M^S's vertices (cut from the style field)
+  at::Tensor colors;      // [n,3] its colors (cut)
+  at::Tensor total;       // the loss so far
+  at::Tensor full_views;  // the full set's renders, for the snapshot
 };
 
 IterationLog Session::iterate() {
@@ -491,9 +491,9 @@ void Session::density_stage(IterationWork& w) {
   const auto t0 = Clock::now();
   if (c.density_weight > 0 && o.remesh.has_prior && w.log.iteration % c.prior_every == 0) {
     const at::Tensor along_surface = tangential_only(w.stylized, vertex_normals(w.stylized.detach(), o.tensors.faces));
-    const at::Tensor energy = adaptive_density_energy(along_surface, edge_rows(o.base),
-                                                      match_targets(o.tensors.ids, o.remesh.prior),
-                                                      static_cast<float>(c.density_weight), c.density_paper_norm);
+    const at::Tensor energy =
+        adaptive_density_energy(along_surface, edge_rows(o.base), match_targets(o.tensors.ids, o.remesh.prior),
+                                static_cast<float>(c.density_weight), c.density_paper_norm);
     w.log.terms["density"] = energy.item<double>();
     w.total = w.total + energy;
   }
@@ -901,15 +901,17 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
   torch::serialize::OutputArchive archive;
   archive.write(checkpoint_key::kFormat, at::tensor({kCheckpointFormat}, at::kLong));
   archive.write(checkpoint_key::kConfig, c10::IValue(config_to_json(config_)));
-  archive.write(checkpoint_key::kHistory, c10::IValue(log_jsonl(o.history, events())));  // a resumed run keeps its events
-  archive.write(checkpoint_key::kTransform, at::tensor({transform_.center[0], transform_.center[1], transform_.center[2],
-                                         transform_.scale}));
+  archive.write(checkpoint_key::kHistory,
+                c10::IValue(log_jsonl(o.history, events())));  // a resumed run keeps its events
+  archive.write(checkpoint_key::kTransform,
+                at::tensor({transform_.center[0], transform_.center[1], transform_.center[2], transform_.scale}));
   const MeshTensors m = to_tensors(o.base);
   archive.write(checkpoint_key::kMeshVertices, m.vertices);
   archive.write(checkpoint_key::kMeshFaces, m.faces);
   archive.write(checkpoint_key::kMeshIds, m.ids);
   archive.write(checkpoint_key::kMeshNextId, at::tensor({static_cast<int64_t>(o.base.next_id())}, at::kLong));
-  for (const auto& [name, tensor] : o.nsf.named_state()) archive.write(checkpoint_key::kNsfPrefix + name, tensor, !tensor.requires_grad());
+  for (const auto& [name, tensor] : o.nsf.named_state())
+    archive.write(checkpoint_key::kNsfPrefix + name, tensor, !tensor.requires_grad());
   torch::serialize::OutputArchive adam;
   o.adam.save(adam);
   archive.write(checkpoint_key::kAdam, adam);
@@ -928,9 +930,10 @@ void Session::save_checkpoint(const std::filesystem::path& path) const {
     archive.write(checkpoint_key::kPushSecond, r.push.second);
   }
   archive.write(checkpoint_key::kFirstAddedId, at::tensor({static_cast<int64_t>(r.first_added_id)}, at::kLong));
-  archive.write(checkpoint_key::kState, at::tensor({static_cast<double>(o.iteration), o.lr_scale, r.has_prior ? 1.0 : 0.0,
-                                     static_cast<double>(r.input_vertices), static_cast<double>(r.input_edges)},
-                                    at::kDouble));
+  archive.write(checkpoint_key::kState,
+                at::tensor({static_cast<double>(o.iteration), o.lr_scale, r.has_prior ? 1.0 : 0.0,
+                            static_cast<double>(r.input_vertices), static_cast<double>(r.input_edges)},
+                           at::kDouble));
   // Serialized in memory first: libtorch's zip writer throws from its
   // destructor when the stream fails mid-way (std::terminate on a full disk).
   std::ostringstream bytes;
@@ -959,7 +962,8 @@ std::unique_ptr<Session> Session::resume(const std::filesystem::path& path, std:
   try {
     torch::NoGradGuard no_grad;
     for (auto& [name, tensor] : o.nsf.named_state()) {
-      const at::Tensor saved = reader.tensor(checkpoint_key::kNsfPrefix + name, tensor.scalar_type(), tensor.sizes().vec());
+      const at::Tensor saved =
+          reader.tensor(checkpoint_key::kNsfPrefix + name, tensor.scalar_type(), tensor.sizes().vec());
       require_finite(reader, saved, "nsf." + name);
       tensor.copy_(saved);
     }
