@@ -199,6 +199,14 @@ double flop_floor_seconds(const r3m::clip::ClipHParams& h, const r3m::StylizeCon
          (1e9 * r3m::testing::matmul_gflops(precision == r3m::Precision::BFloat16 ? at::kBFloat16 : at::kFloat));
 }
 
+// CLIP with ViT-B/32's shapes and random weights, and the real vocabulary.
+r3m::clip::Clip vit_b32_shaped_clip(r3m::Precision precision) {
+  r3m::clip::ClipOptions options;
+  options.precision = precision;
+  return r3m::clip::Clip(r3m::clip::Tokenizer::load(kData + "/clip/bpe_simple_vocab_16e6.txt.gz"),
+                         r3m::clip::ClipModel::from_state_dict(r3m::testing::vit_b32_weights(), options));
+}
+
 // range(0): 0 fp32, 1 bf16; range(1): 1 = draft preset; range(2): 1 = the
 // candle subdivided 1:4 (67,824 vertices), about where a default run's
 // first remesh pass takes it, and where it spends nearly all its iterations.
@@ -206,10 +214,7 @@ void BM_IterationClipCandle(benchmark::State& state) {
   r3m::tune_allocator();  // as the CLI and the viewer do
   r3m::set_compute_threads(0);
   const r3m::Precision precision = state.range(0) ? r3m::Precision::BFloat16 : r3m::Precision::Float32;
-  r3m::clip::ClipOptions options;
-  options.precision = precision;
-  const r3m::clip::Clip model(r3m::clip::Tokenizer::load(kData + "/clip/bpe_simple_vocab_16e6.txt.gz"),
-                              r3m::clip::ClipModel::from_state_dict(r3m::testing::vit_b32_weights(), options));
+  const r3m::clip::Clip model = vit_b32_shaped_clip(precision);
   r3m::StylizeConfig c;
   c.iterations = 100000;
   c.precision = precision;
@@ -243,13 +248,10 @@ BENCHMARK(BM_IterationClipCandle)
 // time of a whole default-length run (1500 iterations) from the three.
 // range(0): 0 fp32, 1 bf16. One benchmark iteration is one such run.
 void BM_RunPhasesClipCandle(benchmark::State& state) {
-  r3m::tune_allocator();
+  r3m::tune_allocator();  // as the CLI and the viewer do
   r3m::set_compute_threads(0);
   const r3m::Precision precision = state.range(0) ? r3m::Precision::BFloat16 : r3m::Precision::Float32;
-  r3m::clip::ClipOptions options;
-  options.precision = precision;
-  const r3m::clip::Clip model(r3m::clip::Tokenizer::load(kData + "/clip/bpe_simple_vocab_16e6.txt.gz"),
-                              r3m::clip::ClipModel::from_state_dict(r3m::testing::vit_b32_weights(), options));
+  const r3m::clip::Clip model = vit_b32_shaped_clip(precision);
   r3m::StylizeConfig c;
   c.precision = precision;
   c.remesh_options.budget_factor = 3.95f;

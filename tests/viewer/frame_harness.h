@@ -24,6 +24,19 @@ struct ImGuiScope {
   ImGuiScope& operator=(const ImGuiScope&) = delete;
 };
 
+/// One ImGui frame with `draw` inside a window at the origin of `size` (a
+/// panel drawn alone, without a renderer).
+template <typename Draw>
+void panel_frame(const char* title, ImVec2 size, Draw draw) {
+  ImGui::NewFrame();
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(size);
+  ImGui::Begin(title);
+  draw();
+  ImGui::End();
+  ImGui::Render();
+}
+
 /// A left click at `at` as the backend reports it: down for one frame, then up.
 template <typename Frame>
 void click(ImVec2 at, Frame frame) {

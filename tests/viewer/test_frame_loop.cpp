@@ -346,20 +346,10 @@ TEST_F(FrameLoop, SectionsStayPutWhenARunStartsAndRestarts) {
 TEST_F(FrameLoop, TypedValuesApplyOnEnterNotPerKeystroke) {
   ASSERT_TRUE(open_mesh(state_, kData + "/meshes/suzanne.obj"));
   ImGuiIO& io = ImGui::GetIO();
-  unsigned char* pixels = nullptr;
-  int w = 0, h = 0;
-  io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);  // no renderer here: build the atlas
+  ImGuiScope::build_fonts();
   io.KeyMap[ImGuiKey_Enter] = 13;
   HyperparametersPanel panel;
-  auto frame = [&] {
-    ImGui::NewFrame();
-    ImGui::SetNextWindowPos(ImVec2(0, 0));
-    ImGui::SetNextWindowSize(ImVec2(700, 600));
-    ImGui::Begin("hyperparameters");
-    panel.Draw(state_);
-    ImGui::End();
-    ImGui::Render();
-  };
+  auto frame = [&] { panel_frame("hyperparameters", ImVec2(700, 600), [&] { panel.Draw(state_); }); };
   frame();
   const double before = state_.config.image_weight;
   ASSERT_NE(before, 0.25);
@@ -405,15 +395,11 @@ TEST(PathField, ShowsTheNameFirstAndEditsTheWholePath) {
   ImVec2 field;
   ImGuiID shown = 0;  // the name-first field's id (ImGui keeps no copy of a read-only field's text)
   auto frame = [&] {
-    ImGui::NewFrame();
-    ImGui::SetNextWindowPos(ImVec2(0, 0));
-    ImGui::SetNextWindowSize(ImVec2(300, 100));
-    ImGui::Begin("paths");
-    shown = ImGui::GetID("Mesh##shown");
-    entered = path_input("Mesh", "mesh path", path, ImGuiInputTextFlags_EnterReturnsTrue) || entered;
-    field = ImVec2(ImGui::GetItemRectMin().x + 20, 0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
-    ImGui::End();
-    ImGui::Render();
+    panel_frame("paths", ImVec2(300, 100), [&] {
+      shown = ImGui::GetID("Mesh##shown");
+      entered = path_input("Mesh", "mesh path", path, ImGuiInputTextFlags_EnterReturnsTrue) || entered;
+      field = ImVec2(ImGui::GetItemRectMin().x + 20, 0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+    });
   };
   auto press = [&] {
     io.MousePos = field;
@@ -448,15 +434,7 @@ TEST(LogResizeBar, FollowsADragThroughIo) {
   testing::TempDir dir;
   AppState state(AppOptions{dir.path(), false, false});
   LogPanel panel;
-  auto frame = [&] {
-    ImGui::NewFrame();
-    ImGui::SetNextWindowPos(ImVec2(0, 0));
-    ImGui::SetNextWindowSize(ImVec2(500, 880));
-    ImGui::Begin("log");
-    panel.Draw(state);
-    ImGui::End();
-    ImGui::Render();
-  };
+  auto frame = [&] { panel_frame("log", ImVec2(500, 880), [&] { panel.Draw(state); }); };
   frame();
   const float before = panel.height();
   const ImVec2 bar = panel.resize_bar();
@@ -481,15 +459,7 @@ TEST_F(FrameLoop, AnUnusualValueAsksBeforeItApplies) {
   ImGuiIO& io = ImGui::GetIO();
   io.KeyMap[ImGuiKey_Enter] = 13;
   HyperparametersPanel panel;
-  auto frame = [&] {
-    ImGui::NewFrame();
-    ImGui::SetNextWindowPos(ImVec2(0, 0));
-    ImGui::SetNextWindowSize(ImVec2(700, 600));
-    ImGui::Begin("hyperparameters");
-    panel.Draw(state_);
-    ImGui::End();
-    ImGui::Render();
-  };
+  auto frame = [&] { panel_frame("hyperparameters", ImVec2(700, 600), [&] { panel.Draw(state_); }); };
   auto type_into = [&](const std::string& field, const std::string& text) {
     io.KeyCtrl = true;  // ctrl+click types into a slider
     click(panel.widget_center(field), frame);
