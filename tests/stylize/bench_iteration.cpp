@@ -241,7 +241,8 @@ BENCHMARK(BM_IterationClipCandle)
     ->Iterations(3);
 
 // A run's three phases with the budget pinned (the whole budget in the
-// first pass, red-green, as issue 36 measures per-vertex cost): the
+// first pass, red-green, no activity gating: the previous defaults, where
+// issue 36 measures per-vertex cost): the
 // iterations before the first remesh pass (2-9, at the candle's 16,960
 // vertices), the pass's iteration (10), and the iterations after it (11-13,
 // at about 67k). Each with its FLOP floor and x_floor, and the projected
@@ -257,6 +258,8 @@ void BM_RunPhasesClipCandle(benchmark::State& state) {
   c.remesh_options.budget_factor = 3.95f;
   c.remesh_options.growth_per_pass = 4;
   c.remesh_options.red_green = true;
+  c.remesh_options.sizing.activity_exponent = 0;  // and no push gating: the whole budget at iteration 10
+  c.remesh_options.sizing.persistence_min = 0;
   const r3m::Mesh candle = r3m::load_mesh(kData + "/meshes/candle.obj").mesh;
   double before = 0, pass = 0, after = 0, before_v = 0, after_v = 0;
   for (auto _ : state) {
