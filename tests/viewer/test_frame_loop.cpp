@@ -255,6 +255,14 @@ TEST_F(FrameLoop, ViewportInputOrbitsZoomsFramesAndUndoesWhilePanelsKeepTheMouse
   };
   press('F', false);
   EXPECT_NEAR(state_.camera.distance, framed, 1e-4f) << "F frames the mesh";
+  press('S', false);
+  ASSERT_TRUE(state_.display.split);
+  ASSERT_EQ(viewer.viewports().size(), 2u);
+  press('F', false);
+  EXPECT_GT(state_.camera.distance, framed * 1.05f) << "a split half is narrower: F steps back to fit it";
+  press('S', false);
+  press('F', false);
+  EXPECT_NEAR(state_.camera.distance, framed, 1e-4f) << "one viewport again";
   edit_field(state_, "radius", "2.5");
   press('0', false);
   EXPECT_NEAR(state_.camera.distance, 2.5f, 1e-5f) << "0: the optimizer's camera";
