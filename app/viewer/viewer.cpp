@@ -519,8 +519,7 @@ void Viewer::draw_written_notice() {
     state_.log.warning("xdg-open did not start: " + folder);
   ImGui::SameLine();
   if (ImGui::SmallButton("Copy path")) ImGui::SetClipboardText(folder.c_str());
-  copy_path_at_ = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
-                         0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+  copy_path_at_ = last_item_center();
 }
 
 void Viewer::draw_overlay(const Viewport& vp) {

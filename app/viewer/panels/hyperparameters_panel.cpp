@@ -85,8 +85,7 @@ void HyperparametersPanel::draw_unusual_popup(AppState& state) {
               asking_->range.min, asking_->range.max);
   ImGui::TextUnformatted("It is valid, but runs are tuned inside that range. Apply it?");
   const bool apply = ImGui::Button("Apply");
-  centers_["##apply unusual"] = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
-                                       0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+  centers_["##apply unusual"] = last_item_center();
   ImGui::SameLine();
   const bool cancel = ImGui::Button("Cancel");
   if (apply) edit_field(state, asking_->field, asking_->value, true);
@@ -126,8 +125,7 @@ void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, c
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", name.c_str(), info.description.c_str());
   if (ImGui::IsItemActivated()) before_ = current;
-  centers_[name] = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
-                          0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+  centers_[name] = last_item_center();
   // Typed text applies on Enter or focus loss ("5" on the way to "5e-4"
   // must not reach the run); drags and clicks apply at once.
   if (changed && text_entry) {

@@ -114,6 +114,12 @@ struct LogPanel {
   bool show_info_ = true;
 };
 
+/// The centre of the last item drawn (window points): where a test clicks it.
+inline ImVec2 last_item_center() {
+  return ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
+                0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+}
+
 /// "name   folder": a path with its file name first, which a cut-off field still shows.
 std::string name_first(const std::string& path);
 

@@ -277,8 +277,7 @@ void LogPanel::Draw(AppState& state) {
     height_ = std::clamp(drag_start_height_ - ImGui::GetMouseDragDelta(0, 0.0f).y, 60.0f, 2000.0f);
   }
   if (ImGui::IsItemHovered() || ImGui::IsItemActive()) ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeNS);
-  bar_center_ = ImVec2(0.5f * (ImGui::GetItemRectMin().x + ImGui::GetItemRectMax().x),
-                       0.5f * (ImGui::GetItemRectMin().y + ImGui::GetItemRectMax().y));
+  bar_center_ = last_item_center();
   ImGui::GetWindowDrawList()->AddRectFilled(ImGui::GetItemRectMin(), ImGui::GetItemRectMax(),
                                             ImGui::GetColorU32(ImGuiCol_Separator));
   ImGui::BeginChild("##log", ImVec2(0, height_), true);

@@ -396,9 +396,7 @@ std::string Session::out_of_memory_line(const std::exception& e, const std::stri
 // What one iteration's stages hand each other.
 struct Session::IterationWork {
   IterationLog log;
-  StageCuts cuts;         // where the staged backward cuts the graph
-  at::Tensor stylized;    // [n,3] M^S's vertices (cut from the style field)
-  at::Tensor colors;      // [n,3] its colors (cut)
+  StageCuts cuts;         // where the staged backward cuts the graph: vertices_cut and colors_cut are M^S
   at::Tensor total;       // the loss so far
   at::Tensor full_views;  // the full set's renders, for the snapshot
 };
@@ -433,8 +431,8 @@ void Session::style_field_stage(IterationWork& w) {
       stylize(o.nsf, o.encoding_at(o.iteration, c.iterations), o.tensors.vertices, o.normals, w.log.lambda);
   w.cuts.vertices = styled.vertices;
   w.cuts.colors = styled.colors;
-  w.stylized = w.cuts.vertices_cut = cut(styled.vertices);
-  w.colors = w.cuts.colors_cut = cut(styled.colors);
+  w.cuts.vertices_cut = cut(styled.vertices);
+  w.cuts.colors_cut = cut(styled.colors);
   w.log.seconds["nsf"] = seconds_since(t0);
 }
 
@@ -458,12 +456,13 @@ void Session::guidance_stage(IterationWork& w) {
     const ViewSet views = sample_view_set(set.kind, front, mix_seed(c.seed, w.log.iteration, s), c.local_min_radius);
     set.cameras = orbit_cameras(views.radius, views.elev, views.azim);
     set.render = options;
-    set.vertices = w.stylized;
+    set.vertices = w.cuts.vertices_cut;
     set.faces = o.tensors.faces;
     set.topology = o.topology;
     set.seed = mix_seed(c.seed, w.log.iteration, s + 3);
-    w.cuts.renders.push_back(
-        render(w.stylized, o.tensors.faces, views.grey ? grey : w.colors, set.cameras, options, o.topology).image);
+    w.cuts.renders.push_back(render(w.cuts.vertices_cut, o.tensors.faces, views.grey ? grey : w.cuts.colors_cut,
+                                    set.cameras, options, o.topology)
+                                 .image);
     set.images = cut(w.cuts.renders.back());
     w.cuts.render_cuts.push_back(set.images);
     if (s == 0) w.full_views = set.images.detach();
@@ -490,7 +489,8 @@ void Session::density_stage(IterationWork& w) {
   const StylizeConfig& c = config_;
   const auto t0 = Clock::now();
   if (c.density_weight > 0 && o.remesh.has_prior && w.log.iteration % c.prior_every == 0) {
-    const at::Tensor along_surface = tangential_only(w.stylized, vertex_normals(w.stylized.detach(), o.tensors.faces));
+    const at::Tensor along_surface =
+        tangential_only(w.cuts.vertices_cut, vertex_normals(w.cuts.vertices_cut.detach(), o.tensors.faces));
     const at::Tensor energy =
         adaptive_density_energy(along_surface, edge_rows(o.base), match_targets(o.tensors.ids, o.remesh.prior),
                                 static_cast<float>(c.density_weight), c.density_paper_norm);
@@ -532,7 +532,7 @@ void Session::backward_stage(IterationWork& w) {
   if (finite) o.adam.step();
   log.seconds["adam"] = seconds_since(t_adam);
   log.seconds["backward"] = seconds_since(t0);
-  o.stylized = w.stylized.detach();
+  o.stylized = w.cuts.vertices_cut.detach();
   o.colors = w.cuts.colors.detach();
 }
 
