@@ -2,7 +2,7 @@
 # Each module lists its own sources in <module>/sources.cmake (R3M_ENGINE_SOURCES).
 set(R3M_ENGINE_MODULES "core;mesh;render;clip;nsf;remesh;guidance;eval;stylize" CACHE STRING
     "Engine modules to build (a module without sources.cmake is skipped)")
-# stylize's ablation needs eval; a build folder configured before eval existed keeps the old list.
+# stylize's run score (MES) needs eval; a build folder configured before eval existed keeps the old list.
 if("stylize" IN_LIST R3M_ENGINE_MODULES AND NOT "eval" IN_LIST R3M_ENGINE_MODULES)
   list(APPEND R3M_ENGINE_MODULES eval)
 endif()

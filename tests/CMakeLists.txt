@@ -49,7 +49,7 @@ endfunction()
 
 set(R3M_TEST_SUITES ${R3M_ENGINE_MODULES})
 if(R3M_BUILD_APP)
-  list(APPEND R3M_TEST_SUITES cli viewer)
+  list(APPEND R3M_TEST_SUITES drivers cli viewer)
 endif()
 foreach(suite ${R3M_TEST_SUITES})
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")

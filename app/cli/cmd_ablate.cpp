@@ -12,7 +12,7 @@
 #include "r3m/core/atomic_file.h"
 #include "r3m/core/errors.h"
 #include "r3m/mesh/io.h"
-#include "r3m/stylize/ablation.h"
+#include "r3m/drivers/ablation.h"
 
 namespace r3m::cli {
 

@@ -15,7 +15,7 @@
 
 #include "cli_common.h"
 #include "r3m/core/errors.h"
-#include "r3m/stylize/batch.h"
+#include "r3m/drivers/batch.h"
 
 namespace r3m::cli {
 

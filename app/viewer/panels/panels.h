@@ -40,6 +40,10 @@ struct DisplayPanel {
   bool shown_log = false;  ///< the colours follow log10 (DisplaySettings::log_scale and all values positive)
   /// Markers drawn after thinning, of how many.
   std::size_t shown_markers = 0, total_markers = 0;
+
+ private:
+  void draw_heatmap_settings(DisplaySettings& d);
+  void draw_marker_settings(AppState& state);
 };
 
 /// Every StylizeConfig field, applied live (typed values on Enter or focus

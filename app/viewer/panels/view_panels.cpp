@@ -34,6 +34,52 @@ void draw_colormap_legend(Colormap map, float min, float max, ImVec2 size, bool 
   ImGui::TextUnformatted(right);
 }
 
+void DisplayPanel::draw_heatmap_settings(DisplaySettings& d) {
+  int quantity = static_cast<int>(d.quantity);
+  ImGui::Combo("Quantity", &quantity, kHeatQuantityNames, kHeatQuantityCount);
+  d.quantity = static_cast<HeatQuantity>(quantity);
+  int map = static_cast<int>(d.colormap);
+  const char* names[] = {kColormapNames[0].data(), kColormapNames[1].data(), kColormapNames[2].data()};
+  ImGui::Combo("Colormap", &map, names, 3);
+  d.colormap = static_cast<Colormap>(map);
+  ImGui::Checkbox("Auto range", &d.auto_range);
+  ImGui::SameLine();
+  ImGui::Checkbox("Log scale", &d.log_scale);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("colours by log10 while every value is positive");
+  if (!d.auto_range) ImGui::DragFloatRange2("Range", &d.range_min, &d.range_max, 0.01f);
+  draw_colormap_legend(d.colormap, shown_min, shown_max, ImVec2(ImGui::GetContentRegionAvail().x, 12), shown_log);
+}
+
+void DisplayPanel::draw_marker_settings(AppState& state) {
+  DisplaySettings& d = state.display;
+  ImGui::SameLine();
+  ImGui::Checkbox("split", &d.show_splits);
+  ImGui::SameLine();
+  ImGui::Checkbox("collapse", &d.show_collapses);
+  ImGui::SameLine();
+  ImGui::Checkbox("flip", &d.show_flips);
+  ImGui::SliderInt("Passes shown", &d.fade_passes, 1, 10);
+  ImGui::SliderFloat("Marker size", &d.marker_size, 2.0f, 20.0f);
+  std::size_t splits = 0, collapses = 0, flips = 0;
+  if (!state.markers.passes.empty()) {
+    const RemeshReport& last = state.markers.passes.back().second;
+    splits = last.splits.size();
+    collapses = last.collapses.size();
+    flips = last.flips.size();
+  }
+  ImGui::TextColored(ImVec4(0.2f, 0.9f, 0.3f, 1), "%zu splits", splits);
+  ImGui::SameLine();
+  ImGui::TextColored(ImVec4(0.95f, 0.25f, 0.2f, 1), "%zu collapses", collapses);
+  ImGui::SameLine();
+  ImGui::TextColored(ImVec4(0.9f, 0.35f, 0.95f, 1), "%zu flips", flips);
+  ImGui::SliderInt("Most markers", &d.max_markers, 500, 50000, "%d", ImGuiSliderFlags_Logarithmic);
+  if (shown_markers < total_markers) {  // the row stays when nothing is thinned: no jump when a pass arrives
+    ImGui::TextDisabled("showing %zu of %zu markers, spread over the mesh", shown_markers, total_markers);
+  } else {
+    ImGui::TextDisabled("showing all %zu markers", total_markers);
+  }
+}
+
 void DisplayPanel::Draw(AppState& state) {
   DisplaySettings& d = state.display;
   int surface = static_cast<int>(d.surface);
@@ -49,50 +95,9 @@ void DisplayPanel::Draw(AppState& state) {
   ImGui::SameLine();
   ImGui::Checkbox("Ghost input", &d.ghost);
   ImGui::Checkbox("Split view: input | output (S)", &d.split);
-  if (d.surface == Surface::Heatmap) {
-    int quantity = static_cast<int>(d.quantity);
-    ImGui::Combo("Quantity", &quantity, kHeatQuantityNames, kHeatQuantityCount);
-    d.quantity = static_cast<HeatQuantity>(quantity);
-    int map = static_cast<int>(d.colormap);
-    const char* names[] = {kColormapNames[0].data(), kColormapNames[1].data(), kColormapNames[2].data()};
-    ImGui::Combo("Colormap", &map, names, 3);
-    d.colormap = static_cast<Colormap>(map);
-    ImGui::Checkbox("Auto range", &d.auto_range);
-    ImGui::SameLine();
-    ImGui::Checkbox("Log scale", &d.log_scale);
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("colours by log10 while every value is positive");
-    if (!d.auto_range) ImGui::DragFloatRange2("Range", &d.range_min, &d.range_max, 0.01f);
-    draw_colormap_legend(d.colormap, shown_min, shown_max, ImVec2(ImGui::GetContentRegionAvail().x, 12), shown_log);
-  }
+  if (d.surface == Surface::Heatmap) draw_heatmap_settings(d);
   ImGui::Checkbox("Markers", &d.markers);
-  if (d.markers) {
-    ImGui::SameLine();
-    ImGui::Checkbox("split", &d.show_splits);
-    ImGui::SameLine();
-    ImGui::Checkbox("collapse", &d.show_collapses);
-    ImGui::SameLine();
-    ImGui::Checkbox("flip", &d.show_flips);
-    ImGui::SliderInt("Passes shown", &d.fade_passes, 1, 10);
-    ImGui::SliderFloat("Marker size", &d.marker_size, 2.0f, 20.0f);
-    std::size_t splits = 0, collapses = 0, flips = 0;
-    if (!state.markers.passes.empty()) {
-      const RemeshReport& last = state.markers.passes.back().second;
-      splits = last.splits.size();
-      collapses = last.collapses.size();
-      flips = last.flips.size();
-    }
-    ImGui::TextColored(ImVec4(0.2f, 0.9f, 0.3f, 1), "%zu splits", splits);
-    ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.95f, 0.25f, 0.2f, 1), "%zu collapses", collapses);
-    ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.9f, 0.35f, 0.95f, 1), "%zu flips", flips);
-    ImGui::SliderInt("Most markers", &d.max_markers, 500, 50000, "%d", ImGuiSliderFlags_Logarithmic);
-    if (shown_markers < total_markers) {  // the row stays when nothing is thinned: no jump when a pass arrives
-      ImGui::TextDisabled("showing %zu of %zu markers, spread over the mesh", shown_markers, total_markers);
-    } else {
-      ImGui::TextDisabled("showing all %zu markers", total_markers);
-    }
-  }
+  if (d.markers) draw_marker_settings(state);
   if (ImGui::Button("Frame (F)")) frame_mesh(state);
   ImGui::SameLine();
   if (ImGui::Button("Optimizer view (0)")) optimizer_view(state);

@@ -197,6 +197,7 @@ class Machine {
     return {items.rbegin(), items.rend()};
   }
   bool step(unsigned char op);
+  bool push_literal(unsigned char op);
   void set_items(const std::vector<ValuePtr>& kv);
   void append_items(const std::vector<ValuePtr>& items);
   ValuePtr reduce(const ValuePtr& callable, const ValuePtr& args);
@@ -338,16 +339,12 @@ void Machine::build(const ValuePtr& target, const ValuePtr& state) {
   object->state = state;
 }
 
-// One opcode; false on STOP.
-bool Machine::step(unsigned char op) {
+// A constant, number, string or global pushed on the stack; false for any other opcode.
+bool Machine::push_literal(unsigned char op) {
   switch (op) {
-    case 0x80: read_uint(1); break;                     // PROTO
-    case 0x95: read_uint(8); break;                     // FRAME
-    case '.': return false;                             // STOP
     case '}': push(Dict{}); break;                      // EMPTY_DICT
     case ']': push(List{}); break;                      // EMPTY_LIST
     case ')': push(Tuple{}); break;                     // EMPTY_TUPLE
-    case '(': push(Mark{}); break;                      // MARK
     case 'N': push(None{}); break;
     case 0x88: push(true); break;                       // NEWTRUE
     case 0x89: push(false); break;                      // NEWFALSE
@@ -392,6 +389,19 @@ bool Machine::step(unsigned char op) {
       push(global(*m, *n));
       break;
     }
+    default: return false;
+  }
+  return true;
+}
+
+// One opcode; false on STOP.
+bool Machine::step(unsigned char op) {
+  if (push_literal(op)) return true;
+  switch (op) {
+    case 0x80: read_uint(1); break;                     // PROTO
+    case 0x95: read_uint(8); break;                     // FRAME
+    case '.': return false;                             // STOP
+    case '(': push(Mark{}); break;                      // MARK
     case 'q': memoize(static_cast<int64_t>(read_uint(1))); break;           // BINPUT
     case 'r': memoize(static_cast<int64_t>(read_uint(4))); break;           // LONG_BINPUT
     case 0x94: memoize(static_cast<int64_t>(memo_.size())); break;          // MEMOIZE

@@ -178,6 +178,15 @@ void validate(const SizingOptions& o) {
 
 double SizingField::target_for(double kappa) const { return std::max(min_length, c / std::pow(kappa + floor, exponent)); }
 
+namespace {
+
+void require_rows(const std::vector<float>& values, std::size_t vertices, const char* what) {
+  if (values.size() != vertices) {
+    throw InputError(std::string("sizing ") + what + " has " + std::to_string(values.size()) + " rows, the mesh " +
+                     std::to_string(vertices) + " vertices");
+  }
+}
+
 // Per handle: how much shorter than curvature alone asks a vertex's target
 // is, from its relative activity (1 everywhere without one).
 std::vector<double> activity_factors(const TriMesh& tri, const std::vector<float>* activity,
@@ -185,10 +194,7 @@ std::vector<double> activity_factors(const TriMesh& tri, const std::vector<float
   std::vector<double> factor(tri.n_vertices(), 1.0);
   if (!activity || activity->empty() || options.activity_exponent == 0.f) return factor;
   const auto handles = remesh_detail::live_vertices(tri);
-  if (activity->size() != handles.size()) {
-    throw InputError("sizing activity has " + std::to_string(activity->size()) + " rows, the mesh " +
-                     std::to_string(handles.size()) + " vertices");
-  }
+  require_rows(*activity, handles.size(), "activity");
   const double hi = options.activity_max, lo = 1.0 / hi;
   for (std::size_t row = 0; row < handles.size(); ++row) {
     const double a = std::isfinite((*activity)[row]) ? std::clamp<double>((*activity)[row], lo, hi) : 1.0;
@@ -197,9 +203,43 @@ std::vector<double> activity_factors(const TriMesh& tri, const std::vector<float
   return factor;
 }
 
+// An isotropic mesh with edge length h has 2 / (sqrt(3) h^2) vertices per
+// unit area; with h = c / (kappa + floor)^e the count is
+// (2 / sqrt(3)) sum_f A_f (kappa_f + floor)^(2e) / c^2: c for a count.
+double scale_for_count(double weighted_area, std::size_t target_vertices) {
+  return std::sqrt(2.0 / std::sqrt(3.0) * weighted_area /
+                   static_cast<double>(std::max<std::size_t>(1, target_vertices)));
+}
+
+// The input-relative rule: the same count equation with h_f = c g_f, g_f
+// the corners' mean of the relative shape.
+struct RelativeTargets {
+  std::vector<double> shape;  // per handle, over the activity factor
+  double c = 0;
+};
+
+RelativeTargets relative_targets(const Mesh& mesh, const std::vector<double>& kappa, double floor,
+                                 const std::vector<double>& area, const InputSpacing& spacing,
+                                 const SizingOptions& options, const std::vector<double>& factor,
+                                 std::size_t target_vertices) {
+  const TriMesh& tri = mesh.tri();
+  RelativeTargets out;
+  out.shape = relative_shape(mesh, kappa, floor, area, spacing, options);
+  for (auto v : remesh_detail::live_vertices(tri)) out.shape[v.idx()] /= factor[v.idx()];
+  const std::vector<double> face_shape = face_means(tri, out.shape);
+  double inverse_squares = 0;
+  for (auto f : tri.faces()) {
+    const double g_f = face_shape[f.idx()];
+    if (g_f > 0) inverse_squares += area[f.idx()] / (g_f * g_f);
+  }
+  out.c = scale_for_count(inverse_squares, target_vertices);
+  return out;
+}
+
+}  // namespace
+
 SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::size_t target_vertices,
-                           const SizingOptions& options, const InputSpacing* spacing,
-                           const SurfaceReading* reading) {
+                           const SizingOptions& options, const InputSpacing* spacing, const SurfaceReading* reading) {
   validate(options);
   const TriMesh& tri = mesh.tri();
   const std::vector<Vec3> points = remesh_detail::positions_by_handle(tri, positions, "sizing positions");
@@ -217,44 +257,25 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
   // No curvature anywhere (a plane): a floor of one over the box side.
   const double floor = mean_kappa > 0 ? options.curvature_floor * mean_kappa : 1.0 / side;
 
-  // An isotropic mesh with edge length h has 2 / (sqrt(3) h^2) vertices per
-  // unit area; with h = c / (kappa + floor)^e the count is
-  // (2 / sqrt(3)) sum_f A_f (kappa_f + floor)^(2e) / c^2: solve for c.
   const double e = options.exponent;
   const std::vector<double> factor = activity_factors(tri, reading ? &reading->activity : nullptr, options);
   const std::vector<double> face_factor = face_means(tri, factor);
   double weighted = 0;
   for (auto f : tri.faces()) {
-    weighted += g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e) * face_factor[f.idx()] *
-                face_factor[f.idx()];
+    weighted +=
+        g.area[f.idx()] * std::pow(face_kappa[f.idx()] + floor, 2.0 * e) * face_factor[f.idx()] * face_factor[f.idx()];
   }
-  const auto scale_for = [&](double weighted_area) {
-    return std::sqrt(2.0 / std::sqrt(3.0) * weighted_area /
-                     static_cast<double>(std::max<std::size_t>(1, target_vertices)));
-  };
-  const double c = scale_for(weighted);
+  const double c = scale_for_count(weighted, target_vertices);
   const double min_length = options.min_length * side;
   field.c = c, field.floor = floor, field.exponent = e, field.min_length = min_length;
   const bool tolerance = options.tolerance_degrees > 0.f;
   const bool relative = !tolerance && options.input_relative && spacing;
-  std::vector<double> shape;
-  double relative_c = 0;
-  if (relative) {  // the same count equation with h_f = c g_f, g_f the corners' mean
-    shape = relative_shape(mesh, kappa, floor, g.area, *spacing, options);
-    for (auto v : handles) shape[v.idx()] /= factor[v.idx()];
-    const std::vector<double> face_shape = face_means(tri, shape);
-    double inverse_squares = 0;
-    for (auto f : tri.faces()) {
-      const double g_f = face_shape[f.idx()];
-      if (g_f > 0) inverse_squares += g.area[f.idx()] / (g_f * g_f);
-    }
-    relative_c = scale_for(inverse_squares);
-  }
+  const RelativeTargets rel =
+      relative ? relative_targets(mesh, kappa, floor, g.area, *spacing, options, factor, target_vertices)
+               : RelativeTargets{};
   const bool gated = reading && !reading->persistence.empty() && options.persistence_min > 0.f;
-  if (gated && reading->persistence.size() != handles.size()) {
-    throw InputError("sizing persistence has " + std::to_string(reading->persistence.size()) + " rows, the mesh " +
-                     std::to_string(handles.size()) + " vertices");
-  }
+  if (gated) require_rows(reading->persistence, handles.size(), "persistence");
+  const double turn = options.tolerance_degrees * M_PI / 180.0;
   std::size_t row = 0;
   for (auto v : handles) {
     const bool settled = gated && reading->persistence[row++] < options.persistence_min;
@@ -262,10 +283,9 @@ SizingField compute_sizing(const Mesh& mesh, const at::Tensor& positions, std::s
     field.curvature.push_back(static_cast<float>(kappa[v.idx()]));
     double h = 0;
     if (tolerance) {  // kappa = 0 (flat): an infinite target, never split
-      const double turn = options.tolerance_degrees * M_PI / 180.0;
       h = std::max(min_length, turn / std::max(kappa[v.idx()] * factor[v.idx()], 1e-30));
     } else if (relative) {
-      h = std::max(min_length, relative_c * shape[v.idx()]);
+      h = std::max(min_length, rel.c * rel.shape[v.idx()]);
     } else {
       h = std::max(min_length, c / (std::pow(kappa[v.idx()] + floor, e) * factor[v.idx()]));
     }

@@ -88,13 +88,10 @@ void visit_nsf_fields(NsfOptions& n, Visit&& visit) {
         n.symmetry);
 }
 
-template <typename Visit>
-void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
+// When passes run, how many vertices they may add, and the target-length thresholds.
+template <typename Field>
+void visit_remesh_schedule(StylizeConfig& c, Field&& field) {
   RemeshOptions& r = c.remesh_options;
-  const auto field = [&visit](const char* name, const char* description, auto& value,
-                              std::optional<FieldRange> range = std::nullopt) {
-    visit(FieldDoc{kRemeshing, name, description, range}, value);
-  };
   field("remesh", "run remesh passes during optimization", c.remesh);
   field("remesh_every", "n_r: iterations between remesh passes", c.remesh_every, FieldRange{1, 100});
   field("prior_every", "n_iter: iterations between refreshes of the density prior M'", c.prior_every,
@@ -110,6 +107,12 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
         r.collapse_short_factor, FieldRange{0.1, 0.95});
   field("remesh_options.max_collapse_fraction", "target_length: most collapses in one pass, fraction of vertices",
         r.max_collapse_fraction, FieldRange{0, 0.2});
+}
+
+// The sizing field: where the target lengths come from.
+template <typename Field>
+void visit_sizing_fields(StylizeConfig& c, Field&& field) {
+  RemeshOptions& r = c.remesh_options;
   field("remesh_options.curvature_floor", "sizing: curvature floor as a fraction of the mean curvature",
         r.sizing.curvature_floor, FieldRange{0.01, 10, true});
   field("remesh_options.sizing_exponent", "sizing: h = c / (kappa + floor)^exponent (1/3: least mean normal error)",
@@ -135,6 +138,12 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
         r.sizing.persistence_min, FieldRange{0, 1});
   field("remesh_options.activity_decay", "sizing: weight of the past in the residual's running moments per iteration",
         r.sizing.activity_decay, FieldRange{0, 0.99});
+}
+
+// The paper's criteria, the operations and their quality guards.
+template <typename Field>
+void visit_remesh_operation_fields(StylizeConfig& c, Field&& field) {
+  RemeshOptions& r = c.remesh_options;
   field("remesh_options.crease_degrees",
         "target_length: creases between flat parts bent this much split first (180 = off)", r.crease_degrees,
         FieldRange{1, 180});
@@ -170,6 +179,17 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
   field("remesh_options.red_green", "target_length: faces split on all edges take the 1:4 pattern", r.red_green);
   field("remesh_options.continue_surface", "place split vertices on the stylized surface their parents spanned",
         r.continue_surface);
+}
+
+template <typename Visit>
+void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
+  const auto field = [&visit](const char* name, const char* description, auto& value,
+                              std::optional<FieldRange> range = std::nullopt) {
+    visit(FieldDoc{kRemeshing, name, description, range}, value);
+  };
+  visit_remesh_schedule(c, field);
+  visit_sizing_fields(c, field);
+  visit_remesh_operation_fields(c, field);
 }
 
 // Every field once, by its dotted JSON path, with its group, description

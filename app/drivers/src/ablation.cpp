@@ -1,4 +1,4 @@
-#include "r3m/stylize/ablation.h"
+#include "r3m/drivers/ablation.h"
 
 #include <fmt/format.h>
 

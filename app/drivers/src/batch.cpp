@@ -1,4 +1,4 @@
-#include "r3m/stylize/batch.h"
+#include "r3m/drivers/batch.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
