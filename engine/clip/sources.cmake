@@ -1,4 +1,4 @@
-list(APPEND R3M_ENGINE_SOURCES
+list(APPEND R3M_MODULE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/tokenizer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/unicode_text.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/pickle_reader.cpp

@@ -1,4 +1,4 @@
-list(APPEND R3M_ENGINE_SOURCES
+list(APPEND R3M_MODULE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/atomic_file.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/memory.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/precision.cpp

@@ -1,3 +1,3 @@
-list(APPEND R3M_ENGINE_SOURCES
+list(APPEND R3M_MODULE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/style_field.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/displacement.cpp)

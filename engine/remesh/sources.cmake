@@ -1,4 +1,4 @@
-list(APPEND R3M_ENGINE_SOURCES
+list(APPEND R3M_MODULE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/density.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/density_energy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/quality.cpp

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -169,6 +170,61 @@ TEST(ConfigFields, GuidanceInputsAreTheFiveWithTheirOwnOptions) {
     if (f.guidance_input) inputs.insert(f.name);
   }
   EXPECT_EQ(inputs, (std::set<std::string>{"prompts", "image_prompt", "target_mesh", "model", "vocab"}));
+}
+
+// The hard bounds are validate()'s: a value just past a bound is refused
+// with the table's rule, the bound itself passes where it is closed, and
+// every slider range and default lies inside them.
+TEST(ConfigFields, HardBoundsAreWhatValidateRefuses) {
+  int bounded = 0;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    if (!f.bounds) continue;
+    ++bounded;
+    ASSERT_TRUE(f.type == FieldType::Integer || f.type == FieldType::Number) << f.name;
+    EXPECT_TRUE(f.bounds->contains(json::parse(f.default_json).get<double>())) << f.name;
+    if (f.range) {
+      EXPECT_TRUE(f.bounds->contains(f.range->min) && f.bounds->contains(f.range->max)) << f.name;
+    }
+    const double step = f.type == FieldType::Integer ? 1 : 1e-3;
+    for (const auto& [end, outside] : {std::pair{f.bounds->min, f.bounds->min - step},
+                                       std::pair{f.bounds->max, f.bounds->max + step}}) {
+      if (std::isinf(end)) continue;
+      const auto text = [&](double v) {
+        return f.type == FieldType::Integer ? std::to_string(static_cast<long long>(v)) : json(v).dump();
+      };
+      StylizeConfig c;
+      if (f.name == "radius") c.local_min_radius = 1e-3;  // bounds radius from below
+      try {
+        set_config_field(c, f.name, text(outside));
+        ADD_FAILURE() << f.name << " = " << text(outside) << " was accepted";
+      } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find(f.name + " must be " + f.bounds->rule()), std::string::npos) << e.what();
+      }
+      const bool open = end == f.bounds->min ? f.bounds->min_open : f.bounds->max_open;
+      if (!open) {
+        EXPECT_NO_THROW(set_config_field(c, f.name, text(end))) << f.name << " = " << text(end);
+      }
+    }
+  }
+  EXPECT_GE(bounded, 28);
+}
+
+// The fields an edit of which waits for a new run: what the style field,
+// the guidance or the run's input is built from, once.
+TEST(ConfigFields, RestartFieldsAreTheOnesBuiltOncePerRun) {
+  std::set<std::string> restart;
+  for (const ConfigFieldInfo& f : config_fields()) {
+    EXPECT_EQ(f.restart, field_needs_restart(f.name)) << f.name;
+    if (f.restart && f.name.rfind("nsf.", 0) != 0) restart.insert(f.name);
+    if (f.name.rfind("nsf.", 0) == 0) {
+      EXPECT_TRUE(f.restart) << f.name;
+    }
+  }
+  EXPECT_EQ(restart, (std::set<std::string>{"symmetry", "seed", "model", "vocab", "precision", "threads",
+                                            "image_prompt", "target_mesh", "score_model",
+                                            "remesh_options.crease_degrees"}));
+  EXPECT_FALSE(field_needs_restart("learning_rate"));
+  EXPECT_FALSE(field_needs_restart("no_such_field"));
 }
 
 // The descriptions are config.h's (and style_field.h's) one-line comments:

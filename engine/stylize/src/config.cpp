@@ -48,14 +48,36 @@ void to_json(json& j, const Precision& p) { j = precision_name(p); }
 
 namespace {
 
-// A field as visit_fields lists it: what users read about it.
+// A field as visit_fields lists it: what users read about it, the values
+// validate() accepts, and whether an edit waits for a new run.
 struct FieldDoc {
   const char* group;
   const char* name;  // dotted JSON path
   const char* description;
   std::optional<FieldRange> range = std::nullopt;
   bool guidance_input = false;
+  std::optional<FieldBounds> bounds = std::nullopt;
+  bool restart = false;
+
+  FieldDoc within(FieldBounds b) const {
+    FieldDoc d = *this;
+    d.bounds = b;
+    return d;
+  }
+  FieldDoc new_run_only() const {
+    FieldDoc d = *this;
+    d.restart = true;
+    return d;
+  }
 };
+
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+constexpr std::int64_t kMaxIterations = 1000000;
+FieldBounds closed(double lo, double hi, const char* note = "") { return {lo, hi, false, false, note}; }
+FieldBounds above_up_to(double lo, double hi, const char* note = "") { return {lo, hi, true, false, note}; }
+FieldBounds between(double lo, double hi) { return {lo, hi, true, true}; }
+FieldBounds at_least(double lo) { return {lo, kUnbounded}; }
+FieldBounds above(double lo) { return {lo, kUnbounded, true}; }
 
 constexpr const char* kGuidance = "Guidance";
 constexpr const char* kOptimization = "Optimization";
@@ -65,24 +87,32 @@ constexpr const char* kRemeshing = "Remeshing";
 constexpr const char* kNsf = "Neural style field";
 constexpr const char* kOutputs = "Outputs";
 
+// The style field is built once per run: every field waits for a new one.
+// Upper bounds keep a typo from allocating gigabytes of network.
 template <typename Visit>
-void visit_nsf_fields(NsfOptions& n, Visit&& visit) {
-  visit(FieldDoc{kNsf, "nsf.sigma", "std of the Fourier matrix B entries (Text2Mesh default)",
-                 FieldRange{0.5, 50, true}},
-        n.sigma);
-  visit(FieldDoc{kNsf, "nsf.fourier_features", "columns of B; input width is 3 + 2 * this",
-                 FieldRange{16, 1024, true}},
+void visit_nsf_fields(NsfOptions& n, Visit&& visit_any) {
+  const auto visit = [&visit_any](const FieldDoc& doc, auto& value) { visit_any(doc.new_run_only(), value); };
+  visit(
+      FieldDoc{kNsf, "nsf.sigma", "std of the Fourier matrix B entries (Text2Mesh default)", FieldRange{0.5, 50, true}}
+          .within(above(0)),
+      n.sigma);
+  visit(FieldDoc{kNsf, "nsf.fourier_features", "columns of B; input width is 3 + 2 * this", FieldRange{16, 1024, true}}
+            .within(closed(1, 4096)),
         n.fourier_features);
-  visit(FieldDoc{kNsf, "nsf.width", "hidden width of every layer", FieldRange{16, 1024, true}}, n.width);
-  visit(FieldDoc{kNsf, "nsf.base_layers", "256x256 layers after the first (input) layer", FieldRange{1, 10}},
+  visit(FieldDoc{kNsf, "nsf.width", "hidden width of every layer", FieldRange{16, 1024, true}}.within(closed(1, 4096)),
+        n.width);
+  visit(FieldDoc{kNsf, "nsf.base_layers", "256x256 layers after the first (input) layer", FieldRange{1, 10}}.within(
+            closed(0, 64)),
         n.base_layers);
-  visit(FieldDoc{kNsf, "nsf.head_layers", "hidden layers per head before its output layer", FieldRange{1, 10}},
+  visit(FieldDoc{kNsf, "nsf.head_layers", "hidden layers per head before its output layer", FieldRange{1, 10}}.within(
+            closed(0, 64)),
         n.head_layers);
   visit(FieldDoc{kNsf, "nsf.progressive_encoding",
                  "enable frequency i from iteration ~ i * 2 * features / iterations"},
         n.progressive_encoding);
-  visit(FieldDoc{kNsf, "nsf.max_displacement",
-                 "bound on |d| (paper), applied smoothly: max * tanh(|d| / max)", FieldRange{0.005, 0.5, true}},
+  visit(FieldDoc{kNsf, "nsf.max_displacement", "bound on |d| (paper), applied smoothly: max * tanh(|d| / max)",
+                 FieldRange{0.005, 0.5, true}}
+            .within(above(0)),
         n.max_displacement);
   visit(FieldDoc{kNsf, "symmetry", "mirror-symmetric style about the plane x, y or z = box center (none: off)"},
         n.symmetry);
@@ -93,9 +123,9 @@ template <typename Field>
 void visit_remesh_schedule(StylizeConfig& c, Field&& field) {
   RemeshOptions& r = c.remesh_options;
   field("remesh", "run remesh passes during optimization", c.remesh);
-  field("remesh_every", "n_r: iterations between remesh passes", c.remesh_every, FieldRange{1, 100});
+  field("remesh_every", "n_r: iterations between remesh passes", c.remesh_every, FieldRange{1, 100}, at_least(1));
   field("prior_every", "n_iter: iterations between refreshes of the density prior M'", c.prior_every,
-        FieldRange{1, 100});
+        FieldRange{1, 100}, at_least(1));
   field("remesh_options.sizing_rule", "what selects the edges to split and collapse", r.sizing_rule);
   field("remesh_options.budget_factor", "vertex budget as a multiple of the input's vertex count", r.budget_factor,
         FieldRange{1, 16});
@@ -144,9 +174,10 @@ void visit_sizing_fields(StylizeConfig& c, Field&& field) {
 template <typename Field>
 void visit_remesh_operation_fields(StylizeConfig& c, Field&& field) {
   RemeshOptions& r = c.remesh_options;
+  // Creases are found once, on the run's input: an edit waits for a new run.
   field("remesh_options.crease_degrees",
         "target_length: creases between flat parts bent this much split first (180 = off)", r.crease_degrees,
-        FieldRange{1, 180});
+        FieldRange{1, 180}, std::nullopt, /*restart=*/true);
   field("remesh_options.alpha", "paper: split every edge at a vertex with Kbar/K <= alpha", r.alpha,
         FieldRange{0.05, 0.95});
   field("remesh_options.beta", "collapse threshold on Kbar/K", r.beta, FieldRange{0.05, 10, true});
@@ -184,8 +215,9 @@ void visit_remesh_operation_fields(StylizeConfig& c, Field&& field) {
 template <typename Visit>
 void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
   const auto field = [&visit](const char* name, const char* description, auto& value,
-                              std::optional<FieldRange> range = std::nullopt) {
-    visit(FieldDoc{kRemeshing, name, description, range}, value);
+                              std::optional<FieldRange> range = std::nullopt,
+                              std::optional<FieldBounds> bounds = std::nullopt, bool restart = false) {
+    visit(FieldDoc{kRemeshing, name, description, range, false, bounds, restart}, value);
   };
   visit_remesh_schedule(c, field);
   visit_sizing_fields(c, field);
@@ -200,54 +232,89 @@ template <typename Visit>
 void visit_fields(StylizeConfig& c, Visit&& visit) {
   const bool in = true;  // guidance_input
   visit(FieldDoc{kGuidance, "prompts", "CLIP text prompts", {}, in}, c.prompts);
-  visit(FieldDoc{kGuidance, "image_prompt", "PNG/JPEG for CLIP image guidance (\"\" = none)", {}, in}, c.image_prompt);
-  visit(FieldDoc{kGuidance, "image_weight", "weight of the image prompt", FieldRange{0, 10}}, c.image_weight);
-  visit(FieldDoc{kGuidance, "target_mesh", "mesh for inverse-rendering guidance (\"\" = none)", {}, in}, c.target_mesh);
-  visit(FieldDoc{kGuidance, "target_weight", "weight of the target-mesh guidance", FieldRange{0, 10}}, c.target_weight);
-  visit(FieldDoc{kGuidance, "model", "CLIP weights file (any supported format)", {}, in}, c.model);
-  visit(FieldDoc{kGuidance, "vocab", "CLIP BPE vocabulary (.txt.gz)", {}, in}, c.vocab);
-  visit(FieldDoc{kGuidance, "precision", "CLIP and NSF matmuls: auto (bf16 on native CPUs), fp32, bf16"}, c.precision);
+  visit(FieldDoc{kGuidance, "image_prompt", "PNG/JPEG for CLIP image guidance (\"\" = none)", {}, in}.new_run_only(),
+        c.image_prompt);
+  visit(FieldDoc{kGuidance, "image_weight", "weight of the image prompt", FieldRange{0, 10}}.within(at_least(0)),
+        c.image_weight);
+  visit(FieldDoc{kGuidance, "target_mesh", "mesh for inverse-rendering guidance (\"\" = none)", {}, in}.new_run_only(),
+        c.target_mesh);
+  visit(
+      FieldDoc{kGuidance, "target_weight", "weight of the target-mesh guidance", FieldRange{0, 10}}.within(at_least(0)),
+      c.target_weight);
+  visit(FieldDoc{kGuidance, "model", "CLIP weights file (any supported format)", {}, in}.new_run_only(), c.model);
+  visit(FieldDoc{kGuidance, "vocab", "CLIP BPE vocabulary (.txt.gz)", {}, in}.new_run_only(), c.vocab);
+  visit(FieldDoc{kGuidance, "precision", "CLIP and NSF matmuls: auto (bf16 on native CPUs), fp32, bf16"}.new_run_only(),
+        c.precision);
   visit(FieldDoc{kGuidance, "draft", "live-preview preset: at most 2 views per set (~2x faster CLIP)"}, c.draft);
-  visit(FieldDoc{kOptimization, "iterations", "total iterations", FieldRange{1, 10000, true}}, c.iterations);
-  visit(FieldDoc{kOptimization, "seed", "seeds the NSF, the views and the augmentations"}, c.seed);
-  visit(FieldDoc{kOptimization, "learning_rate", "Adam learning rate", FieldRange{1e-5, 1e-1, true}}, c.learning_rate);
-  visit(FieldDoc{kOptimization, "lr_decay", "learning rate factor every lr_decay_every iterations", FieldRange{0.5, 1}},
+  // Upper bounds catch typos that would otherwise run without a word: a
+  // rate past 1 throws Adam's steps off the unit box (the tanh-bounded
+  // displacement saturates and the mesh stops deforming), and a million
+  // iterations is days at the fastest settings.
+  visit(FieldDoc{kOptimization, "iterations", "total iterations", FieldRange{1, 10000, true}}.within(
+            closed(0, kMaxIterations)),
+        c.iterations);
+  visit(FieldDoc{kOptimization, "seed", "seeds the NSF, the views and the augmentations"}.new_run_only(), c.seed);
+  visit(FieldDoc{kOptimization, "learning_rate", "Adam learning rate", FieldRange{1e-5, 1e-1, true}}.within(
+            above_up_to(0, 1, "(the default is 5e-4)")),
+        c.learning_rate);
+  visit(FieldDoc{kOptimization, "lr_decay", "learning rate factor every lr_decay_every iterations", FieldRange{0.5, 1}}
+            .within(above_up_to(0, 1)),
         c.lr_decay);
-  visit(FieldDoc{kOptimization, "lr_decay_every", "iterations between decays", FieldRange{1, 1000, true}},
+  visit(FieldDoc{kOptimization, "lr_decay_every", "iterations between decays", FieldRange{1, 1000, true}}.within(
+            at_least(1)),
         c.lr_decay_every);
   visit(FieldDoc{kOptimization, "normal_r", "r of the displacement schedule lambda = (1 - r)^((i-1)/100)",
-                 FieldRange{0.01, 0.99}},  // validate(): in (0,1)
+                 FieldRange{0.01, 0.99}}
+            .within(between(0, 1)),  // validate(): in (0,1)
         c.normal_r);
-  visit(FieldDoc{kViews, "n_views", "n_theta views per set", FieldRange{1, 16}}, c.n_views);
-  visit(FieldDoc{kViews, "view_std", "spread of the front-view sampler", FieldRange{0.5, 10}}, c.view_std);
-  visit(FieldDoc{kViews, "center_azim_deg", "front-view center azimuth, degrees", FieldRange{-180, 180}},
+  visit(FieldDoc{kViews, "n_views", "n_theta views per set", FieldRange{1, 16}}.within(closed(1, 64)), c.n_views);
+  visit(FieldDoc{kViews, "view_std", "spread of the front-view sampler", FieldRange{0.5, 10}}.within(above(0)),
+        c.view_std);
+  visit(FieldDoc{kViews, "center_azim_deg", "front-view center azimuth, degrees", FieldRange{-180, 180}}.within(
+            closed(-360, 360, "degrees")),
         c.center_azim_deg);
-  visit(FieldDoc{kViews, "center_elev_deg", "front-view center elevation, degrees", FieldRange{-89, 89}},
+  visit(FieldDoc{kViews, "center_elev_deg", "front-view center elevation, degrees", FieldRange{-89, 89}}.within(
+            closed(-90, 90, "degrees")),
         c.center_elev_deg);
-  visit(FieldDoc{kViews, "radius", "camera distance of the full set", FieldRange{0.5, 5}}, c.radius);
+  // The mesh is normalized into the unit box and the camera's far plane is
+  // at 10: beyond 9 it would be clipped away and the loss silently 0.
+  visit(FieldDoc{kViews, "radius", "camera distance of the full set", FieldRange{0.5, 5}}.within(
+            above_up_to(0, 9, "(the mesh fills the unit box)")),
+        c.radius);
   visit(FieldDoc{kViews, "local_min_radius", "local/displ radii ~ U(local_min_radius, radius)", FieldRange{0.1, 5}},
         c.local_min_radius);
-  visit(FieldDoc{kViews, "render_size", "render resolution (CLIP's input size for ViT-B/32)", FieldRange{32, 512}},
-        c.render_size);
+  visit(
+      FieldDoc{kViews, "render_size", "render resolution (CLIP's input size for ViT-B/32)", FieldRange{32, 512}}.within(
+          closed(8, 2048)),
+      c.render_size);
   visit(FieldDoc{kViews, "background", "render background (white)"}, c.background);
   visit(FieldDoc{kViews, "antialias", "silhouette gradients (false = Text2Mesh-exact renders)"}, c.antialias);
-  visit(FieldDoc{kLoss, "weight_full", "w_s of the full set", FieldRange{0, 10}}, c.weight_full);
-  visit(FieldDoc{kLoss, "weight_local", "w_s of the local set", FieldRange{0, 10}}, c.weight_local);
-  visit(FieldDoc{kLoss, "weight_displ", "w_s of the grey displ set", FieldRange{0, 10}}, c.weight_displ);
-  visit(FieldDoc{kLoss, "density_weight", "w_E of the adaptive density energy (0 disables it)", FieldRange{0, 200}},
+  visit(FieldDoc{kLoss, "weight_full", "w_s of the full set", FieldRange{0, 10}}.within(at_least(0)), c.weight_full);
+  visit(FieldDoc{kLoss, "weight_local", "w_s of the local set", FieldRange{0, 10}}.within(at_least(0)), c.weight_local);
+  visit(FieldDoc{kLoss, "weight_displ", "w_s of the grey displ set", FieldRange{0, 10}}.within(at_least(0)),
+        c.weight_displ);
+  visit(FieldDoc{kLoss, "density_weight", "w_E of the adaptive density energy (0 disables it)", FieldRange{0, 200}}
+            .within(at_least(0)),
         c.density_weight);
   visit(FieldDoc{kLoss, "density_paper_norm", "E_a as Eq. 15 prints it, (1/n')||l - l'|| (the paper preset; w_E = 150)"},
         c.density_paper_norm);
   visit_remesh_fields(c, visit);
   visit_nsf_fields(c.nsf, visit);
-  visit(FieldDoc{kOutputs, "render_every", "iterations between render grids (0 = only at the end)", FieldRange{0, 1000}},
+  visit(FieldDoc{kOutputs, "render_every", "iterations between render grids (0 = only at the end)", FieldRange{0, 1000}}
+            .within(at_least(0)),
         c.render_every);
   visit(FieldDoc{kOutputs, "checkpoint_every", "iterations between checkpoints (0 = only at the end)",
-                 FieldRange{0, 1000}},
+                 FieldRange{0, 1000}}
+            .within(at_least(0)),
         c.checkpoint_every);
-  visit(FieldDoc{kOutputs, "score_model", "CLIP weights that score the run (MES) every render_every iterations (\"\" = none)"},
+  visit(FieldDoc{kOutputs, "score_model",
+                 "CLIP weights that score the run (MES) every render_every iterations (\"\" = none)"}
+            .new_run_only(),
         c.score_model);
-  visit(FieldDoc{kOutputs, "threads", "libtorch threads (0 = all cores)", FieldRange{0, 64}}, c.threads);
+  visit(FieldDoc{kOutputs, "threads", "libtorch threads (0 = all cores)", FieldRange{0, 64}}
+            .within(closed(0, 1024, "(0 = all cores)"))
+            .new_run_only(),
+        c.threads);
   visit(FieldDoc{kOutputs, "memory_check", "fit the run to free memory: cap remesh budgets, refuse what cannot fit"},
         c.memory_check);
   // No slider range: most values between two powers of two are invalid.
@@ -281,8 +348,6 @@ void upgrade_legacy_fields(json& j) {
   j["precision"] = j["bf16"].get<bool>() ? "bf16" : "fp32";
   j.erase("bf16");
 }
-
-constexpr std::int64_t kMaxIterations = 1000000;
 
 void require(bool ok, const std::string& field, const std::string& rule, double value) {
   if (!ok) throw ConfigError(field + " must be " + rule + ", got " + json(value).dump());  // 1e+30, not 31 digits
@@ -388,58 +453,24 @@ void read_field(const std::string& field, const json& j, std::vector<WeightedPro
 }  // namespace
 
 void validate(const StylizeConfig& c) {
-  // Upper bounds catch typos that would otherwise run without a word: a
-  // rate past 1 throws Adam's steps off the unit box (the tanh-bounded
-  // displacement saturates and the mesh stops deforming), and a million
-  // iterations is days at the fastest settings.
-  require(c.iterations >= 0 && c.iterations <= kMaxIterations, "iterations", "in [0, 1000000]",
-          static_cast<double>(c.iterations));
-  require(c.learning_rate > 0 && c.learning_rate <= 1, "learning_rate", "in (0, 1] (the default is 5e-4)",
-          c.learning_rate);
-  require(c.lr_decay > 0 && c.lr_decay <= 1, "lr_decay", "in (0,1]", c.lr_decay);
-  require(c.lr_decay_every >= 1, "lr_decay_every", ">= 1", static_cast<double>(c.lr_decay_every));
-  require(c.normal_r > 0 && c.normal_r < 1, "normal_r", "in (0,1)", c.normal_r);
-  require(c.n_views >= 1 && c.n_views <= 64, "n_views", "in [1, 64]", static_cast<double>(c.n_views));
-  require(c.view_std > 0, "view_std", "> 0", c.view_std);
-  require(c.center_azim_deg >= -360 && c.center_azim_deg <= 360, "center_azim_deg", "in [-360, 360] degrees",
-          c.center_azim_deg);
-  require(c.center_elev_deg >= -90 && c.center_elev_deg <= 90, "center_elev_deg", "in [-90, 90] degrees",
-          c.center_elev_deg);
-  // The mesh is normalized into the unit box and the camera's far plane is
-  // at 10: beyond 9 it would be clipped away and the loss silently 0.
-  require(c.radius > 0 && c.radius <= 9, "radius", "in (0, 9] (the mesh fills the unit box)", c.radius);
+  // The table's bounds (visit_fields), then what relates fields or lists.
+  StylizeConfig fields = c;  // visit_fields visits mutable fields
+  visit_fields(fields, [](const FieldDoc& f, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      if (f.bounds) require(f.bounds->contains(static_cast<double>(value)), f.name, f.bounds->rule(), value);
+    }
+  });
   require(c.local_min_radius > 0 && c.local_min_radius <= c.radius, "local_min_radius", "in (0, radius]",
           c.local_min_radius);
-  require(c.render_size >= 8 && c.render_size <= 2048, "render_size", "in [8, 2048]",
-          static_cast<double>(c.render_size));
   for (double b : c.background) require(b >= 0 && b <= 1, "background", "3 values in [0,1]", b);
-  for (const auto& [name, w] : {std::pair{"weight_full", c.weight_full}, {"weight_local", c.weight_local},
-                                {"weight_displ", c.weight_displ}, {"density_weight", c.density_weight},
-                                {"image_weight", c.image_weight}, {"target_weight", c.target_weight}}) {
-    require(w >= 0, name, ">= 0", w);
-  }
   for (const auto& p : c.prompts) {
     if (p.text.empty()) throw ConfigError("prompts must not contain an empty prompt");
     require(p.weight >= 0, "prompts[].weight", ">= 0", p.weight);
   }
-  require(c.remesh_every >= 1, "remesh_every", ">= 1", static_cast<double>(c.remesh_every));
-  require(c.prior_every >= 1, "prior_every", ">= 1", static_cast<double>(c.prior_every));
-  require(c.render_every >= 0, "render_every", ">= 0", static_cast<double>(c.render_every));
-  require(c.checkpoint_every >= 0, "checkpoint_every", ">= 0", static_cast<double>(c.checkpoint_every));
-  require(c.threads >= 0 && c.threads <= 1024, "threads", "in [0, 1024] (0 = all cores)", c.threads);
   if (c.texture != 0 && !is_valid_texture_size(c.texture))
     throw ConfigError("texture must be 0 (none) or a power of two from 16 to 8192 (e.g. 1024), got " +
                       std::to_string(c.texture));
-  require(c.nsf.sigma > 0, "nsf.sigma", "> 0", c.nsf.sigma);
-  // Upper bounds keep a typo from allocating gigabytes of network.
-  require(c.nsf.fourier_features >= 1 && c.nsf.fourier_features <= 4096, "nsf.fourier_features", "in [1, 4096]",
-          static_cast<double>(c.nsf.fourier_features));
-  require(c.nsf.width >= 1 && c.nsf.width <= 4096, "nsf.width", "in [1, 4096]", static_cast<double>(c.nsf.width));
-  require(c.nsf.base_layers >= 0 && c.nsf.base_layers <= 64, "nsf.base_layers", "in [0, 64]",
-          static_cast<double>(c.nsf.base_layers));
-  require(c.nsf.head_layers >= 0 && c.nsf.head_layers <= 64, "nsf.head_layers", "in [0, 64]",
-          static_cast<double>(c.nsf.head_layers));
-  require(c.nsf.max_displacement > 0, "nsf.max_displacement", "> 0", c.nsf.max_displacement);
   try {
     r3m::validate(c.remesh_options);
   } catch (const ConfigError& e) {
@@ -569,12 +600,32 @@ std::vector<std::string> choices_of(const T&) {
 
 }  // namespace
 
+namespace {
+
+std::string bound_text(double x) {
+  if (std::floor(x) == x && std::abs(x) < 1e15) return std::to_string(static_cast<long long>(x));
+  return json(x).dump();
+}
+
+}  // namespace
+
+std::string FieldBounds::rule() const {
+  std::string text;
+  if (std::isinf(max)) {
+    text = (min_open ? "> " : ">= ") + bound_text(min);
+  } else {
+    text =
+        std::string("in ") + (min_open ? "(" : "[") + bound_text(min) + ", " + bound_text(max) + (max_open ? ")" : "]");
+  }
+  return *note ? text + " " + note : text;
+}
+
 std::vector<ConfigFieldInfo> config_fields() {
   std::vector<ConfigFieldInfo> fields;
   StylizeConfig defaults;
   visit_fields(defaults, [&fields](const FieldDoc& f, auto& value) {
     fields.push_back({f.name, f.group, f.description, type_of(value), json(value).dump(), choices_of(value), f.range,
-                      f.guidance_input});
+                      f.guidance_input, f.bounds, f.restart});
   });
   return fields;
 }
@@ -645,14 +696,9 @@ bool field_applies_live(const std::string& field) {
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const char* const restart_fields[] = {"nsf.", "symmetry", "seed", "model", "vocab", "precision", "threads",
-                                               "image_prompt", "target_mesh", "score_model",
-                                               // found once, on the run's input
-                                               "remesh_options.crease_degrees"};
-  for (const char* prefix : restart_fields) {
-    if (field.rfind(prefix, 0) == 0) return true;
-  }
-  return false;
+  static const std::vector<ConfigFieldInfo> fields = config_fields();
+  return std::any_of(fields.begin(), fields.end(),
+                     [&](const ConfigFieldInfo& f) { return f.name == field && f.restart; });
 }
 
 }  // namespace r3m
