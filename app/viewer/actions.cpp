@@ -268,8 +268,10 @@ bool edit_field(AppState& state, const std::string& field, const std::string& js
   const std::string before = field_value(state, field);
   bool restart = false;
   try {
-    restart = set_config_field(state.config, field, json_value);
-    state.run.set_field(field, json_value);
+    const ConfigEdit edit = parse_config_edit(field, json_value);  // once: the viewer's config, then the run's
+    apply_config_edit(state.config, edit);
+    state.run.set_field(edit);
+    restart = edit.restart;
   } catch (const std::exception& e) {
     report_error(state, e.what());
     return false;

@@ -240,6 +240,8 @@ bool RunController::set_field(const std::string& field, const std::string& json_
   return session_ ? session_->set_field(field, json_value) : false;
 }
 
+bool RunController::set_field(const ConfigEdit& edit) { return session_ ? session_->set_field(edit) : false; }
+
 int64_t RunController::write_outputs(const std::filesystem::path& dir) {
   if (!session_) return -1;
   const bool was_running = phase() == RunPhase::Running;

@@ -74,6 +74,7 @@ class RunController {
 
   /// Applies a field to the running session (returns "needs a restart").
   bool set_field(const std::string& field, const std::string& json_value);
+  bool set_field(const ConfigEdit& edit);
   /// Writes the run's outputs and checkpoint to `dir` between two
   /// iterations (waits for the one in flight); a running run goes on.
   /// Returns the iteration written.

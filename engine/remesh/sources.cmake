@@ -1,4 +1,5 @@
 list(APPEND R3M_MODULE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/src/continuation.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/density.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/density_energy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/quality.cpp

@@ -132,6 +132,41 @@ TEST(Config, SetFieldSaysWhenARestartIsNeeded) {
   EXPECT_DOUBLE_EQ(c.radius, 1.5) << "a rejected change leaves the config as it was";
 }
 
+// A live edit is parsed once where it enters; the viewer's config and the
+// session's then take the typed value, with the bounds checked on each.
+TEST(ConfigEdit, ParsedOnceAppliesToAnyConfig) {
+  const ConfigEdit rate = parse_config_edit("learning_rate", "0.002");
+  EXPECT_FALSE(rate.restart);
+  EXPECT_EQ(rate.json_value, "0.002");
+  StylizeConfig a, b;
+  b.iterations = 7;
+  apply_config_edit(a, rate);
+  apply_config_edit(b, rate);
+  EXPECT_DOUBLE_EQ(a.learning_rate, 0.002);
+  EXPECT_DOUBLE_EQ(b.learning_rate, 0.002);
+  EXPECT_EQ(b.iterations, 7) << "the edit is one field, not a whole config";
+
+  EXPECT_THROW(parse_config_edit("learning_rate", "\"fast\""), ConfigError) << "the type is checked at the edge";
+  EXPECT_THROW(parse_config_edit("iterations", "2.5"), ConfigError);
+  EXPECT_THROW(parse_config_edit("no_such_field", "1"), ConfigError);
+  const ConfigEdit too_fast = parse_config_edit("learning_rate", "5");  // a number: the bounds are the config's
+  StylizeConfig c;
+  EXPECT_THROW(apply_config_edit(c, too_fast), ConfigError);
+  EXPECT_DOUBLE_EQ(c.learning_rate, StylizeConfig{}.learning_rate) << "a refused edit leaves the config as it was";
+
+  const ConfigEdit radius = parse_config_edit("local_min_radius", "1.2");  // bounded by radius, per config
+  StylizeConfig near, far;
+  far.radius = 1.0;
+  EXPECT_NO_THROW(apply_config_edit(near, radius));
+  EXPECT_THROW(apply_config_edit(far, radius), ConfigError);
+
+  const ConfigEdit symmetry = parse_config_edit("symmetry", "x");  // a bare name
+  EXPECT_TRUE(symmetry.restart);
+  apply_config_edit(c, symmetry);
+  EXPECT_EQ(c.nsf.symmetry, Symmetry::kX);
+  EXPECT_EQ(parse_config_edit("bf16", "true").field, "precision") << "the replaced field still reads";
+}
+
 // r3m_fuzz_config: a field name or value is the user's text (a JSON key, a
 // viewer edit, a CLI argument); it broke the one-line message, or escaped as
 // nlohmann's own exceptions instead of ConfigError.

@@ -1,8 +1,8 @@
 #pragma once
 /// An offscreen copy of one viewport's drawing, blitted into the bound
 /// framebuffer again while its key (whatever the drawing depends on) is the
-/// same. llvmpipe rasterizes about 7M small triangles a second, so a 250k-face
-/// mesh costs ~35 ms that a frame drawn for a panel hover need not spend.
+/// same. A software rasterizer (llvmpipe) spends most of a frame on a large
+/// mesh, which a frame drawn for a panel hover need not spend.
 #include <cstdint>
 #include <functional>
 #include <vector>

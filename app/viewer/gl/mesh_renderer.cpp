@@ -174,7 +174,7 @@ void MeshRenderer::upload_mesh(const MeshGeometry& mesh) {
   gl_.BindVertexArray(0);
   vertex_count_ = mesh.positions.size() / 3;
   index_count_ = mesh.faces.size();
-  // The faces change only when remeshing: a run's snapshots reuse the edge check (15 ms at 44k faces).
+  // The faces change only when remeshing: a run's snapshots reuse the edge check (it walks every face).
   if (mesh.faces != checked_faces_) {
     checked_faces_ = mesh.faces;
     closed_faces_ = closed_and_oriented(mesh.faces);

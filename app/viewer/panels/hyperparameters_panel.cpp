@@ -102,18 +102,19 @@ void HyperparametersPanel::field(AppState& state, const ConfigFieldInfo& info, c
   json value = json::parse(current);
   const std::string label = name.substr(name.find('.') == std::string::npos ? 0 : name.find('.') + 1);
   bool changed = false, instant = false, text_entry = false;  // instant widgets record their own undo step
-  if (value.is_boolean()) {
+  // The widget follows the table's type; `value` only carries the current value.
+  if (info.type == FieldType::Bool) {
     bool v = value.get<bool>();
     changed = instant = ImGui::Checkbox(label.c_str(), &v);
     value = v;
-  } else if (value.is_number()) {
+  } else if (info.type == FieldType::Integer || info.type == FieldType::Number) {
     changed = number_widget(label.c_str(), info, value);
     text_entry = !info.range || ImGui::TempInputIsActive(ImGui::GetItemID());
-  } else if (value.is_array() && value.size() == 3) {
+  } else if (info.type == FieldType::Rgb) {
     float rgb[3] = {value[0].get<float>(), value[1].get<float>(), value[2].get<float>()};
     changed = ImGui::ColorEdit3(label.c_str(), rgb, ImGuiColorEditFlags_NoInputs);
     value = json::array({rgb[0], rgb[1], rgb[2]});
-  } else if (value.is_string() && !info.choices.empty()) {
+  } else if (info.type == FieldType::Choice) {
     std::vector<const char*> names;
     for (const std::string& choice : info.choices) names.push_back(choice.c_str());
     int index = 0;

@@ -223,7 +223,7 @@ void PlotsPanel::Draw(AppState& state) {
   if (!state.config.score_model.empty()) plot("MES", score_series(h));  // a run with a score_model
   ImGui::TextDisabled("lines: guidance (orange), field (grey)");
   if (h.empty()) ImGui::BeginDisabled();
-  const bool stages = ImGui::TreeNode("Time per stage (last iteration)");  // issue 12: CLIP, rasterizer, NSF apart
+  const bool stages = ImGui::TreeNode("Time per stage (last iteration)");  // CLIP, rasterizer, NSF apart
   if (h.empty()) ImGui::EndDisabled();
   if (stages) {
     if (!h.empty()) stage_bars(h.back());

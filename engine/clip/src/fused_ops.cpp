@@ -76,8 +76,8 @@ inline void gelu_backward_loop(const T* x, const T* g, T* out, int64_t n) {
 }
 
 // bf16 goes through fp32 scratch blocks: GCC vectorizes the fused loop with
-// the conversions inside it badly (register spills: 10x slower than fp32,
-// measured), and the three plain loops well (1.6x fp32's time).
+// the conversions inside it badly (register spills, far slower than fp32),
+// and the three plain loops well (docs/clip.md has the figures).
 constexpr int64_t kBlock = 512;
 
 inline void to_float(const std::uint16_t* in, float* out, int64_t n) {

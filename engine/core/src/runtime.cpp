@@ -62,11 +62,11 @@ std::optional<std::string> slow_blas_warning(double min_gflops) {
 void tune_allocator() {
   // 32 MB is glibc's ceiling for the mmap threshold on 64-bit, and a [n, 256]
   // fp32 activation passes it at 33k vertices: a default run remeshed to 4x
-  // its input faulted such blocks in afresh every iteration (candle at 60k
-  // vertices: 25.6k faults, 7 % of CPU time in the kernel). No mmap at all
-  // keeps them in the heap. And no trimming: at 67k vertices one NSF forward
-  // alone frees more than 1 GB at the heap's top, and a trim there faulted
-  // it back in (~190k faults, 2.8x the fp32 forward's time). The heap keeps
+  // its input faulted such blocks in afresh every iteration, and the kernel
+  // time showed in every iteration. No mmap at all keeps them in the heap.
+  // And no trimming: on a remeshed run one NSF forward alone frees more than
+  // 1 GB at the heap's top, and a trim there faulted it back in, slower than
+  // the forward itself. The heap keeps
   // the run's peak, which every iteration reaches again anyway.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);

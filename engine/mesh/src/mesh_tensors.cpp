@@ -143,4 +143,14 @@ void set_colors(Mesh& mesh, const at::Tensor& colors) {
   mesh.set_has_colors(true);
 }
 
+at::Tensor vertex_normals(const at::Tensor& vertices, const at::Tensor& faces) {
+  const at::Tensor a = vertices.index_select(0, faces.select(1, 0));
+  const at::Tensor b = vertices.index_select(0, faces.select(1, 1));
+  const at::Tensor c = vertices.index_select(0, faces.select(1, 2));
+  const at::Tensor face_n = at::cross(b - a, c - a, 1);
+  at::Tensor n = at::zeros_like(vertices);
+  for (int k = 0; k < 3; ++k) n.index_add_(0, faces.select(1, k), face_n);
+  return n / n.norm(2, 1, true).clamp_min(1e-12);
+}
+
 }  // namespace r3m

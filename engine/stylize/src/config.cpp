@@ -651,41 +651,65 @@ const char* field_type_name(FieldType type) {
   return "text";
 }
 
-bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {
-  if (field == "bf16") {  // replaced by precision; old callers keep working
-    if (json_value != "true" && json_value != "false")
-      throw ConfigError("bf16 must be true or false, got " + printable(json_value, 80) +
-                        "; prefer precision auto|fp32|bf16");
-    return set_config_field(config, "precision", json_value == "true" ? "bf16" : "fp32");
-  }
-  // Only leaves of the struct: any other name, once a JSON pointer, could
-  // patch a whole group or be no pointer at all ("a~b").
-  static const std::vector<std::string> names = config_field_names();
-  if (std::find(names.begin(), names.end(), field) == names.end())
-    throw ConfigError("unknown config field '" + printable(field, 80) + "'; `stylize --help-all` lists them");
-  json patch = json::object();
+namespace {
+
+// A value as the panel or the CLI gives it: JSON, else a comma list (an
+// array field), else the bare text (a prompt, a path).
+json edit_value(const std::string& field, const std::string& json_value) {
   json value;
   try {
     value = json::parse(json_value);
   } catch (const json::out_of_range&) {  // 1e400
     throw ConfigError("config field " + field + " must be a number a double can hold, got " + printable(json_value, 80));
   } catch (const json::parse_error&) {
-    // "0,0,0" for an array field, or a bare string such as a prompt.
     value = json_value.find(',') != std::string::npos ? json::parse("[" + json_value + "]", nullptr, false)
                                                       : json(json_value);
     if (value.is_discarded()) value = json_value;
   }
-  patch[pointer_of(field)] = value;
-  json merged = json::parse(config_to_json(config));
-  merged.merge_patch(patch);
-  std::string text;
   try {
-    text = merged.dump();
-  } catch (const json::type_error&) {  // a bare string that is not UTF-8
+    (void)value.dump();  // throws on text that is not UTF-8, which no file could hold
+  } catch (const json::type_error&) {
     throw ConfigError("config field " + field + " must be UTF-8 text, got " + printable(json_value, 80));
   }
-  config = config_from_json(text);  // validates; on error `config` is untouched
-  return field_needs_restart(field);
+  return value;
+}
+
+}  // namespace
+
+ConfigEdit parse_config_edit(const std::string& field, const std::string& json_value) {
+  if (field == "bf16") {  // replaced by precision; old callers keep working
+    if (json_value != "true" && json_value != "false")
+      throw ConfigError("bf16 must be true or false, got " + printable(json_value, 80) +
+                        "; prefer precision auto|fp32|bf16");
+    return parse_config_edit("precision", json_value == "true" ? "bf16" : "fp32");
+  }
+  static const std::vector<std::string> names = config_field_names();
+  if (std::find(names.begin(), names.end(), field) == names.end())
+    throw ConfigError("unknown config field '" + printable(field, 80) + "'; `stylize --help-all` lists them");
+  const json value = edit_value(field, json_value);
+  ConfigEdit edit{field, json_value, {}, field_needs_restart(field)};
+  StylizeConfig scratch;
+  visit_fields(scratch, [&](const FieldDoc& f, auto& member) {
+    if (field != f.name) return;
+    read_field(field, value, member);
+    edit.value = member;
+  });
+  return edit;
+}
+
+void apply_config_edit(StylizeConfig& config, const ConfigEdit& edit) {
+  StylizeConfig next = config;
+  visit_fields(next, [&](const FieldDoc& f, auto& member) {
+    if (edit.field == f.name) member = std::any_cast<std::decay_t<decltype(member)>>(edit.value);
+  });
+  validate(next);
+  config = std::move(next);
+}
+
+bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value) {
+  const ConfigEdit edit = parse_config_edit(field, json_value);
+  apply_config_edit(config, edit);
+  return edit.restart;
 }
 
 bool field_applies_live(const std::string& field) {

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <unordered_map>
 
 #include "r3m/core/angles.h"
 #include "r3m/core/errors.h"
@@ -18,6 +17,7 @@
 #include "r3m/mesh/mesh_tensors.h"
 #include "r3m/nsf/displacement.h"
 #include "r3m/nsf/style_field.h"
+#include "r3m/remesh/continuation.h"
 #include "r3m/remesh/density.h"
 #include "r3m/remesh/density_energy.h"
 #include "r3m/remesh/remesh_state.h"
@@ -41,17 +41,6 @@ double seconds_since(Clock::time_point start) {
 // A scored run is scored with its render grids, and always at its end.
 bool scores_at(const StylizeConfig& c, int64_t iteration) {
   return (c.render_every > 0 && iteration % c.render_every == 0) || iteration == c.iterations;
-}
-
-// Area-weighted vertex normals of the base mesh (the NSF's normal directions).
-at::Tensor vertex_normals(const at::Tensor& vertices, const at::Tensor& faces) {
-  const at::Tensor a = vertices.index_select(0, faces.select(1, 0));
-  const at::Tensor b = vertices.index_select(0, faces.select(1, 1));
-  const at::Tensor c = vertices.index_select(0, faces.select(1, 2));
-  const at::Tensor face_n = at::cross(b - a, c - a, 1);
-  at::Tensor n = at::zeros_like(vertices);
-  for (int k = 0; k < 3; ++k) n.index_add_(0, faces.select(1, k), face_n);
-  return n / n.norm(2, 1, true).clamp_min(1e-12);
 }
 
 // A distinct, reproducible seed per (run seed, iteration, set).
@@ -95,103 +84,6 @@ RenderOptions render_options(const StylizeConfig& c) {
 }
 
 namespace {
-
-// Base and stylized position of every vertex, by id (what a remesh pass started from).
-struct PositionsById {
-  std::unordered_map<VertexId, std::pair<Vec3, Vec3>> of;
-};
-
-PositionsById positions_by_id(const Mesh& base, const at::Tensor& stylized) {
-  PositionsById out;
-  const at::Tensor s = stylized.contiguous();
-  const float* p = s.data_ptr<float>();
-  int64_t row = 0;
-  for (auto v : base.tri().vertices()) {
-    out.of.emplace(base.id(v), std::make_pair(base.tri().point(v), Vec3(p[3 * row], p[3 * row + 1], p[3 * row + 2])));
-    ++row;
-  }
-  return out;
-}
-
-// A split vertex sits at its parents' base midpoint (plus the pass's
-// tangential relocation), but the style field between two vertices was never
-// trained there: on a coarse mesh its displacement can land anywhere, and the
-// stylized surface grows a spike where it should gain a vertex. Three
-// fixed-point steps move the new base vertex so that it lands where the
-// surface already was: the parents' stylized midpoint plus the same offset.
-// How much of a split vertex's move may leave the base surface: 0 where its
-// faces are coplanar, rising to 1 at a 5-degree bend. On a flat face a move
-// along the normal only bakes today's (untrained) displacement into the base
-// geometry, and the bump stays when the field moves on (woody, flat-faceted,
-// fell from NC 0.9999 to 0.9883 with full moves); where the base bends the
-// normal part is what lands the vertex on the surface (the horse's Chamfer
-// was 11.2 with tangential moves only, 10.2 with full ones).
-float normal_share(const TriMesh& tri, TriMesh::VertexHandle v) {
-  constexpr double kFullBendDegrees = 5.0;
-  std::vector<OpenMesh::Vec3d> normals;
-  for (auto f : tri.vf_range(v)) {
-    OpenMesh::Vec3d c[3];
-    int k = 0;
-    for (auto x : tri.fv_range(f)) {
-      const Vec3 p = tri.point(x);
-      c[k++] = OpenMesh::Vec3d(p[0], p[1], p[2]);
-    }
-    const OpenMesh::Vec3d n = OpenMesh::cross(c[1] - c[0], c[2] - c[0]);
-    if (n.norm() > 0) normals.push_back(n / n.norm());
-  }
-  double smallest_cos = 1.0;
-  for (const auto& a : normals) {
-    for (const auto& b : normals) smallest_cos = std::min(smallest_cos, OpenMesh::dot(a, b));
-  }
-  const double bend = std::acos(std::clamp(smallest_cos, -1.0, 1.0)) * 180.0 / M_PI;
-  return static_cast<float>(std::min(1.0, bend / kFullBendDegrees));
-}
-
-void continue_stylized_surface(Mesh& base, const NeuralStyleField& nsf, const RemeshReport& report,
-                               const PositionsById& before, int64_t iteration, int64_t total, double lambda) {
-  std::unordered_map<VertexId, std::pair<int64_t, TriMesh::VertexHandle>> row_of;
-  int64_t row = 0;
-  for (auto v : base.tri().vertices()) row_of.emplace(base.id(v), std::make_pair(row++, v));
-  std::vector<int64_t> rows;
-  std::vector<float> goal, share, line;
-  for (const SplitRecord& split : report.splits) {
-    const auto a = before.of.find(split.parents[0]), b = before.of.find(split.parents[1]);
-    const auto r = row_of.find(split.id);
-    if (a == before.of.end() || b == before.of.end() || r == row_of.end()) continue;
-    const Vec3 offset = split.position - (a->second.first + b->second.first) * 0.5f;
-    const Vec3 g = (a->second.second + b->second.second) * 0.5f + offset;
-    rows.push_back(r->second.first);
-    goal.insert(goal.end(), {g[0], g[1], g[2]});
-    // A crease's new vertex moves along the crease only: off it, the flat
-    // sides would bend and the crease would no longer be one.
-    Vec3 along = b->second.first - a->second.first;
-    along.normalize_cond();  // parents of a split are never closer than min_edge_length
-    share.push_back(split.on_crease ? 0.f : normal_share(base.tri(), r->second.second));
-    line.insert(line.end(), {along[0], along[1], along[2], split.on_crease ? 1.f : 0.f});
-  }
-  if (rows.empty()) return;
-  const at::Tensor index = at::tensor(rows, at::kLong);
-  const at::Tensor target = at::tensor(goal, at::kFloat).view({-1, 3});
-  const at::Tensor normal_weight = at::tensor(share, at::kFloat).view({-1, 1});
-  const at::Tensor lines = at::tensor(line, at::kFloat).view({-1, 4});
-  const at::Tensor crease_dir = lines.slice(1, 0, 3), on_crease = lines.slice(1, 3, 4);
-  MeshTensors t = to_tensors(base);
-  const at::Tensor normal = vertex_normals(t.vertices, t.faces).index_select(0, index);
-  for (int step = 0; step < 3; ++step) {
-    // The field at the split vertices only (72 % of a default run's first
-    // pass): the NSF is per point, and the normals come from the whole mesh.
-    const at::Tensor moved = t.vertices.index_select(0, index);
-    const at::Tensor styled = stylize(nsf, nsf.encode(moved, iteration, total), moved,
-                                      vertex_normals(t.vertices, t.faces).index_select(0, index), lambda)
-                                  .vertices;
-    const at::Tensor move = target - styled;
-    const at::Tensor along_normal = normal * (move * normal).sum(1, true);
-    const at::Tensor free_move = move - (1 - normal_weight) * along_normal;
-    const at::Tensor crease_move = crease_dir * (move * crease_dir).sum(1, true);
-    t.vertices.index_add_(0, index, at::lerp(free_move, crease_move, on_crease));
-  }
-  set_positions(base, t.vertices);
-}
 
 // The graph of an iteration is cut at the NSF outputs and at each render, so
 // its backward runs, and is timed, one stage at a time.
@@ -559,7 +451,11 @@ void Session::remesh_pass(IterationLog& log) {
     // Topology changed: re-query the NSF so the snapshot matches the new mesh.
     torch::NoGradGuard no_grad;
     if (c.remesh_options.continue_surface) {
-      continue_stylized_surface(o.base, o.nsf, o.last_remesh, before, o.iteration, c.iterations, log.lambda);
+      const auto stylize_at = [&](const at::Tensor& positions, const at::Tensor& normals) {
+        return stylize(o.nsf, o.nsf.encode(positions, o.iteration, c.iterations), positions, normals, log.lambda)
+            .vertices;
+      };
+      continue_stylized_surface(o.base, o.last_remesh, before, stylize_at);
     }
     o.refresh_base();  // after the continuation, which moves base vertices
     const Stylized now =
@@ -733,11 +629,15 @@ void Session::wait() {
 }
 
 bool Session::set_field(const std::string& field, const std::string& json_value) {
+  return set_field(parse_config_edit(field, json_value));
+}
+
+bool Session::set_field(const ConfigEdit& edit) {
   StylizeConfig probe = config();
-  const bool restart = set_config_field(probe, field, json_value);  // throws ConfigError now, not later
+  apply_config_edit(probe, edit);  // throws ConfigError now, not later
   std::lock_guard<std::mutex> lock(control_mutex_);
-  pending_fields_.emplace_back(field, json_value);
-  return restart;
+  pending_fields_.push_back(edit);
+  return edit.restart;
 }
 
 void Session::set_guidance(std::unique_ptr<Guidance> guidance) {
@@ -748,13 +648,13 @@ void Session::set_guidance(std::unique_ptr<Guidance> guidance) {
 
 void Session::apply_pending() {
   std::lock_guard<std::mutex> lock(control_mutex_);
-  for (const auto& [field, value] : pending_fields_) {
+  for (const ConfigEdit& edit : pending_fields_) {
     // What shapes what the session built (the style field, the seed, the
     // creases) waits for a new run, so config(), config.json and the
     // checkpoint say what is in force.
-    if (!field_applies_live(field)) continue;
-    set_config_field(config_, field, value);
-    events_.push_back({opt_->iteration, field, value});
+    if (!field_applies_live(edit.field)) continue;
+    apply_config_edit(config_, edit);
+    events_.push_back({opt_->iteration, edit.field, edit.json_value});
   }
   pending_fields_.clear();
   if (pending_guidance_) {

@@ -49,7 +49,7 @@ struct Session::Optimizer {
   IterationHistory history;
   at::Tensor stylized, colors;  // of the latest iteration, detached
   // Of the base mesh, which changes only in a remesh pass: rebuilt after
-  // one, not every iteration (the normals alone are 15 ms at 67k vertices).
+  // one, not every iteration (the normals alone cost as much as a small stage).
   MeshTensors tensors;
   at::Tensor normals;          // area-weighted vertex normals of `tensors`
   EdgeTopology topology;       // of its faces
@@ -66,8 +66,8 @@ struct Session::Optimizer {
 
   void refresh_base();
   // The NSF's input at the base vertices. Kept from the iteration on which
-  // every frequency is on (88 of 1500) until the base or the run length
-  // changes: 43 ms of a 67k-vertex bf16 iteration, 10 ms at 17k.
+  // every frequency is on (early in a run) until the base or the run length
+  // changes: it is a sizeable part of a bf16 iteration at large vertex counts.
   at::Tensor encoding_at(int64_t at_iteration, int64_t total);
   Optimizer(Mesh mesh, const StylizeConfig& config, std::unique_ptr<Guidance> g);
 };

@@ -1,5 +1,5 @@
 #pragma once
-/// The remeshing ablation (issue 11's protocol): decimate a detailed mesh to
+/// The remeshing ablation (docs/method.md, "Ablation"): decimate a detailed mesh to
 /// a coarse input, stylize the coarse copy with the detailed mesh as target
 /// guidance, and measure how close each variant ends to the detailed mesh.
 #include <cstdint>
@@ -25,7 +25,7 @@ enum class AblationVariant {
 
 /// What the runs start from and are guided towards.
 enum class AblationProtocol {
-  /// The detailed mesh decimated to coarse_vertices, guided towards the mesh (issue 11's protocol).
+  /// The detailed mesh decimated to coarse_vertices, guided towards the mesh.
   kEven,
   /// The detailed mesh decimated to 1200 vertices, then its half x >= the box
   /// centre further to 700 (decimate_unevenly): one half dense, one coarse.
@@ -71,8 +71,8 @@ struct AblationOptions {
   CompareOptions compare;
   /// Runs of each stylized variant, seeded config.seed, config.seed + 1, ...
   /// (default 1, in [1, 100]); a row reports their mean. One early split
-  /// changes a whole run: the lamp's subdivision gave normal consistency
-  /// 0.9656-0.9684 over three seeds, wider than issue 11's 0.002 margin.
+  /// changes a whole run, so one seed's row can differ from the next by
+  /// more than the margins the protocols compare.
   int seeds = 1;
   /// When set, each row's mesh is written here as <mesh>_<variant>.ply
   /// (<mesh>_<variant>_seed<N>.ply with several seeds), to look at.

@@ -26,7 +26,7 @@ std::optional<std::string> slow_blas_warning(double min_gflops = 10.0);
 
 /// Tunes glibc's allocator for many image-sized tensors per iteration: its
 /// defaults return them to the OS each time and page-fault them back in
-/// (50k-face render fwd+bwd: 126 ms default vs 79 ms tuned, docs/render.md),
+/// (a large render's forward and backward slow down markedly; docs/measurements.md),
 /// and it maps blocks above 32 MB (its ceiling) afresh each time, so none
 /// are mmapped. Executables call it first thing in main().
 void tune_allocator();

@@ -30,4 +30,8 @@ void set_positions(Mesh& mesh, const at::Tensor& vertices);
 /// Overwrites colors ([n,3] float in [0,1], rows in to_tensors order).
 void set_colors(Mesh& mesh, const at::Tensor& colors);
 
+/// Area-weighted unit vertex normals ([n,3]) of `vertices` ([n,3] float)
+/// and `faces` ([m,3] int64); differentiable in `vertices`.
+at::Tensor vertex_normals(const at::Tensor& vertices, const at::Tensor& faces);
+
 }  // namespace r3m

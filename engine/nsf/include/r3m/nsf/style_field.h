@@ -61,7 +61,7 @@ class NeuralStyleField {
   /// mirror image), in the compute precision; it needs no gradient. Once
   /// encoding_settled(i, n) (every frequency on), it no longer depends on
   /// the iteration, so a caller that queries the same points again may keep
-  /// it (the session does: 43 ms of a 67k-vertex bf16 iteration).
+  /// it (the session does, until the base mesh changes).
   at::Tensor encode(const at::Tensor& positions, int64_t iteration, int64_t total_iterations) const;
   StyleSample decode(const at::Tensor& encoded) const;
   bool encoding_settled(int64_t iteration, int64_t total_iterations) const;

@@ -58,9 +58,8 @@ struct RemeshOptions {
   float collapse_short_factor = 0.8f;
   /// kTargetLength: most collapses in one pass as a fraction of the vertex
   /// count (default 0.005, in [0, 1]): collapses redistribute, never eat, the
-  /// budget. At 0.02 the developing-detail protocol moved too much of the
-  /// plain half to the bumps (share 0.884, NC 0.9855 against 0.9867 at
-  /// 0.005; docs/method.md deviation 24).
+  /// budget. Larger fractions moved too much of a plain region to the
+  /// detail and lost normal consistency there (docs/method.md, deviation 24).
   float max_collapse_fraction = 0.005f;
   /// kPaper: split every edge adjacent to a vertex with Kbar/K <= alpha, in (0,1)
   /// (default 0.5: curvature at least twice the mean is "abnormally high").
@@ -118,9 +117,9 @@ struct RemeshOptions {
   /// (SizingOptions::persistence_min), shorter than collapse_short_factor of
   /// their target, at most max_collapse_fraction per pass: at the budget this
   /// moves vertices from where the surface settled to where it is still
-  /// pushed (issue 33's live change), and the input's own vertices, which the
-  /// style field has fitted, stay (deviation 19 measured collapses of input
-  /// vertices costing the horse 0.007 NC).
+  /// pushed (a live change of guidance), and the input's own vertices, which the
+  /// style field has fitted, stay (docs/method.md, deviation 19: collapsing
+  /// them cost normal consistency).
   bool collapse = true;
   bool flip = false;  ///< run the flip operation (default off, see collapse)
   /// kTargetLength: move the pass's new vertices towards the centroid of

@@ -36,9 +36,8 @@ struct SizingOptions {
   /// between their two faces' normals over the distance of the faces'
   /// centroids (1/R on a sampled sphere). Vertex normals average a cube's
   /// corner over its faces, so without it a cube's flat face diagonals and
-  /// its bent edges get the same target. Splits then sit on bends (split
-  /// edges' bend 1.5x the mean under the tiny CLIP, 1.0x without), but the
-  /// issue-11 ablation was worse on all five meshes (docs/method.md).
+  /// its bent edges get the same target. Splits then sit on bends, but the
+  /// even ablation was worse on all five meshes (docs/method.md, deviation 20).
   bool edge_bends = false;
   /// Targets relative to the run's input (default false; needs an
   /// InputSpacing, so a static pass stays absolute): h_p = c L_p ((kappa_p +
@@ -46,9 +45,8 @@ struct SizingOptions {
   /// spacing and kappa_base the base mesh's own curvature. Where the stylized
   /// surface bends as the base does, this refines like the 1:4 subdivision
   /// (which keeps the input's spacing), and vertices go where the
-  /// stylization bends more than the input. Measured (issue-11 ablation,
-  /// docs/method.md deviation 22): better on all five shared meshes over
-  /// three seeds, 2x worse in Chamfer on the teapot, so not the default.
+  /// stylization bends more than the input. Not the default: worse in
+  /// Chamfer on some inputs (docs/method.md, deviation 22).
   bool input_relative = false;
   /// Normal-error tolerance in degrees (default 0 = off, in [0, 90]):
   /// h_p = tolerance / (kappa_p x activity factor), the length over which

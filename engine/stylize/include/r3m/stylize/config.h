@@ -1,6 +1,7 @@
 #pragma once
 /// Every hyperparameter of a stylization run, with its paper / Text2Mesh
 /// default, in one struct that round-trips through JSON.
+#include <any>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -104,9 +105,27 @@ StylizeConfig config_from_file(const std::filesystem::path& path);
 /// Dotted names of every field ("learning_rate", "nsf.sigma", ...).
 std::vector<std::string> config_field_names();
 
-/// Sets one field from a JSON value ("learning_rate", "0.001"), as the
-/// viewer's hyperparameter panel does. Returns true when the change only
-/// takes effect after a restart (the field shapes the NSF or the inputs).
+/// One field's new value, parsed and type-checked once where it enters (the
+/// viewer's panel, the CLI), then applied to any number of configs (the
+/// viewer's, the session's) without JSON.
+struct ConfigEdit {
+  std::string field;       ///< dotted name ("nsf.sigma")
+  std::string json_value;  ///< as given, for the run's events
+  std::any value;          ///< in the field's own C++ type
+  bool restart = false;    ///< the change only takes effect in a new run
+};
+
+/// Parses a JSON value ("0.001"; a bare string or a comma list is taken as
+/// the text or the array) for `field`. Throws ConfigError for an unknown
+/// field or a value of the wrong type; the bounds are apply_config_edit's.
+ConfigEdit parse_config_edit(const std::string& field, const std::string& json_value);
+
+/// Applies `edit` and validates the result; on ConfigError `config` is untouched.
+void apply_config_edit(StylizeConfig& config, const ConfigEdit& edit);
+
+/// parse_config_edit then apply_config_edit, as one call. Returns true when
+/// the change only takes effect after a restart (the field shapes the NSF or
+/// the inputs).
 bool set_config_field(StylizeConfig& config, const std::string& field, const std::string& json_value);
 
 /// Whether a field only takes effect after a restart (what set_config_field returns).

@@ -104,6 +104,8 @@ class Session {
   /// Changes a hyperparameter (JSON value), applied before the next
   /// iteration. Returns true when it only takes effect after a restart.
   bool set_field(const std::string& field, const std::string& json_value);
+  /// The same with an edit parsed once where it entered (parse_config_edit).
+  bool set_field(const ConfigEdit& edit);
 
   /// Replaces the guidance before the next iteration (a new prompt).
   void set_guidance(std::unique_ptr<Guidance> guidance);
@@ -115,7 +117,7 @@ class Session {
 
   /// Whether snapshots carry the density and sizing fields (on by default,
   /// for the viewer's heatmap). A headless run turns them off: computing
-  /// them after every iteration costs ~17 ms at 67k vertices.
+  /// them after every iteration costs a stage's worth of time on large meshes.
   void set_snapshot_fields(bool on) { snapshot_fields_ = on; }
 
   /// Every set_field and set_guidance so far, at the iteration it took
@@ -179,7 +181,7 @@ class Session {
   std::condition_variable control_cv_;
   bool running_ = false, paused_ = false, parked_ = false, stop_requested_ = false, step_requested_ = false, finished_ = false;
   std::string error_;  // a worker iteration's exception
-  std::vector<std::pair<std::string, std::string>> pending_fields_;
+  std::vector<ConfigEdit> pending_fields_;
   std::vector<RunEvent> events_;
   std::unique_ptr<Guidance> pending_guidance_;
   std::optional<MeshScorer> pending_scorer_;
