@@ -239,30 +239,15 @@ void apply_prompt(AppState& state, bool record_undo) {
   }
 }
 
-namespace {
-
-// "nsf.sigma" -> the value at /nsf/sigma of the config's JSON.
-std::string value_at(const json& config, const std::string& field) {
-  std::string pointer = "/" + field;
-  for (char& c : pointer) c = c == '.' ? '/' : c;
-  const json::json_pointer p(pointer);
-  return config.contains(p) ? config.at(p).dump() : "null";
-}
-
-}  // namespace
-
 std::string field_value(const AppState& state, const std::string& field) {
-  return value_at(json::parse(config_to_json(state.config)), field);
+  const std::map<std::string, std::string> values = config_field_values(state.config);
+  const auto it = values.find(field);
+  return it == values.end() ? "null" : it->second;
 }
 
 std::map<std::string, std::string> field_values(const AppState& state) { return config_values(state.config); }
 
-std::map<std::string, std::string> config_values(const StylizeConfig& c) {
-  const json config = json::parse(config_to_json(c));
-  std::map<std::string, std::string> values;
-  for (const std::string& field : config_field_names()) values.emplace(field, value_at(config, field));
-  return values;
-}
+std::map<std::string, std::string> config_values(const StylizeConfig& c) { return config_field_values(c); }
 
 bool edit_field(AppState& state, const std::string& field, const std::string& json_value, bool record_undo) {
   const std::string before = field_value(state, field);

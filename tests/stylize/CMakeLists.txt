@@ -1,7 +1,7 @@
 r3m_add_test_suite(r3m_stylize_tests test_config.cpp test_config_fields.cpp test_session.cpp test_augment.cpp test_remesh_run.cpp
                    test_checkpoint_faults.cpp test_run_score.cpp test_adaptive_run.cpp test_memory_model.cpp
                    test_run_estimate.cpp)
-r3m_add_benchmark(r3m_bench_stylize bench_iteration.cpp bench_augment.cpp)
+r3m_add_benchmark(r3m_bench_stylize bench_iteration.cpp bench_augment.cpp bench_config.cpp)
 # One memory measurement per process (scripts/measure_memory.sh, test_memory_model.cpp).
 if(R3M_BUILD_TESTS)
   add_executable(r3m_measure_memory measure_memory.cpp)

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <type_traits>
@@ -89,8 +90,8 @@ constexpr const char* kOutputs = "Outputs";
 
 // The style field is built once per run: every field waits for a new one.
 // Upper bounds keep a typo from allocating gigabytes of network.
-template <typename Visit>
-void visit_nsf_fields(NsfOptions& n, Visit&& visit_any) {
+template <typename Nsf, typename Visit>
+void visit_nsf_fields(Nsf& n, Visit&& visit_any) {
   const auto visit = [&visit_any](const FieldDoc& doc, auto& value) { visit_any(doc.new_run_only(), value); };
   visit(
       FieldDoc{kNsf, "nsf.sigma", "std of the Fourier matrix B entries (Text2Mesh default)", FieldRange{0.5, 50, true}}
@@ -119,9 +120,9 @@ void visit_nsf_fields(NsfOptions& n, Visit&& visit_any) {
 }
 
 // When passes run, how many vertices they may add, and the target-length thresholds.
-template <typename Field>
-void visit_remesh_schedule(StylizeConfig& c, Field&& field) {
-  RemeshOptions& r = c.remesh_options;
+template <typename Config, typename Field>
+void visit_remesh_schedule(Config& c, Field&& field) {
+  auto& r = c.remesh_options;
   field("remesh", "run remesh passes during optimization", c.remesh);
   field("remesh_every", "n_r: iterations between remesh passes", c.remesh_every, FieldRange{1, 100}, at_least(1));
   field("prior_every", "n_iter: iterations between refreshes of the density prior M'", c.prior_every,
@@ -140,9 +141,9 @@ void visit_remesh_schedule(StylizeConfig& c, Field&& field) {
 }
 
 // The sizing field: where the target lengths come from.
-template <typename Field>
-void visit_sizing_fields(StylizeConfig& c, Field&& field) {
-  RemeshOptions& r = c.remesh_options;
+template <typename Config, typename Field>
+void visit_sizing_fields(Config& c, Field&& field) {
+  auto& r = c.remesh_options;
   field("remesh_options.curvature_floor", "sizing: curvature floor as a fraction of the mean curvature",
         r.sizing.curvature_floor, FieldRange{0.01, 10, true});
   field("remesh_options.sizing_exponent", "sizing: h = c / (kappa + floor)^exponent (1/3: least mean normal error)",
@@ -171,9 +172,9 @@ void visit_sizing_fields(StylizeConfig& c, Field&& field) {
 }
 
 // The paper's criteria, the operations and their quality guards.
-template <typename Field>
-void visit_remesh_operation_fields(StylizeConfig& c, Field&& field) {
-  RemeshOptions& r = c.remesh_options;
+template <typename Config, typename Field>
+void visit_remesh_operation_fields(Config& c, Field&& field) {
+  auto& r = c.remesh_options;
   // Creases are found once, on the run's input: an edit waits for a new run.
   field("remesh_options.crease_degrees",
         "target_length: creases between flat parts bent this much split first (180 = off)", r.crease_degrees,
@@ -212,8 +213,8 @@ void visit_remesh_operation_fields(StylizeConfig& c, Field&& field) {
         r.continue_surface);
 }
 
-template <typename Visit>
-void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
+template <typename Config, typename Visit>
+void visit_remesh_fields(Config& c, Visit&& visit) {
   const auto field = [&visit](const char* name, const char* description, auto& value,
                               std::optional<FieldRange> range = std::nullopt,
                               std::optional<FieldBounds> bounds = std::nullopt, bool restart = false) {
@@ -228,8 +229,8 @@ void visit_remesh_fields(StylizeConfig& c, Visit&& visit) {
 // (config.h's comment; remesh fields: the first clause of remesh.h's) and
 // the range users explore. JSON in both directions, the unknown-field check
 // and config_fields() are driven from this one list.
-template <typename Visit>
-void visit_fields(StylizeConfig& c, Visit&& visit) {
+template <typename Config, typename Visit>
+void visit_fields(Config& c, Visit&& visit) {
   const bool in = true;  // guidance_input
   visit(FieldDoc{kGuidance, "prompts", "CLIP text prompts", {}, in}, c.prompts);
   visit(FieldDoc{kGuidance, "image_prompt", "PNG/JPEG for CLIP image guidance (\"\" = none)", {}, in}.new_run_only(),
@@ -454,8 +455,7 @@ void read_field(const std::string& field, const json& j, std::vector<WeightedPro
 
 void validate(const StylizeConfig& c) {
   // The table's bounds (visit_fields), then what relates fields or lists.
-  StylizeConfig fields = c;  // visit_fields visits mutable fields
-  visit_fields(fields, [](const FieldDoc& f, const auto& value) {
+  visit_fields(c, [](const FieldDoc& f, const auto& value) {
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
       if (f.bounds) require(f.bounds->contains(static_cast<double>(value)), f.name, f.bounds->rule(), value);
@@ -511,9 +511,14 @@ void apply_preset(StylizeConfig& c, const std::string& name) {
 
 std::string config_to_json(const StylizeConfig& config) {
   json j = json::object();
-  StylizeConfig copy = config;
-  visit_fields(copy, [&j](const FieldDoc& f, auto& value) { j[pointer_of(f.name)] = value; });
+  visit_fields(config, [&j](const FieldDoc& f, const auto& value) { j[pointer_of(f.name)] = value; });
   return j.dump(2);
+}
+
+std::map<std::string, std::string> config_field_values(const StylizeConfig& config) {
+  std::map<std::string, std::string> values;
+  visit_fields(config, [&values](const FieldDoc& f, const auto& value) { values.emplace(f.name, json(value).dump()); });
+  return values;
 }
 
 StylizeConfig config_from_json(const std::string& text) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,10 @@ StylizeConfig config_from_file(const std::filesystem::path& path);
 
 /// Dotted names of every field ("learning_rate", "nsf.sigma", ...).
 std::vector<std::string> config_field_names();
+
+/// Every field's value as JSON text, by dotted name (what config_to_json
+/// writes, without building the document).
+std::map<std::string, std::string> config_field_values(const StylizeConfig& config);
 
 /// One field's new value, parsed and type-checked once where it enters (the
 /// viewer's panel, the CLI), then applied to any number of configs (the
