@@ -107,9 +107,17 @@ std::string default_label(const ConfigFieldInfo& f) {
   return text;
 }
 
+// " (usual range 1e-05..0.1; allowed in (0, 1])": the slider's range and the hard bounds.
 std::string range_label(const ConfigFieldInfo& f) {
-  if (!f.range) return "";
-  return " (usual range " + number_text(f.range->min) + ".." + number_text(f.range->max) + ")";
+  std::vector<std::string> parts;
+  if (f.range) parts.push_back("usual range " + number_text(f.range->min) + ".." + number_text(f.range->max));
+  if (f.bounds) {
+    FieldBounds bare = *f.bounds;
+    bare.note = "";  // the note speaks to an error ("the default is ..."); help shows the default already
+    parts.push_back("allowed " + bare.rule());
+  }
+  if (parts.empty()) return "";
+  return " (" + parts[0] + (parts.size() > 1 ? "; " + parts[1] : "") + ")";
 }
 
 // `--help` lists the command's own options and one line per group of config

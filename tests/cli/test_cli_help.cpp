@@ -50,11 +50,16 @@ TEST(CliHelp, HelpAllListsEveryFieldWithTypeDefaultAndDescription) {
     EXPECT_NE(entry.find(f.description), std::string::npos) << entry;
     EXPECT_NE(entry.find('='), std::string::npos) << "a default: " << entry;
     EXPECT_EQ(entry.find("usual range") != std::string::npos, f.range.has_value()) << entry;
+    EXPECT_EQ(entry.find("allowed ") != std::string::npos, f.bounds.has_value()) << entry;
     ++listed;
   }
   EXPECT_GE(listed, 60);
-  EXPECT_NE(r.out.find("--learning-rate NUMBER=0.0005\n      Adam learning rate (usual range 1e-05..0.1)"),
-            std::string::npos);
+  EXPECT_NE(
+      r.out.find("--learning-rate NUMBER=0.0005\n      Adam learning rate (usual range 1e-05..0.1; allowed in (0, 1])"),
+      std::string::npos);
+  EXPECT_NE(
+      r.out.find("--threads INT=0\n      libtorch threads (0 = all cores) (usual range 0..64; allowed in [0, 1024])"),
+      std::string::npos);
   EXPECT_NE(r.out.find("--remesh-options-collapse-rule flat|literal=flat"), std::string::npos);
   EXPECT_NE(r.out.find("--background R,G,B=1.0,1.0,1.0"), std::string::npos);
   EXPECT_NE(r.out.find("Remeshing fields:"), std::string::npos);

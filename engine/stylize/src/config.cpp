@@ -225,12 +225,8 @@ void visit_remesh_fields(Config& c, Visit&& visit) {
   visit_remesh_operation_fields(c, field);
 }
 
-// Every field once, by its dotted JSON path, with its group, description
-// (config.h's comment; remesh fields: the first clause of remesh.h's) and
-// the range users explore. JSON in both directions, the unknown-field check
-// and config_fields() are driven from this one list.
 template <typename Config, typename Visit>
-void visit_fields(Config& c, Visit&& visit) {
+void visit_guidance_fields(Config& c, Visit&& visit) {
   const bool in = true;  // guidance_input
   visit(FieldDoc{kGuidance, "prompts", "CLIP text prompts", {}, in}, c.prompts);
   visit(FieldDoc{kGuidance, "image_prompt", "PNG/JPEG for CLIP image guidance (\"\" = none)", {}, in}.new_run_only(),
@@ -247,6 +243,10 @@ void visit_fields(Config& c, Visit&& visit) {
   visit(FieldDoc{kGuidance, "precision", "CLIP and NSF matmuls: auto (bf16 on native CPUs), fp32, bf16"}.new_run_only(),
         c.precision);
   visit(FieldDoc{kGuidance, "draft", "live-preview preset: at most 2 views per set (~2x faster CLIP)"}, c.draft);
+}
+
+template <typename Config, typename Visit>
+void visit_optimization_fields(Config& c, Visit&& visit) {
   // Upper bounds catch typos that would otherwise run without a word: a
   // rate past 1 throws Adam's steps off the unit box (the tanh-bounded
   // displacement saturates and the mesh stops deforming), and a million
@@ -266,8 +266,12 @@ void visit_fields(Config& c, Visit&& visit) {
         c.lr_decay_every);
   visit(FieldDoc{kOptimization, "normal_r", "r of the displacement schedule lambda = (1 - r)^((i-1)/100)",
                  FieldRange{0.01, 0.99}}
-            .within(between(0, 1)),  // validate(): in (0,1)
+            .within(between(0, 1)),
         c.normal_r);
+}
+
+template <typename Config, typename Visit>
+void visit_view_fields(Config& c, Visit&& visit) {
   visit(FieldDoc{kViews, "n_views", "n_theta views per set", FieldRange{1, 16}}.within(closed(1, 64)), c.n_views);
   visit(FieldDoc{kViews, "view_std", "spread of the front-view sampler", FieldRange{0.5, 10}}.within(above(0)),
         c.view_std);
@@ -290,6 +294,10 @@ void visit_fields(Config& c, Visit&& visit) {
       c.render_size);
   visit(FieldDoc{kViews, "background", "render background (white)"}, c.background);
   visit(FieldDoc{kViews, "antialias", "silhouette gradients (false = Text2Mesh-exact renders)"}, c.antialias);
+}
+
+template <typename Config, typename Visit>
+void visit_loss_fields(Config& c, Visit&& visit) {
   visit(FieldDoc{kLoss, "weight_full", "w_s of the full set", FieldRange{0, 10}}.within(at_least(0)), c.weight_full);
   visit(FieldDoc{kLoss, "weight_local", "w_s of the local set", FieldRange{0, 10}}.within(at_least(0)), c.weight_local);
   visit(FieldDoc{kLoss, "weight_displ", "w_s of the grey displ set", FieldRange{0, 10}}.within(at_least(0)),
@@ -299,8 +307,10 @@ void visit_fields(Config& c, Visit&& visit) {
         c.density_weight);
   visit(FieldDoc{kLoss, "density_paper_norm", "E_a as Eq. 15 prints it, (1/n')||l - l'|| (the paper preset; w_E = 150)"},
         c.density_paper_norm);
-  visit_remesh_fields(c, visit);
-  visit_nsf_fields(c.nsf, visit);
+}
+
+template <typename Config, typename Visit>
+void visit_output_fields(Config& c, Visit&& visit) {
   visit(FieldDoc{kOutputs, "render_every", "iterations between render grids (0 = only at the end)", FieldRange{0, 1000}}
             .within(at_least(0)),
         c.render_every);
@@ -321,6 +331,22 @@ void visit_fields(Config& c, Visit&& visit) {
   // No slider range: most values between two powers of two are invalid.
   visit(FieldDoc{kOutputs, "texture", "baked texture size for textured/ (0 = none; a power of two in [16, 8192])"},
         c.texture);
+}
+
+// Every field once, by its dotted JSON path, with its group, description
+// (config.h's comment; remesh fields: the first clause of remesh.h's), the
+// range users explore, the hard bounds validate() checks and whether an
+// edit waits for a new run. JSON in both directions, the unknown-field
+// check, validate() and config_fields() are driven from this one list.
+template <typename Config, typename Visit>
+void visit_fields(Config& c, Visit&& visit) {
+  visit_guidance_fields(c, visit);
+  visit_optimization_fields(c, visit);
+  visit_view_fields(c, visit);
+  visit_loss_fields(c, visit);
+  visit_remesh_fields(c, visit);
+  visit_nsf_fields(c.nsf, visit);
+  visit_output_fields(c, visit);
 }
 
 json::json_pointer pointer_of(const std::string& dotted) {
