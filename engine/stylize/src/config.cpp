@@ -484,7 +484,7 @@ void validate(const StylizeConfig& c) {
   visit_fields(c, [](const FieldDoc& f, const auto& value) {
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
-      if (f.bounds) require(f.bounds->contains(static_cast<double>(value)), f.name, f.bounds->rule(), value);
+      if (f.bounds && !f.bounds->contains(static_cast<double>(value))) require(false, f.name, f.bounds->rule(), value);
     }
   });
   require(c.local_min_radius > 0 && c.local_min_radius <= c.radius, "local_min_radius", "in (0, radius]",
@@ -743,17 +743,25 @@ bool set_config_field(StylizeConfig& config, const std::string& field, const std
   return edit.restart;
 }
 
-bool field_applies_live(const std::string& field) {
-  if (!field_needs_restart(field)) return true;
+namespace {
+
+// The table's entry of a field (nullptr for a name it does not have).
+const ConfigFieldInfo* field_info(const std::string& field) {
   static const std::vector<ConfigFieldInfo> fields = config_fields();
-  return std::any_of(fields.begin(), fields.end(),
-                     [&](const ConfigFieldInfo& f) { return f.name == field && f.guidance_input; });
+  const auto it = std::find_if(fields.begin(), fields.end(), [&](const ConfigFieldInfo& f) { return f.name == field; });
+  return it == fields.end() ? nullptr : &*it;
+}
+
+}  // namespace
+
+bool field_applies_live(const std::string& field) {
+  const ConfigFieldInfo* f = field_info(field);
+  return !f || !f->restart || f->guidance_input;
 }
 
 bool field_needs_restart(const std::string& field) {
-  static const std::vector<ConfigFieldInfo> fields = config_fields();
-  return std::any_of(fields.begin(), fields.end(),
-                     [&](const ConfigFieldInfo& f) { return f.name == field && f.restart; });
+  const ConfigFieldInfo* f = field_info(field);
+  return f && f->restart;
 }
 
 }  // namespace r3m
