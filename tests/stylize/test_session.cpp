@@ -7,6 +7,8 @@
 #include <chrono>
 #include <thread>
 
+#include "../common/shared_data.h"
+#include "../common/temp_dir.h"
 #include "r3m/clip/clip.h"
 #include "r3m/core/errors.h"
 #include "r3m/guidance/clip_guidance.h"
@@ -17,9 +19,8 @@
 #include "r3m/mesh/primitives.h"
 #include "r3m/mesh/stats.h"
 #include "r3m/render/views.h"
+#include "r3m/stylize/run_log.h"
 #include "r3m/stylize/session.h"
-#include "../common/shared_data.h"
-#include "../common/temp_dir.h"
 
 namespace r3m {
 namespace {
@@ -109,8 +110,25 @@ TEST(Session, RemeshingDuringARunGrowsACube) {
   // All 8 corners of a cube have the same curvature, so the paper's Kbar/K
   // rule never splits it; the target-length rule grows it towards the budget.
   Session session(make_cube(), c, std::make_unique<TargetMeshGuidance>(make_icosphere(2)));
-  for (int i = 0; i < c.iterations; ++i) session.step();
+  std::size_t splits = 0, collapses = 0;
+  for (int i = 0; i < c.iterations; ++i) {
+    const IterationLog log = session.step();
+    EXPECT_EQ(log.remesh.pass, log.iteration % c.remesh_every == 0) << "iteration " << log.iteration;
+    splits += log.remesh.splits;
+    collapses += log.remesh.collapses;
+  }
   const Mesh out = session.base_mesh();
+  EXPECT_EQ(splits - collapses, out.n_vertices() - 8u) << "a split adds one vertex, a collapse removes one";
+  // log.jsonl keeps each pass's counts, and only on pass iterations.
+  const IterationHistory history = session.snapshot()->history;
+  const ParsedLog parsed = parse_log_jsonl(log_jsonl(history, {}));
+  ASSERT_EQ(parsed.iterations.size(), history.size());
+  for (std::size_t i = 0; i < history.size(); ++i) {
+    EXPECT_EQ(parsed.iterations[i].remesh.pass, history[i].remesh.pass);
+    EXPECT_EQ(parsed.iterations[i].remesh.splits, history[i].remesh.splits);
+    EXPECT_EQ(parsed.iterations[i].remesh.collapses, history[i].remesh.collapses);
+    EXPECT_EQ(parsed.iterations[i].terms.count("remesh"), 0u) << "counts, not a loss term";
+  }
   EXPECT_GT(out.n_vertices(), 8u);
   const MeshStats s = compute_stats(out);
   EXPECT_TRUE(s.manifold);

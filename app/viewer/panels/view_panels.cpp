@@ -171,10 +171,40 @@ PlotMarks marks_of(const std::vector<RunEvent>& events) {
   return marks;
 }
 
+// Where a plot's parts lie on the screen, for the lines drawn over it.
+struct PlotFrame {
+  float left = 0, right = 0, top = 0, bottom = 0;
+  // Iteration i (1-based) is at index i - 1; a change after it acts from i + 1.
+  float x_after(int64_t after_iteration, std::size_t count) const {
+    return left + static_cast<float>(after_iteration) / static_cast<float>(count - 1) * (right - left);
+  }
+};
+
+// The plot just drawn at `size`: ImGui spans the values over the frame less
+// its padding (the label, if any, lies to the right of the frame).
+PlotFrame frame_of_last_plot(ImVec2 size) {
+  const ImVec2 lo = ImGui::GetItemRectMin();
+  const ImVec2 pad = ImGui::GetStyle().FramePadding;
+  return {lo.x + pad.x, lo.x + size.x - pad.x, lo.y + pad.y, lo.y + size.y - pad.y};
+}
+
+void draw_marks(const PlotFrame& f, std::size_t count, const PlotMarks& marks) {
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  auto line_at = [&](int64_t after_iteration, ImU32 color) {
+    const float x = f.x_after(after_iteration, count);
+    if (x < f.left || x > f.right) return;
+    draw->AddLine(ImVec2(x, f.top), ImVec2(x, f.bottom), color, 1.5f);
+  };
+  for (int64_t i : marks.fields) line_at(i, IM_COL32(200, 200, 200, 140));
+  for (int64_t i : marks.guidance) line_at(i, IM_COL32(255, 150, 40, 220));
+}
+
 // A series over iterations 1..n: ImGui's own line plot (hovering shows the
 // iteration and value), its range in the corner, and a vertical line where
-// the guidance (orange) or a field (grey) changed.
-void plot(const char* label, const std::vector<float>& values, const PlotMarks* marks = nullptr) {
+// the guidance (orange) or a field (grey) changed. A `ceiling` above zero
+// (the vertex budget) is drawn as a dashed line, and the scale runs from
+// zero to it, so the plot shows how much of it the run has spent.
+void plot(const char* label, const std::vector<float>& values, const PlotMarks* marks = nullptr, float ceiling = 0.0f) {
   const ImVec2 size(ImGui::GetContentRegionAvail().x, 48);
   if (values.empty()) {  // an empty frame of the same size: the first iteration moves nothing below
     const float none = 0.0f;
@@ -182,27 +212,83 @@ void plot(const char* label, const std::vector<float>& values, const PlotMarks* 
     ImGui::PlotLines(label, &none, 0, 0, overlay.c_str(), 0.0f, 1.0f, size);
     return;
   }
+  const auto [min_it, max_it] = std::minmax_element(values.begin(), values.end());
+  const float scale_max = ceiling > 0 ? 1.08f * std::max(ceiling, *max_it) : FLT_MAX;
   char overlay[64];
   std::snprintf(overlay, sizeof overlay, "%s %.4g", label, values.back());
-  ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, FLT_MAX, FLT_MAX, size);
-  const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
-  const float pad = ImGui::GetStyle().FramePadding.x;
-  const float left = lo.x + pad, right = std::min(hi.x, lo.x + ImGui::CalcItemWidth()) - pad;
+  ImGui::PlotLines(label, values.data(), static_cast<int>(values.size()), 0, overlay, ceiling > 0 ? 0.0f : FLT_MAX,
+                   scale_max, size);
+  const PlotFrame f = frame_of_last_plot(size);
   ImDrawList* draw = ImGui::GetWindowDrawList();
-  const auto [min_it, max_it] = std::minmax_element(values.begin(), values.end());
   char range[64];
   std::snprintf(range, sizeof range, "%.3g..%.3g", *min_it, *max_it);
-  draw->AddText(ImVec2(left, hi.y - ImGui::GetTextLineHeight() - 1), IM_COL32(160, 160, 160, 200), range);
-  if (!marks || values.size() < 2) return;
-  auto line_at = [&](int64_t after_iteration, ImU32 color) {
-    // Iteration i (1-based) is at index i - 1; the change acts from after_iteration + 1.
-    const float t = static_cast<float>(after_iteration) / static_cast<float>(values.size() - 1);
-    if (t < 0 || t > 1) return;
-    const float x = left + t * (right - left);
-    draw->AddLine(ImVec2(x, lo.y + 2), ImVec2(x, hi.y - 2), color, 1.5f);
-  };
-  for (int64_t i : marks->fields) line_at(i, IM_COL32(200, 200, 200, 140));
-  for (int64_t i : marks->guidance) line_at(i, IM_COL32(255, 150, 40, 220));
+  draw->AddText(ImVec2(f.left, f.bottom - ImGui::GetTextLineHeight() + 2), IM_COL32(160, 160, 160, 200), range);
+  if (ceiling > 0) {
+    const float y = f.bottom - ceiling / scale_max * (f.bottom - f.top);
+    for (float x = f.left; x < f.right; x += 8.0f)
+      draw->AddLine(ImVec2(x, y), ImVec2(std::min(x + 4.0f, f.right), y), IM_COL32(120, 200, 255, 200), 1.0f);
+    char budget[48];
+    std::snprintf(budget, sizeof budget, "budget %.0f", ceiling);
+    const float w = ImGui::CalcTextSize(budget).x;
+    draw->AddText(ImVec2(f.right - w, y + 1), IM_COL32(120, 200, 255, 230), budget);
+  }
+  if (marks && values.size() >= 2) draw_marks(f, values.size(), *marks);
+}
+
+// Each remesh pass's operations at its iteration, on the same x axis as the
+// plots above: splits up (green), collapses and flips down (red, purple), so
+// a run shows whether its remeshing goes on after the first pass. Hovering
+// names the nearest pass.
+void pass_operations_plot(const IterationHistory& history) {
+  const ImVec2 size(ImGui::GetContentRegionAvail().x, 48);
+  ImGui::InvisibleButton("##pass_operations", size);
+  const ImVec2 origin = ImGui::GetItemRectMin();
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y), ImGui::GetColorU32(ImGuiCol_FrameBg),
+                      ImGui::GetStyle().FrameRounding);
+  const PlotFrame f = frame_of_last_plot(size);
+  std::size_t most = 1, passes = 0;
+  const IterationLog* last = nullptr;
+  for (const IterationLog& log : history) {
+    if (!log.remesh.pass) continue;
+    most = std::max({most, log.remesh.splits, log.remesh.collapses + log.remesh.flips});
+    ++passes;
+    last = &log;
+  }
+  char overlay[96] = "remesh: no pass yet";
+  if (last) {
+    std::snprintf(overlay, sizeof overlay, "remesh +%zu -%zu, %zu passes", last->remesh.splits,
+                  last->remesh.collapses + last->remesh.flips, passes);
+  }
+  const float text_width = ImGui::CalcTextSize(overlay).x;  // centred on top, as PlotLines puts its overlay
+  draw->AddText(ImVec2(0.5f * (f.left + f.right - text_width), f.top - 2), ImGui::GetColorU32(ImGuiCol_Text), overlay);
+  const float mid = 0.5f * (f.top + f.bottom), half = 0.5f * (f.bottom - f.top);
+  draw->AddLine(ImVec2(f.left, mid), ImVec2(f.right, mid), IM_COL32(120, 120, 120, 160));
+  if (history.size() < 2) return;
+  const IterationLog* hovered = nullptr;
+  float hovered_distance = 6.0f;  // pixels
+  for (const IterationLog& log : history) {
+    if (!log.remesh.pass) continue;
+    const float x = f.x_after(log.iteration - 1, history.size());
+    // On a square-root scale: a late pass moves a few dozen vertices where the first ones split hundreds.
+    const auto height = [&](std::size_t n) {
+      return n ? std::max(1.0f, half * std::sqrt(static_cast<float>(n) / static_cast<float>(most))) : 0.0f;
+    };
+    const float up = height(log.remesh.splits), down = height(log.remesh.collapses), flip = height(log.remesh.flips);
+    draw->AddLine(ImVec2(x, mid), ImVec2(x, mid - up), IM_COL32(60, 220, 90, 255), 2.0f);
+    draw->AddLine(ImVec2(x, mid), ImVec2(x, mid + down), IM_COL32(240, 70, 60, 255), 2.0f);
+    draw->AddLine(ImVec2(x + 2, mid), ImVec2(x + 2, mid + flip), IM_COL32(230, 90, 240, 255), 2.0f);
+    const float distance = std::abs(ImGui::GetIO().MousePos.x - x);
+    if (distance < hovered_distance) {
+      hovered_distance = distance;
+      hovered = &log;
+    }
+  }
+  if (hovered && ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("pass at iteration %lld: %zu splits, %zu collapses, %zu flips",
+                      static_cast<long long>(hovered->iteration), hovered->remesh.splits, hovered->remesh.collapses,
+                      hovered->remesh.flips);
+  }
 }
 
 }  // namespace
@@ -218,10 +304,13 @@ void PlotsPanel::Draw(AppState& state) {
   for (const RenderSetKind kind : kRenderSetKinds)
     plot(render_set_name(kind), series(h, render_set_name(kind)), &marks);
   plot("E_a", series(h, "density"), &marks);
-  plot("vertices", series(h, "vertices"), &marks);
+  plot("vertices", series(h, "vertices"), &marks, snap ? static_cast<float>(snap->vertex_budget) : 0.0f);
+  pass_operations_plot(h);
   plot("seconds", series(h, "seconds"), &marks);
   if (!state.config.score_model.empty()) plot("MES", score_series(h));  // a run with a score_model
-  ImGui::TextDisabled("lines: guidance (orange), field (grey)");
+  ImGui::PushTextWrapPos(0.0f);
+  ImGui::TextDisabled("lines: guidance (orange), field (grey); remesh: splits up, collapses down");
+  ImGui::PopTextWrapPos();
   if (h.empty()) ImGui::BeginDisabled();
   const bool stages = ImGui::TreeNode("Time per stage (last iteration)");  // CLIP, rasterizer, NSF apart
   if (h.empty()) ImGui::EndDisabled();

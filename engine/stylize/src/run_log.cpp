@@ -32,6 +32,9 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
     for (const auto& [name, value] : log.terms) j[name] = value;
     if (std::isfinite(log.score)) j["mes"] = log.score;
     if (!log.notice.empty()) j["notice"] = log.notice;
+    if (log.remesh.pass) {
+      j["remesh"] = {{"splits", log.remesh.splits}, {"collapses", log.remesh.collapses}, {"flips", log.remesh.flips}};
+    }
     out += j.dump() + "\n";
     events_until(log.iteration);
   }
@@ -42,8 +45,8 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
 namespace {
 
 IterationLog iteration_of(const nlohmann::json& j) {
-  static const std::set<std::string> fixed = {"iteration", "loss",    "lambda",  "lr",  "vertices",
-                                              "faces",     "skipped", "seconds", "mes", "notice"};
+  static const std::set<std::string> fixed = {"iteration", "loss",    "lambda", "lr",     "vertices", "faces",
+                                              "skipped",   "seconds", "mes",    "notice", "remesh"};
   IterationLog log;
   log.iteration = j.at("iteration");
   log.loss = j.at("loss");
@@ -55,6 +58,10 @@ IterationLog iteration_of(const nlohmann::json& j) {
   log.seconds = j.at("seconds").get<std::map<std::string, double>>();
   if (j.contains("mes")) log.score = j.at("mes");
   if (j.contains("notice")) log.notice = j.at("notice");
+  if (j.contains("remesh")) {
+    const auto& r = j.at("remesh");
+    log.remesh = {true, r.at("splits"), r.at("collapses"), r.at("flips")};
+  }
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
   }

@@ -446,6 +446,7 @@ void Session::remesh_pass(IterationLog& log) {
     const PositionsById before = positions_by_id(o.base, o.stylized);
     o.last_remesh = o.remesh.pass(o.base, o.stylized, options);
     o.last_remesh_iteration = log.iteration;
+    log.remesh = {true, o.last_remesh.splits.size(), o.last_remesh.collapses.size(), o.last_remesh.flips.size()};
     if (!o.last_remesh.changed()) return;
     o.base = canonical(o.base);
     // Topology changed: re-query the NSF so the snapshot matches the new mesh.
@@ -470,6 +471,7 @@ void Session::remesh_pass(IterationLog& log) {
     o.stylized = stylized_before;
     o.colors = colors_before;
     o.last_remesh = RemeshReport{};
+    log.remesh = {};
     o.memory_cap = o.base.n_vertices();
     log.notice = "remesh pass skipped: " + out_of_memory_line(e, "") + "; the run goes on at this size";
   }

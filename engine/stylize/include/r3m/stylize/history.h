@@ -21,6 +21,13 @@ struct IterationLog {
   double lambda = 1;                    ///< displacement schedule weight
   double learning_rate = 0;             ///< after the schedule
   std::size_t vertices = 0, faces = 0;  ///< base mesh after this iteration
+  /// The remesh pass of this iteration, if it had one (all zero otherwise):
+  /// what the viewer plots per pass, so a run shows that its remeshing
+  /// goes on after the first pass.
+  struct RemeshCounts {
+    bool pass = false;  ///< a pass ran (it may have changed nothing)
+    std::size_t splits = 0, collapses = 0, flips = 0;
+  } remesh;
   /// Wall seconds per stage, forward: nsf, render, guidance, density;
   /// backward, each stage on its own: guidance_backward (CLIP and
   /// augmentation, or the target's own renders; plus the density energy),
