@@ -205,17 +205,16 @@ TEST(SurfaceContinuation, KeepsAFlatBaseFlat) {
 }
 
 // The sizing curvature of the stylized mesh at the ends of the edges the
-// next step's pass splits, over its mean across the mesh (1 = blind to bends).
+// next step's pass splits, and those edges' bend, each over its own pass's
+// mean across the mesh (1 = blind to bends): a pass on a mesh that has
+// grown bumpier is compared with that mesh, not with the run's average.
 struct SplitSites {
-  double parent_curvature = 0;  // summed over split parents
+  double parent_curvature = 0;  // split parents' curvature over their pass's mean, summed
   std::size_t parents = 0;
-  double mean_curvature = 0;    // summed over passes
-  std::size_t passes = 0;
-  double split_bend = 0;        // bend angle of the split edges, summed
+  double split_bend = 0;  // split edges' bend over their pass's mean bend, summed
   std::size_t split_edges = 0;
-  double mean_bend = 0;         // mean bend over the interior edges, summed over passes
-  double ratio() const { return parents && passes ? (parent_curvature / parents) / (mean_curvature / passes) : 0; }
-  double bend_ratio() const { return split_edges && passes ? (split_bend / split_edges) / (mean_bend / passes) : 0; }
+  double ratio() const { return parents ? parent_curvature / static_cast<double>(parents) : 0; }
+  double bend_ratio() const { return split_edges ? split_bend / static_cast<double>(split_edges) : 0; }
 };
 
 // The bend of each interior edge of `mesh` at `positions` (rows in handle
@@ -252,27 +251,26 @@ void step_through_pass(Session& session, const StylizeConfig& c, SplitSites& sit
     kappa.emplace(field.ids[i], field.curvature[i]);
     sum += field.curvature[i];
   }
+  const double mean_kappa = sum / static_cast<double>(field.ids.size());
   const auto bends = edge_bends(base, before->vertices);
   double bend_sum = 0;
   for (const auto& [edge, bend] : bends) bend_sum += bend;
-  sites.mean_bend += bends.empty() ? 0 : bend_sum / static_cast<double>(bends.size());
+  const double mean_bend = bend_sum / static_cast<double>(std::max<std::size_t>(bends.size(), 1));
   session.step();
   for (const SplitRecord& split : session.snapshot()->last_remesh.splits) {
     VertexId u = split.parents[0], w = split.parents[1];
     if (w < u) std::swap(u, w);
-    if (const auto found = bends.find({u, w}); found != bends.end()) {  // an edge this pass made has none
-      sites.split_bend += found->second;
+    if (const auto found = bends.find({u, w}); found != bends.end() && mean_bend > 0) {  // a new edge has none
+      sites.split_bend += found->second / mean_bend;
       ++sites.split_edges;
     }
     for (VertexId parent : split.parents) {
       const auto found = kappa.find(parent);  // a parent made by this pass has no value
-      if (found == kappa.end()) continue;
-      sites.parent_curvature += found->second;
+      if (found == kappa.end() || mean_kappa <= 0) continue;
+      sites.parent_curvature += found->second / mean_kappa;
       ++sites.parents;
     }
   }
-  sites.mean_curvature += sum / static_cast<double>(field.ids.size());
-  ++sites.passes;
 }
 
 // Issue 11 item 5: under CLIP guidance (the tiny random-weight model) a run
@@ -315,9 +313,12 @@ SplitSites expect_growth_under_clip(const Mesh& start, int64_t iterations, const
 // cannot tell its flat face diagonals from its bent edges, and the diagonals,
 // longer, went first. With creases 1.685; the icosphere has none (1.167 ->
 // 1.161). With the one red-green pass to the budget (deviation 23) 1.450 and
-// 1.184: the edges the budget leaves unsplit are the flattest. Split
-// parents' curvature over the mesh mean is recorded as
-// split_curvature_ratio (about 1 on both: every corner of a cube is alike).
+// 1.184: the edges the budget leaves unsplit are the flattest. Since each
+// pass is compared with its own mean (the persistence gate and curvature
+// placement pinned as below): 1.546 and 1.264, against 1.439 and 1.225 over
+// the mean of all passes. Split parents' curvature over the mesh mean is
+// recorded as split_curvature_ratio (about 1 on both: every corner of a
+// cube is alike).
 TEST(RemeshingUnderClip, CubeGrowsOnItsBends) {
   const SplitSites sites = expect_growth_under_clip(make_cube(), 30);
   RecordProperty("split_curvature_ratio", std::to_string(sites.ratio()));
