@@ -235,6 +235,23 @@ void plot(const char* label, const std::vector<float>& values, const PlotMarks* 
   if (marks && values.size() >= 2) draw_marks(f, values.size(), *marks);
 }
 
+// The run's remesh passes: how many, the latest, and the most operations one had.
+struct PassSummary {
+  std::size_t passes = 0, most = 1;
+  const IterationLog* last = nullptr;
+};
+
+PassSummary summarize_passes(const IterationHistory& history) {
+  PassSummary summary;
+  for (const IterationLog& log : history) {
+    if (!log.remesh.pass) continue;
+    summary.most = std::max({summary.most, log.remesh.splits, log.remesh.collapses + log.remesh.flips});
+    ++summary.passes;
+    summary.last = &log;
+  }
+  return summary;
+}
+
 // Each remesh pass's operations at its iteration, on the same x axis as the
 // plots above: splits up (green), collapses and flips down (red, purple), so
 // a run shows whether its remeshing goes on after the first pass. Hovering
@@ -247,18 +264,11 @@ void pass_operations_plot(const IterationHistory& history) {
   draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y), ImGui::GetColorU32(ImGuiCol_FrameBg),
                       ImGui::GetStyle().FrameRounding);
   const PlotFrame f = frame_of_last_plot(size);
-  std::size_t most = 1, passes = 0;
-  const IterationLog* last = nullptr;
-  for (const IterationLog& log : history) {
-    if (!log.remesh.pass) continue;
-    most = std::max({most, log.remesh.splits, log.remesh.collapses + log.remesh.flips});
-    ++passes;
-    last = &log;
-  }
+  const PassSummary summary = summarize_passes(history);
   char overlay[96] = "remesh: no pass yet";
-  if (last) {
-    std::snprintf(overlay, sizeof overlay, "remesh +%zu -%zu, %zu passes", last->remesh.splits,
-                  last->remesh.collapses + last->remesh.flips, passes);
+  if (summary.last) {
+    std::snprintf(overlay, sizeof overlay, "remesh +%zu -%zu, %zu passes", summary.last->remesh.splits,
+                  summary.last->remesh.collapses + summary.last->remesh.flips, summary.passes);
   }
   const float text_width = ImGui::CalcTextSize(overlay).x;  // centred on top, as PlotLines puts its overlay
   draw->AddText(ImVec2(0.5f * (f.left + f.right - text_width), f.top - 2), ImGui::GetColorU32(ImGuiCol_Text), overlay);
@@ -272,7 +282,7 @@ void pass_operations_plot(const IterationHistory& history) {
     const float x = f.x_after(log.iteration - 1, history.size());
     // On a square-root scale: a late pass moves a few dozen vertices where the first ones split hundreds.
     const auto height = [&](std::size_t n) {
-      return n ? std::max(1.0f, half * std::sqrt(static_cast<float>(n) / static_cast<float>(most))) : 0.0f;
+      return n ? std::max(1.0f, half * std::sqrt(static_cast<float>(n) / static_cast<float>(summary.most))) : 0.0f;
     };
     const float up = height(log.remesh.splits), down = height(log.remesh.collapses), flip = height(log.remesh.flips);
     draw->AddLine(ImVec2(x, mid), ImVec2(x, mid - up), IM_COL32(60, 220, 90, 255), 2.0f);
@@ -304,7 +314,8 @@ void PlotsPanel::Draw(AppState& state) {
   for (const RenderSetKind kind : kRenderSetKinds)
     plot(render_set_name(kind), series(h, render_set_name(kind)), &marks);
   plot("E_a", series(h, "density"), &marks);
-  plot("vertices", series(h, "vertices"), &marks, snap ? static_cast<float>(snap->vertex_budget) : 0.0f);
+  const bool budgeted = snap && state.config.remesh;  // a run that never remeshes has no budget to show
+  plot("vertices", series(h, "vertices"), &marks, budgeted ? static_cast<float>(snap->vertex_budget) : 0.0f);
   pass_operations_plot(h);
   plot("seconds", series(h, "seconds"), &marks);
   if (!state.config.score_model.empty()) plot("MES", score_series(h));  // a run with a score_model
