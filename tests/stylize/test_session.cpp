@@ -137,6 +137,20 @@ TEST(Session, RemeshingDuringARunGrowsACube) {
   EXPECT_EQ(session.snapshot()->ratio.size(0), static_cast<int64_t>(out.n_vertices()));
 }
 
+// A log line's pass counts must be counts: a resumed checkpoint whose
+// history has others is refused (Session::resume turns the throw into one line).
+TEST(RunLog, PassCountsThatAreNotCountsAreRefused) {
+  const std::string line = R"({"iteration":1,"loss":0.5,"lambda":1,"lr":0.001,"vertices":8,"faces":12,)"
+                           R"("skipped":false,"seconds":{})";
+  EXPECT_FALSE(parse_log_jsonl(line + "}\n").iterations.at(0).remesh.pass) << "no key: no pass";
+  EXPECT_ANY_THROW(parse_log_jsonl(line + R"(,"remesh":{"splits":"many","collapses":0,"flips":0}})"));
+  EXPECT_ANY_THROW(parse_log_jsonl(line + R"(,"remesh":{"splits":3}})")) << "all three counts";
+  EXPECT_ANY_THROW(parse_log_jsonl(line + R"(,"remesh":{"splits":-3,"collapses":0,"flips":0}})")) << "no wrap-around";
+  std::string negative = line;
+  negative.replace(negative.find("\"vertices\":8"), 12, "\"vertices\":-8");
+  EXPECT_ANY_THROW(parse_log_jsonl(negative + "}\n")) << "the vertex count, too";
+}
+
 TEST(Session, SnapshotFieldsOffSkipsThemAndLeavesTheRunAsItWas) {
   StylizeConfig c = small_config(10);
   c.remesh = true;

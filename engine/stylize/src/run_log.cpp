@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace r3m {
 
@@ -44,6 +45,13 @@ std::string log_jsonl(const IterationHistory& history, const std::vector<RunEven
 
 namespace {
 
+// A count read strictly: JSON's own conversion wraps -3 into 2^64 - 3.
+std::size_t count_of(const nlohmann::json& j, const std::string& key) {
+  const nlohmann::json& value = j.at(key);
+  if (!value.is_number_unsigned()) throw std::invalid_argument("'" + key + "' must be a count, got " + value.dump());
+  return value.get<std::size_t>();
+}
+
 IterationLog iteration_of(const nlohmann::json& j) {
   static const std::set<std::string> fixed = {"iteration", "loss",    "lambda", "lr",     "vertices", "faces",
                                               "skipped",   "seconds", "mes",    "notice", "remesh"};
@@ -52,15 +60,15 @@ IterationLog iteration_of(const nlohmann::json& j) {
   log.loss = j.at("loss");
   log.lambda = j.at("lambda");
   log.learning_rate = j.at("lr");
-  log.vertices = j.at("vertices");
-  log.faces = j.at("faces");
+  log.vertices = count_of(j, "vertices");
+  log.faces = count_of(j, "faces");
   log.skipped = j.at("skipped");
   log.seconds = j.at("seconds").get<std::map<std::string, double>>();
   if (j.contains("mes")) log.score = j.at("mes");
   if (j.contains("notice")) log.notice = j.at("notice");
   if (j.contains("remesh")) {
     const auto& r = j.at("remesh");
-    log.remesh = {true, r.at("splits"), r.at("collapses"), r.at("flips")};
+    log.remesh = {true, count_of(r, "splits"), count_of(r, "collapses"), count_of(r, "flips")};
   }
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!fixed.count(it.key())) log.terms[it.key()] = it.value();
